@@ -1,0 +1,61 @@
+#ifndef HEXFLOW_QUALITY_H
+#define HEXFLOW_QUALITY_H
+
+/// \file quality.h
+/// The paper's quality metrics (Sec. 3.2) on flat arrays: per-corner
+/// Jacobian, scaled Jacobian and condition number of every hexahedron (8 per
+/// hex), per-corner Jacobian of every boundary quad (4 per quad), exact
+/// trilinear volumes. No CGAL in this header; the sign of each hex corner
+/// Jacobian is decided with `CGAL::orientation` in the implementation.
+
+#include <hexflow/Boundary_data.h>
+#include <hexflow/Hex_mesh_data.h>
+
+#include <array>
+#include <vector>
+
+namespace hexflow {
+
+/// The metrics at the 8 corners of one hexahedron (corner i, edges to its
+/// neighbours e1, e2, e3 from `internal::corner_neighbors`).
+struct Hex_corners {
+  std::array<double, 8> jacobian{};         ///< det(e1, e2, e3); its sign is exact (CGAL::orientation)
+  std::array<double, 8> scaled_jacobian{};  ///< det / (|e1||e2||e3|); -1 when an edge has zero length
+  std::array<double, 8> condition{};        ///< (1/3)|J|_F |J^-1|_F; +infinity when det = 0
+};
+
+/// Corner metrics of one hexahedron given its eight points in VTK order.
+Hex_corners hex_corner_metrics(const std::array<Point_3d, 8>& x);
+
+/// Corner metrics of every hexahedron of `mesh`, in hex order.
+std::vector<Hex_corners> hex_corner_metrics(const Hex_mesh_data& mesh);
+
+/// Exact volume of the trilinear hexahedron (2x2x2 Gauss quadrature of det J,
+/// exact for trilinear maps). Signed: negative for an inverted hex.
+double hex_volume(const std::array<Point_3d, 8>& x);
+
+/// The points of hex `h` of `mesh`.
+std::array<Point_3d, 8> hex_points(const Hex_mesh_data& mesh, Index h);
+
+/// Unit normal of every (quad, corner) within the quad's patch: the sum of the
+/// area vectors (x2 - x0) x (x3 - x1) of the quads of the same patch incident
+/// to the vertex, normalised (the same as hexeval). Zero where the sum vanishes.
+std::vector<std::array<Point_3d, 4>> quad_vertex_normals(const std::vector<Point_3d>& points,
+                                                         const std::vector<Boundary_quad>& quads);
+
+/// The 4 corner Jacobians det(x_{j+1} - x_j, x_{j+3} - x_j, n_j) of every
+/// boundary quad and their scaled form (edges normalised; -1 when an edge has
+/// zero length or the normal vanishes).
+struct Quad_corners {
+  std::array<double, 4> jacobian{};
+  std::array<double, 4> scaled_jacobian{};
+};
+std::vector<Quad_corners> quad_corner_metrics(const std::vector<Point_3d>& points,
+                                              const std::vector<Boundary_quad>& quads);
+
+/// Area of a planar or non-planar quad: |(x2 - x0) x (x3 - x1)| / 2.
+double quad_area(const Point_3d& x0, const Point_3d& x1, const Point_3d& x2, const Point_3d& x3);
+
+} // namespace hexflow
+
+#endif
