@@ -40,11 +40,22 @@ function(hexflow_module name dir)
   endif()
 endfunction()
 
+# Links a module to its dependencies whatever its kind (static or, while it
+# has no source yet, interface).
+function(hexflow_link name)
+  get_target_property(kind ${name} TYPE)
+  if(kind STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  else()
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  endif()
+endfunction()
+
 hexflow_module(hexflow_io io)
 hexflow_module(hexflow_quality quality)
-target_link_libraries(hexflow_quality INTERFACE hexflow_io CGAL::CGAL)
+hexflow_link(hexflow_quality hexflow_io CGAL::CGAL)
 hexflow_module(hexflow_core core)
-target_link_libraries(hexflow_core INTERFACE hexflow_quality hexflow_io CGAL::CGAL Eigen3::Eigen)
+hexflow_link(hexflow_core hexflow_quality hexflow_io CGAL::CGAL Eigen3::Eigen)
 
 add_library(hexflow INTERFACE)
 target_link_libraries(hexflow INTERFACE hexflow_core hexflow_quality hexflow_io)
