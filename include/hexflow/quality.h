@@ -24,6 +24,25 @@ struct Hex_corners {
   std::array<double, 8> condition{};        ///< (1/3)|J|_F |J^-1|_F; +infinity when det = 0
 };
 
+/// The metrics of one hexahedron corner.
+struct Corner_metrics {
+  double jacobian = 0;         ///< det(e1, e2, e3); its sign is exact (CGAL::orientation)
+  double scaled_jacobian = 0;  ///< det / (|e1||e2||e3|); -1 when an edge has zero length
+  double condition = 0;        ///< (1/3)|J|_F |J^-1|_F; +infinity when det = 0
+};
+
+/// Metrics of the hex corner at `xi` whose edge neighbours are `xa`, `xb`,
+/// `xc` in the order of `internal::corner_neighbors` (e1 = xa - xi, ...).
+/// The sign of the Jacobian is `CGAL::orientation(xi, xa, xb, xc)`; where the
+/// floating-point determinant disagrees with it: exactly coplanar points give
+/// jacobian = scaled_jacobian = 0, condition = +infinity; an opposite sign is
+/// flipped; a floating zero with a non-zero exact sign becomes the smallest
+/// denormal of that sign (condition +infinity). A zero-length edge gives
+/// jacobian 0, scaled_jacobian -1, condition +infinity; a non-finite
+/// coordinate gives jacobian NaN, scaled_jacobian -1, condition +infinity.
+Corner_metrics hex_corner_metric(const Point_3d& xi, const Point_3d& xa, const Point_3d& xb,
+                                 const Point_3d& xc);
+
 /// Corner metrics of one hexahedron given its eight points in VTK order.
 Hex_corners hex_corner_metrics(const std::array<Point_3d, 8>& x);
 

@@ -22,6 +22,11 @@ struct Histogram {
   std::vector<std::size_t> counts;    ///< edges.size() - 1 bins
 };
 
+/// The histogram of `values` over `edges` (at least two, increasing), with
+/// the rule above: bin k counts edges[k] <= v < edges[k+1] and the last bin
+/// edges[n-2] <= v <= edges[n-1] + 1e-12 (as hexeval).
+Histogram histogram(const std::vector<double>& values, const std::vector<double>& edges);
+
 /// Statistics of a set of corner (scaled) Jacobians.
 struct Jacobian_statistics {
   std::size_t corners = 0;   ///< number of corners measured
