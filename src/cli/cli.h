@@ -1,0 +1,76 @@
+// The hexflow command line: shared pieces of the subcommands.
+#ifndef HEXFLOW_CLI_CLI_H
+#define HEXFLOW_CLI_CLI_H
+
+#include <hexflow/Boundary_data.h>
+#include <hexflow/Hex_mesh_data.h>
+#include <hexflow/IO/read_hex_mesh.h>
+#include <hexflow/Segmented_hex_mesh.h>
+#include <hexflow/boundary_decomposition.h>
+
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hexflow {
+namespace cli {
+
+/// Exit codes of every subcommand.
+enum Exit : int { exit_ok = 0, exit_bad_input = 1, exit_usage = 2, exit_target_missed = 3 };
+
+/// A usage error: exit code 2, message on stderr.
+struct Usage_error : std::runtime_error { using std::runtime_error::runtime_error; };
+/// Bad input (file or mesh): exit code 1, message on stderr.
+struct Bad_input : std::runtime_error { using std::runtime_error::runtime_error; };
+
+/// Parsed arguments: positionals and --options (with or without a value).
+class Arguments {
+public:
+  /// `valued` lists the options that take a value (e.g. "-o", "--feature-angle");
+  /// `flags` those that do not. Anything else starting with '-' is a usage error.
+  Arguments(int argc, char** argv, int first, const std::vector<std::string>& valued,
+            const std::vector<std::string>& flags);
+  const std::vector<std::string>& positional() const { return positional_; }
+  bool has(const std::string& name) const { return values_.count(name) > 0; }
+  std::string value(const std::string& name, const std::string& fallback = "") const;
+  double number(const std::string& name, double fallback) const;
+  long integer(const std::string& name, long fallback) const;
+
+private:
+  std::vector<std::string> positional_;
+  std::map<std::string, std::string> values_;
+};
+
+/// A mesh loaded for a subcommand: arrays, map and boundary.
+struct Loaded_mesh {
+  std::string name;  ///< file name, or a description of the embedded default
+  Hex_mesh_data data;
+  Segmented_hex_mesh mesh;
+  Boundary_data boundary;
+  std::vector<std::string> warnings;
+};
+
+/// Options shared by the subcommands that load a mesh.
+const std::vector<std::string>& load_valued_options();  // --material-array, --feature-angle
+const std::vector<std::string>& load_flag_options();    // --no-box-sides, --reorient
+
+/// Reads, builds and decomposes `file` (throws Bad_input with the located message).
+std::unique_ptr<Loaded_mesh> load_mesh(const std::string& file, const Arguments& args);
+/// Builds and decomposes arrays already in memory.
+std::unique_ptr<Loaded_mesh> load_arrays(Hex_mesh_data data, const std::string& name, const Arguments& args);
+
+/// The embedded default: the paper's 8-material cube, 16^3, vertices
+/// perturbed by 0.3 edge lengths (seed 1), so that there is something to measure.
+Hex_mesh_data embedded_default();
+std::string embedded_default_name();
+
+int run_stats(int argc, char** argv);
+int run_boundary(int argc, char** argv);
+int run_generate(int argc, char** argv);
+
+} // namespace cli
+} // namespace hexflow
+
+#endif

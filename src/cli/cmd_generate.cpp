@@ -1,0 +1,48 @@
+// hexflow generate KIND -o OUT: the project's test meshes.
+
+#include "cli.h"
+
+#include <hexflow/IO/write_hex_mesh.h>
+#include <hexflow/generators.h>
+
+#include <iostream>
+
+namespace hexflow {
+namespace cli {
+
+int run_generate(int argc, char** argv) {
+  Arguments args(argc, argv, 2, {"-o", "--n", "--grains", "--seed", "--perturb", "--radius"}, {"--binary", "--void"});
+  if (args.positional().size() != 1)
+    throw Usage_error("generate takes one kind: cube (Fig. 1, 8 materials), voronoi, spheres");
+  if (!args.has("-o")) throw Usage_error("generate needs an output file: -o OUT");
+  const std::string kind = args.positional()[0];
+  const long n = args.integer("--n", kind == "voronoi" ? 20 : 8);
+  if (n < 1 || n > 2000) throw Usage_error("--n must be between 1 and 2000");
+  Hex_mesh_data m;
+  if (kind == "cube") {
+    if (n % 2 != 0) throw Usage_error("cube: --n must be even");
+    m = make_eight_material_cube(n);
+  } else if (kind == "voronoi") {
+    const long g = args.integer("--grains", 10);
+    if (g < 1) throw Usage_error("--grains must be >= 1");
+    m = make_voronoi_polycrystal(n, static_cast<int>(g), static_cast<std::uint64_t>(args.integer("--seed", 1)));
+  } else if (kind == "spheres") {
+    const double r = args.number("--radius", 0.35 * static_cast<double>(n));
+    m = make_nested_spheres(n, {r}, args.has("--void"));
+  } else {
+    throw Usage_error("unknown kind '" + kind + "' (cube, voronoi, spheres)");
+  }
+  const double a = args.number("--perturb", 0);
+  if (a < 0) throw Usage_error("--perturb must be >= 0");
+  if (a > 0) perturb_vertices(m, a, static_cast<std::uint64_t>(args.integer("--seed", 1)) + 1000);
+  IO_options io;
+  io.binary = args.has("--binary");
+  const IO_report r = write_hex_mesh(args.value("-o"), m, io);
+  if (!r.ok()) throw Bad_input(r.message);
+  std::cout << kind << ": " << m.hexes.size() << " hexes, " << m.points.size() << " vertices -> " << args.value("-o")
+            << "\n";
+  return exit_ok;
+}
+
+} // namespace cli
+} // namespace hexflow

@@ -1,0 +1,107 @@
+#include "cli.h"
+
+#include <hexflow/generators.h>
+
+#include <cstdlib>
+
+namespace hexflow {
+namespace cli {
+
+Arguments::Arguments(int argc, char** argv, int first, const std::vector<std::string>& valued,
+                     const std::vector<std::string>& flags) {
+  auto is = [](const std::vector<std::string>& list, const std::string& s) {
+    for (const auto& x : list) if (x == s) return true;
+    return false;
+  };
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+      if (is(valued, a)) {
+        if (i + 1 >= argc) throw Usage_error("option " + a + " needs a value");
+        values_[a] = argv[++i];
+      } else if (is(flags, a)) {
+        values_[a] = "";
+      } else {
+        throw Usage_error("unknown option " + a);
+      }
+    } else {
+      positional_.push_back(a);
+    }
+  }
+}
+
+std::string Arguments::value(const std::string& name, const std::string& fallback) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? fallback : it->second;
+}
+
+double Arguments::number(const std::string& name, double fallback) const {
+  if (!has(name)) return fallback;
+  const std::string& s = values_.at(name);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0') throw Usage_error("option " + name + " expects a number, got '" + s + "'");
+  return v;
+}
+
+long Arguments::integer(const std::string& name, long fallback) const {
+  if (!has(name)) return fallback;
+  const std::string& s = values_.at(name);
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0') throw Usage_error("option " + name + " expects an integer, got '" + s + "'");
+  return v;
+}
+
+const std::vector<std::string>& load_valued_options() {
+  static const std::vector<std::string> o = {"--material-array", "--feature-angle"};
+  return o;
+}
+const std::vector<std::string>& load_flag_options() {
+  static const std::vector<std::string> o = {"--no-box-sides", "--reorient"};
+  return o;
+}
+
+std::unique_ptr<Loaded_mesh> load_arrays(Hex_mesh_data data, const std::string& name, const Arguments& args) {
+  auto m = std::make_unique<Loaded_mesh>();
+  m->name = name;
+  m->data = std::move(data);
+  Build_options bo;
+  bo.reorient_inverted_hexes = args.has("--reorient");
+  const Build_report br = build_segmented_hex_mesh(m->data, m->mesh, bo);
+  if (!br.ok()) throw Bad_input(name + ": " + br.message);
+  for (const auto& w : br.warnings) m->warnings.push_back(name + ": " + w);
+  if (br.unused_vertices_dropped > 0 || br.reoriented_hexes > 0) m->data = to_hex_mesh_data(m->mesh);
+  Decomposition_options dopt;
+  dopt.split_box_sides = !args.has("--no-box-sides");
+  dopt.feature_angle = args.number("--feature-angle", 0);
+  if (dopt.feature_angle < 0 || dopt.feature_angle > 180)
+    throw Usage_error("--feature-angle must be between 0 and 180 degrees");
+  const Decomposition_report dr = decompose_boundary(m->mesh, m->boundary, dopt);
+  if (!dr.ok()) throw Bad_input(name + ": " + dr.message);
+  return m;
+}
+
+std::unique_ptr<Loaded_mesh> load_mesh(const std::string& file, const Arguments& args) {
+  IO_options io;
+  if (args.has("--material-array")) io.material_array = args.value("--material-array");
+  Hex_mesh_data data;
+  const IO_report r = read_hex_mesh(file, data, io);
+  if (!r.ok()) throw Bad_input(r.message);
+  auto m = load_arrays(std::move(data), file, args);
+  for (const auto& w : r.warnings) m->warnings.insert(m->warnings.begin(), file + ": " + w);
+  return m;
+}
+
+Hex_mesh_data embedded_default() {
+  Hex_mesh_data m = make_eight_material_cube(16);
+  perturb_vertices(m, 0.3, 1);
+  return m;
+}
+
+std::string embedded_default_name() {
+  return "embedded default (the paper's Fig. 1 cube: 8 materials, 16^3 hexes, vertices perturbed by 0.3, seed 1)";
+}
+
+} // namespace cli
+} // namespace hexflow
