@@ -58,13 +58,16 @@ std::array<Point_3d, 8> hex_points(const Hex_mesh_data& mesh, Index h);
 
 /// Unit normal of every (quad, corner) within the quad's patch: the sum of the
 /// area vectors (x2 - x0) x (x3 - x1) of the quads of the same patch incident
-/// to the vertex, normalised (the same as hexeval). Zero where the sum vanishes.
+/// to the vertex, normalised (as hexeval, which groups quads by material pair
+/// and box side where we use `Boundary_quad::patch`). Zero where the sum
+/// vanishes.
 std::vector<std::array<Point_3d, 4>> quad_vertex_normals(const std::vector<Point_3d>& points,
                                                          const std::vector<Boundary_quad>& quads);
 
 /// The 4 corner Jacobians det(x_{j+1} - x_j, x_{j+3} - x_j, n_j) of every
 /// boundary quad and their scaled form (edges normalised; -1 when an edge has
-/// zero length or the normal vanishes).
+/// zero length or the normal vanishes, where hexeval gives 0). No exact sign
+/// here: n_j is itself a rounded construction.
 struct Quad_corners {
   std::array<double, 4> jacobian{};
   std::array<double, 4> scaled_jacobian{};

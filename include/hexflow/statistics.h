@@ -15,7 +15,8 @@
 namespace hexflow {
 
 /// Counts of values per bin, as the paper's tables: `negative` counts v < 0;
-/// bin k counts edges[k] <= v < edges[k+1], the last bin closed (v <= 1).
+/// bin k counts edges[k] <= v < edges[k+1], the last bin closed
+/// (v <= edges.back() + 1e-12, as hexeval's `hist`).
 struct Histogram {
   std::vector<double> edges;          ///< e.g. {0, 0.2, 0.6, 1.0}
   std::size_t negative = 0;
