@@ -147,8 +147,8 @@ public:
     if (n < 0) fail(describe(what) + " is negative (" + std::to_string(n) + ")");
     if (min_bytes_per_item > 0 &&
         static_cast<std::uint64_t>(n) > remaining() / min_bytes_per_item)
-      fail(describe(what) + " " + std::to_string(n) + " is more than the file can hold (" +
-           std::to_string(remaining()) + " bytes follow)");
+      fail(describe(what) + " " + std::to_string(n) + " is more than the rest of the file can hold (" +
+           std::to_string(remaining()) + " bytes): a wrong count or a truncated file");
   }
 
   /// Consumes the next token, which must be `keyword` (case-insensitive).
