@@ -5,7 +5,7 @@
 //   example_quality_statistics [MESH]
 //
 // Without MESH: the paper's Fig. 1 cube (8 materials, 8^3 hexes) with its
-// vertices perturbed by 0.35 edge lengths.
+// vertices perturbed by up to 0.5 edge lengths.
 
 #include <hexflow/IO/read_hex_mesh.h>
 #include <hexflow/Segmented_hex_mesh.h>
@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     if (!io.ok()) { std::cerr << io.message << "\n"; return EXIT_FAILURE; }
   } else {
     data = make_eight_material_cube(8);
-    perturb_vertices(data, 0.35, /*seed=*/1);
+    perturb_vertices(data, 0.5, /*seed=*/1);
   }
   Segmented_hex_mesh mesh;
   const Build_report built = build_segmented_hex_mesh(data, mesh);

@@ -66,9 +66,20 @@ std::unique_ptr<Loaded_mesh> load_arrays(Hex_mesh_data data, const std::string& 
 Hex_mesh_data embedded_default();
 std::string embedded_default_name();
 
-int run_stats(int argc, char** argv);
-int run_boundary(int argc, char** argv);
-int run_generate(int argc, char** argv);
+/// A subcommand: `hexflow NAME ...` calls `run(argc, argv)` (argv[1] is NAME).
+struct Command {
+  const char* name;
+  int (*run)(int argc, char** argv);
+  const char* usage;  ///< lines for `hexflow --help`, each starting with the synopsis
+  int order;          ///< position in the help text
+};
+
+/// Each subcommand's .cpp registers itself with a static `Register` object,
+/// so that adding a command touches no shared file.
+std::vector<Command>& commands();
+struct Register {
+  explicit Register(const Command& c) { commands().push_back(c); }
+};
 
 } // namespace cli
 } // namespace hexflow

@@ -9,6 +9,8 @@
 namespace hexflow {
 namespace cli {
 
+namespace {
+
 int run_boundary(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
   valued.push_back("-o");
@@ -60,5 +62,11 @@ int run_boundary(int argc, char** argv) {
   return exit_ok;
 }
 
+const Register registered({"boundary", run_boundary,
+    "  boundary [MESH] -o OUT.vtk       the boundary split into patches, curves and fixed vertices,\n"
+    "                                   as a VTK file for ParaView [--binary]\n",
+    20});
+
+} // namespace
 } // namespace cli
 } // namespace hexflow

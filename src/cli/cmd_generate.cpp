@@ -10,6 +10,8 @@
 namespace hexflow {
 namespace cli {
 
+namespace {
+
 int run_generate(int argc, char** argv) {
   Arguments args(argc, argv, 2, {"-o", "--n", "--grains", "--seed", "--perturb", "--radius"}, {"--binary", "--void"});
   if (args.positional().size() != 1)
@@ -44,5 +46,12 @@ int run_generate(int argc, char** argv) {
   return exit_ok;
 }
 
+const Register registered({"generate", run_generate,
+    "  generate KIND -o OUT             test meshes: cube (the paper's Fig. 1, --n N even),\n"
+    "                                   voronoi (--n N --grains G --seed S), spheres (--n N --radius R\n"
+    "                                   [--void]); --perturb A moves vertices by up to A [--binary]\n",
+    90});
+
+} // namespace
 } // namespace cli
 } // namespace hexflow

@@ -9,6 +9,8 @@
 namespace hexflow {
 namespace cli {
 
+namespace {
+
 int run_stats(int argc, char** argv) {
   std::vector<std::string> flags = load_flag_options();
   flags.push_back("--json");
@@ -27,5 +29,11 @@ int run_stats(int argc, char** argv) {
   return exit_ok;
 }
 
+const Register registered({"stats", run_stats,
+    "  stats [MESH] [--json]            quality tables of the paper (hexes: Table 3, boundary quads:\n"
+    "                                   Table 2), per material; without MESH: the embedded default\n",
+    10});
+
+} // namespace
 } // namespace cli
 } // namespace hexflow

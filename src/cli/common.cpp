@@ -53,6 +53,11 @@ long Arguments::integer(const std::string& name, long fallback) const {
   return v;
 }
 
+std::vector<Command>& commands() {
+  static std::vector<Command> all;
+  return all;
+}
+
 const std::vector<std::string>& load_valued_options() {
   static const std::vector<std::string> o = {"--material-array", "--feature-angle"};
   return o;
@@ -95,12 +100,12 @@ std::unique_ptr<Loaded_mesh> load_mesh(const std::string& file, const Arguments&
 
 Hex_mesh_data embedded_default() {
   Hex_mesh_data m = make_eight_material_cube(16);
-  perturb_vertices(m, 0.3, 1);
+  perturb_vertices(m, 0.45, 1);
   return m;
 }
 
 std::string embedded_default_name() {
-  return "embedded default (the paper's Fig. 1 cube: 8 materials, 16^3 hexes, vertices perturbed by 0.3, seed 1)";
+  return "embedded default (the paper's Fig. 1 cube: 8 materials, 16^3 hexes, vertices moved by up to 0.45 edge lengths, seed 1)";
 }
 
 } // namespace cli
