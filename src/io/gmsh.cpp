@@ -83,7 +83,10 @@ private:
   void read_elements_4();
   void skip_section(std::string_view name);
   void end_of(std::string_view end_keyword, const std::string& hint);
-  Gmsh_type element_type(std::int64_t t, std::int64_t element_tag);
+  /// The type `t` of `element` ("element 12", "element block 3"): an error
+  /// unless it is known and a hexahedron or of lower dimension.
+  template <class D>
+  Gmsh_type element_type(std::int64_t t, const D& element);
   void add_hex(std::int64_t element_tag, std::int64_t material, bool physical);
 
   Tokenizer& tok_;
@@ -256,12 +259,12 @@ void Gmsh_reader::read_nodes_4() {
   end_of("$EndNodes", " after " + std::to_string(blocks) + " node blocks (more blocks than announced?)");
 }
 
-Gmsh_type Gmsh_reader::element_type(std::int64_t t, std::int64_t element_tag) {
+template <class D>
+Gmsh_type Gmsh_reader::element_type(std::int64_t t, const D& element) {
   const Gmsh_type type = gmsh_type(t);
-  if (type.nodes == 0)
-    tok_.fail("element " + std::to_string(element_tag) + ": unknown Gmsh element type " + std::to_string(t));
+  if (type.nodes == 0) tok_.fail(describe(element) + ": unknown Gmsh element type " + std::to_string(t));
   if (type.dim == 3 && t != gmsh_hexahedron)
-    tok_.fail("element " + std::to_string(element_tag) + " is " + type.name + " (Gmsh type " + std::to_string(t) +
+    tok_.fail(describe(element) + " is " + type.name + " (Gmsh type " + std::to_string(t) +
               "): only linear hexahedra (5) are supported");
   return type;
 }
@@ -286,7 +289,7 @@ void Gmsh_reader::read_elements_2() {
   for (std::int64_t e = 0; e < n; ++e) {
     const std::int64_t tag = tok_.next_int([&] { return "the tag of element " + std::to_string(e) + " ($Elements " + std::to_string(n) + ")"; });
     const std::int64_t t = tok_.next_int([&] { return "the type of element " + std::to_string(tag); });
-    const Gmsh_type type = element_type(t, tag);
+    const Gmsh_type type = element_type(t, [&] { return "element " + std::to_string(tag); });
     const std::int64_t ntags = tok_.next_count("number of element tags", 2);
     std::int64_t physical = 0, elementary = 0;
     for (std::int64_t k = 0; k < ntags; ++k) {
@@ -320,7 +323,8 @@ void Gmsh_reader::read_elements_4() {
     if (done + count > n)
       tok_.fail("element block " + std::to_string(b) + " brings the element count past the " + std::to_string(n) +
                 " of the $Elements header");
-    const Gmsh_type type = element_type(t, -1);
+    const Gmsh_type type = element_type(
+        t, [&] { return "element block " + std::to_string(b) + " (entity " + std::to_string(entity) + ")"; });
     if (type.dim == 3) {
       auto it = volume_physical_.find(entity);
       const bool physical = it != volume_physical_.end();

@@ -121,6 +121,9 @@ IO_report read_hex_mesh(const std::string& filename, Hex_mesh_data& mesh, const 
   } catch (const std::bad_alloc&) {
     report.status = Status::io_error;
     report.message = filename + ": out of memory while reading";
+  } catch (const std::exception& e) {
+    report.status = Status::invalid_input;
+    report.message = filename + ": " + e.what();
   }
   return report;
 }

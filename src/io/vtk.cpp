@@ -233,6 +233,9 @@ private:
   Vtk_type parse_type(std::string_view token);
   /// Number of bytes per value at least (for count checks).
   std::size_t min_bytes(Vtk_type t) const { return binary_ ? std::max<std::size_t>(size_of(t), 1) : 2; }
+  /// Reads n integers (integral values for real types): f(i, value).
+  template <class D, class F>
+  void for_each_int(std::int64_t n, Vtk_type t, const D& what, F&& f);
   template <class D>
   void read_ints(std::int64_t n, Vtk_type t, std::vector<std::int64_t>& out, const D& what);
   void skip_values(std::int64_t n, Vtk_type t, const char* what);
@@ -341,27 +344,36 @@ Vtk_type Vtk_reader::parse_type(std::string_view token) {
   tok_.fail("unknown VTK data type " + quoted(token));
 }
 
-template <class D>
-void Vtk_reader::read_ints(std::int64_t n, Vtk_type t, std::vector<std::int64_t>& out, const D& what) {
-  out.resize(static_cast<std::size_t>(n));
+template <class D, class F>
+void Vtk_reader::for_each_int(std::int64_t n, Vtk_type t, const D& what, F&& f) {
   if (t == Vtk_type::bit) tok_.fail("bit arrays cannot be read as " + describe(what));
   if (binary_) {
     const std::size_t sz = size_of(t);
     const char* p = tok_.binary_block(static_cast<std::size_t>(n) * sz, what);
-    for (std::int64_t i = 0; i < n; ++i, p += sz)
-      if (!load_int(p, t, out[static_cast<std::size_t>(i)]))
+    for (std::int64_t i = 0; i < n; ++i, p += sz) {
+      std::int64_t v;
+      if (!load_int(p, t, v))
         tok_.fail(describe(what) + ": value " + std::to_string(i) + " (binary, " + std::to_string(load_real(p, t)) +
                   ") is not an integer");
+      f(i, v);
+    }
   } else if (is_real(t)) {
     for (std::int64_t i = 0; i < n; ++i) {
-      const double d = tok_.next_real(what);
-      if (!is_integral(d, out[static_cast<std::size_t>(i)]))
+      std::int64_t v;
+      if (!is_integral(tok_.next_real(what), v))
         tok_.fail(describe(what) + ": value " + std::to_string(i) + " (" + std::string(tok_.last_token()) +
                   ") is not an integer");
+      f(i, v);
     }
   } else {
-    for (std::int64_t i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = tok_.next_int(what);
+    for (std::int64_t i = 0; i < n; ++i) f(i, tok_.next_int(what));
   }
+}
+
+template <class D>
+void Vtk_reader::read_ints(std::int64_t n, Vtk_type t, std::vector<std::int64_t>& out, const D& what) {
+  out.resize(static_cast<std::size_t>(n));
+  for_each_int(n, t, what, [&](std::int64_t i, std::int64_t v) { out[static_cast<std::size_t>(i)] = v; });
 }
 
 void Vtk_reader::skip_values(std::int64_t n, Vtk_type t, const char* what) {
@@ -430,8 +442,6 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
     tok_.expect("CONNECTIVITY");
     const Vtk_type tc = parse_type(tok_.next("the CONNECTIVITY data type"));
     tok_.check_count(b, "CONNECTIVITY size", min_bytes(tc));
-    std::vector<std::int64_t> conn;
-    read_ints(b, tc, conn, "CONNECTIVITY values");
     if (a == 0) offsets_.push_back(0);
     number_of_cells_ = static_cast<std::int64_t>(offsets_.size()) - 1;
     if (offsets_.front() != 0) tok_.fail_at(offsets_line, "OFFSETS must start with 0");
@@ -441,10 +451,13 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
     if (offsets_.back() != b)
       tok_.fail_at(offsets_line, "the last OFFSETS value " + std::to_string(offsets_.back()) +
                                      " differs from the CONNECTIVITY size " + std::to_string(b));
-    for (std::size_t c = 0; c + 1 < offsets_.size(); ++c)
-      for (std::int64_t j = offsets_[c]; j < offsets_[c + 1]; ++j)
-        check_vertex_index(tok_, conn[static_cast<std::size_t>(j)], nv, static_cast<std::int64_t>(c), "cell");
-    connectivity_.assign(conn.begin(), conn.end());
+    connectivity_.resize(static_cast<std::size_t>(b));
+    std::size_t c = 0;  // the cell of connectivity entry j
+    for_each_int(b, tc, "CONNECTIVITY values", [&](std::int64_t j, std::int64_t v) {
+      while (offsets_[c + 1] <= j) ++c;
+      check_vertex_index(tok_, v, nv, static_cast<std::int64_t>(c), "cell");
+      connectivity_[static_cast<std::size_t>(j)] = v;
+    });
   } else {
     // Legacy: CELLS <n> <size>, then per cell "k i0 .. ik-1".
     tok_.check_count(a, "CELLS count", binary_ ? 4 : 2);
