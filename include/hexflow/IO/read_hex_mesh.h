@@ -39,17 +39,27 @@ struct IO_report {
 
 /// Reads `filename` into `mesh` (cleared first; on failure left empty).
 ///
-/// Formats, by extension (case-insensitive):
+/// Formats, by extension (case-insensitive; another extension is
+/// invalid_input):
 /// - `.vtk`: VTK legacy UNSTRUCTURED_GRID, ASCII or BINARY, file versions
-///   2.0-4.2 (CELLS count/ids) and 5.1 (OFFSETS/CONNECTIVITY); cell type 12.
+///   2.0-4.2 (CELLS count/ids) and 5.1 (OFFSETS/CONNECTIVITY); cell type 12,
+///   and 11 (voxel), reordered into a hexahedron. Materials from a CELL_DATA
+///   SCALARS or FIELD array (see `IO_options::material_array`); a real array
+///   must hold integers. METADATA blocks and every other array are skipped.
 /// - `.mesh`: MEDIT (Hexahedra, ref = material); a file starting with
-///   "MFEM mesh v1.x" is read as MFEM (attribute = material, geometry 5 = hex).
-/// - `.msh`: Gmsh 2.2 and 4.1 ASCII; material = physical tag of the volume,
-///   else its elementary (entity) tag.
-/// Lower-dimensional cells (points, lines, triangles, quads) are skipped with
-/// a warning; other volume cells (tetrahedra, prisms, pyramids) are an error.
-/// Vertex indices are checked against the vertex count. Topology (shared
-/// faces, orientation) is checked later, by `build_segmented_hex_mesh()`.
+///   "MFEM mesh v1.x" is read as MFEM (attribute = material, geometry 5 = hex;
+///   curved (`nodes`) and non-conforming meshes are refused).
+/// - `.msh`: Gmsh 2.2 and 4.1 ASCII (binary is refused); material = physical
+///   tag of the volume, else its elementary (entity) tag; a volume physical
+///   group named "hexflow:material=M" (as `write_hex_mesh()` writes) gives
+///   material M. Hexes are returned in increasing element-tag order.
+/// Lower-dimensional cells (points, lines, triangles, quads, and their
+/// higher-order kinds) are skipped with a warning; other volume cells
+/// (tetrahedra, prisms, pyramids, higher-order hexahedra) are an error.
+/// Vertex indices are checked against the vertex count, and every count in a
+/// header against the size of the file before anything is allocated for it.
+/// Topology (shared faces, orientation) is checked later, by
+/// `build_segmented_hex_mesh()`.
 IO_report read_hex_mesh(const std::string& filename, Hex_mesh_data& mesh,
                         const IO_options& options = IO_options());
 

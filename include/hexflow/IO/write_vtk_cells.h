@@ -33,7 +33,9 @@ struct Vtk_cells {
 };
 
 /// Writes `cells` as VTK legacy (version 4.2 layout) to `filename`, atomically
-/// (temporary file + rename). Checks sizes of every array first.
+/// (temporary file + rename). Checks sizes of every array first (offsets,
+/// vertex indices, data arrays: invalid_input, and nothing is written).
+/// Int arrays are written as `int`, real ones as `double`, each as SCALARS.
 IO_report write_vtk_cells(const std::string& filename, const Vtk_cells& cells, bool binary = false);
 
 } // namespace hexflow
