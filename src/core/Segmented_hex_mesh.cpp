@@ -103,7 +103,16 @@ std::string face_text(const Face_key& k) {
 /// Pairs the faces of all hexes: partner[f] = the face glued to face f
 /// (6*hex + local face), or -1 on the skin. Open addressing on a hash of the
 /// sorted vertex indices: expected linear time.
-std::vector<std::int64_t> pair_faces(const std::vector<Hex>& hexes, Build_report& report) {
+/// A shared face seen with the same orientation from both hexes.
+struct Orientation_conflict {
+  std::size_t hex_a, hex_b;
+  Face_key face;
+};
+
+std::vector<std::int64_t> pair_faces(const std::vector<Hex>& hexes, std::size_t& interior_faces,
+                                     std::vector<Orientation_conflict>& conflicts) {
+  interior_faces = 0;
+  conflicts.clear();
   const std::size_t nf = hexes.size() * 6;
   std::size_t cap = 16;
   while (cap < 2 * nf) cap <<= 1;
@@ -133,13 +142,10 @@ std::vector<std::int64_t> pair_faces(const std::vector<Hex>& hexes, Build_report
         throw Input_error("hex " + std::to_string(f / 6) + ": shares the vertices " + face_text(key) +
                           " with hex " + std::to_string(gu / 6) +
                           " but not as a common face: the mesh is non-conforming");
-      if (rel == 1)
-        throw Input_error("hex " + std::to_string(f / 6) + ": face " + face_text(key) +
-                          " has the same orientation as in its neighbour hex " + std::to_string(gu / 6) +
-                          ": inconsistent vertex ordering (one of them is mirrored)");
+      if (rel == 1) conflicts.push_back({gu / 6, f / 6, key});
       partner[gu] = static_cast<std::int64_t>(f);
       partner[f] = g;
-      ++report.interior_faces;
+      ++interior_faces;
       break;
     }
   }
@@ -159,7 +165,8 @@ namespace {
 
 /// Validates and normalises the arrays: range, repeats, finiteness, ordering;
 /// drops unused vertices. Throws Input_error naming the element.
-Hex_mesh_data validated(const Hex_mesh_data& in, const Build_options& options, Build_report& report) {
+Hex_mesh_data validated(const Hex_mesh_data& in, Build_report& report, std::vector<bool>& all_negative_hexes) {
+  all_negative_hexes.clear();
   if (in.materials.size() != in.hexes.size())
     throw Input_error("the mesh has " + std::to_string(in.hexes.size()) + " hexes but " +
                       std::to_string(in.materials.size()) + " material ids");
@@ -205,26 +212,98 @@ Hex_mesh_data validated(const Hex_mesh_data& in, const Build_options& options, B
     const Hex_corners m = hex_corner_metrics(x);
     bool all_negative = true;
     for (double j : m.jacobian) all_negative = all_negative && j < 0;
-    if (all_negative) {
-      if (!options.reorient_inverted_hexes) {
-        report.element = static_cast<Index>(h);
-        throw Input_error("hex " + std::to_string(h) +
-                          ": all eight corner Jacobians are negative: wrong vertex ordering "
-                          "(mirrored; the option to reorient inverted hexes fixes it)");
-      }
-      Hex r;
-      for (int c = 0; c < 8; ++c) r[c] = hx[internal::reorient_permutation[c]];
-      hx = r;
-      ++report.reoriented_hexes;
-    }
+    all_negative_hexes.push_back(all_negative);
     out.hexes[h] = hx;
   }
   if (report.unused_vertices_dropped > 0)
     report.warnings.push_back(std::to_string(report.unused_vertices_dropped) + " unused vertices dropped");
-  if (report.reoriented_hexes > 0)
-    report.warnings.push_back(std::to_string(report.reoriented_hexes) +
-                              " hexes with all corners negative were reoriented");
   return out;
+}
+
+void reorient(Hex& h) {
+  Hex r;
+  for (int c = 0; c < 8; ++c) r[c] = h[internal::reorient_permutation[c]];
+  h = r;
+}
+
+std::string mirrored_message(std::size_t h, const std::string& why) {
+  return "hex " + std::to_string(h) + ": all eight corner Jacobians are negative and " + why +
+         ": wrong vertex ordering (mirrored; the option to reorient inverted hexes fixes it)";
+}
+
+/// Pairs the faces and settles orientation. A hex with all eight corners
+/// negative is *mis-ordered* (mirrored) when a neighbour that is not
+/// all-negative sees a shared face with the same orientation, or when its
+/// whole connected component is all-negative; otherwise it is a genuinely
+/// inverted (tangled) element of a consistently ordered mesh and is kept, as
+/// the untangling stages need it. Mis-ordered hexes are refused, or
+/// reoriented on request. Two neighbours with the same face orientation and
+/// no all-negative culprit are refused.
+std::vector<std::int64_t> pair_and_orient(Hex_mesh_data& d, std::vector<bool>& neg, const Build_options& options,
+                                          Build_report& report) {
+  std::vector<internal::Orientation_conflict> conflicts;
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<std::int64_t> partner = internal::pair_faces(d.hexes, report.interior_faces, conflicts);
+    std::vector<std::size_t> flip;
+    for (const auto& c : conflicts) {
+      const bool na = neg[c.hex_a], nb = neg[c.hex_b];
+      if (na == nb) {
+        report.element = static_cast<Index>(c.hex_b);
+        throw Input_error("hex " + std::to_string(c.hex_b) + ": face " + internal::face_text(c.face) +
+                          " has the same orientation as in its neighbour hex " + std::to_string(c.hex_a) +
+                          ": inconsistent vertex ordering (one of them is mirrored)");
+      }
+      const std::size_t bad = na ? c.hex_a : c.hex_b;
+      if (!options.reorient_inverted_hexes) {
+        report.element = static_cast<Index>(bad);
+        throw Input_error(mirrored_message(bad, "its face " + internal::face_text(c.face) +
+                                                    " is oriented as in its neighbour hex " +
+                                                    std::to_string(na ? c.hex_b : c.hex_a)));
+      }
+      flip.push_back(bad);
+    }
+    if (flip.empty()) {
+      // Components (through shared faces) made only of all-negative hexes are mirrored as a whole.
+      std::vector<int> comp(d.hexes.size(), -1);
+      std::vector<std::size_t> stack, members;
+      for (std::size_t h = 0; h < d.hexes.size(); ++h) {
+        if (comp[h] >= 0) continue;
+        bool all = true;
+        members.clear();
+        stack.assign(1, h);
+        comp[h] = 1;
+        while (!stack.empty()) {
+          const std::size_t x = stack.back();
+          stack.pop_back();
+          members.push_back(x);
+          all = all && neg[x];
+          for (int f = 0; f < 6; ++f) {
+            const std::int64_t g = partner[6 * x + static_cast<std::size_t>(f)];
+            if (g >= 0 && comp[static_cast<std::size_t>(g) / 6] < 0) {
+              comp[static_cast<std::size_t>(g) / 6] = 1;
+              stack.push_back(static_cast<std::size_t>(g) / 6);
+            }
+          }
+        }
+        if (!all) continue;
+        const std::size_t first = *std::min_element(members.begin(), members.end());
+        if (!options.reorient_inverted_hexes) {
+          report.element = static_cast<Index>(first);
+          throw Input_error(mirrored_message(first, members.size() == 1
+                                                        ? std::string("it has no neighbour")
+                                                        : "so are all " + std::to_string(members.size()) +
+                                                              " hexes of its connected component"));
+        }
+        flip.insert(flip.end(), members.begin(), members.end());
+      }
+    }
+    if (flip.empty()) return partner;
+    std::sort(flip.begin(), flip.end());
+    flip.erase(std::unique(flip.begin(), flip.end()), flip.end());
+    for (std::size_t h : flip) { reorient(d.hexes[h]); neg[h] = false; }
+    report.reoriented_hexes += flip.size();
+  }
+  throw Input_error("the hexes could not be oriented consistently");
 }
 
 } // namespace
@@ -235,8 +314,12 @@ Build_report build_segmented_hex_mesh(const Hex_mesh_data& data, Segmented_hex_m
   Build_report report;
   mesh.clear();
   try {
-    const Hex_mesh_data d = validated(data, options, report);
-    const std::vector<std::int64_t> partner = internal::pair_faces(d.hexes, report);
+    std::vector<bool> negative;
+    Hex_mesh_data d = validated(data, report, negative);
+    const std::vector<std::int64_t> partner = pair_and_orient(d, negative, options, report);
+    if (report.reoriented_hexes > 0)
+      report.warnings.push_back(std::to_string(report.reoriented_hexes) +
+                                " mirrored hexes (all corners negative) were reoriented");
 
     Lcc& lcc = mesh.lcc();
     auto& verts = internal::Mesh_access::vertices(mesh);

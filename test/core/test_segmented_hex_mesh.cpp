@@ -2,6 +2,7 @@
 
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/generators.h>
+#include <hexflow/quality.h>
 #include <hexflow/internal/hex_ordering.h>
 #include <hexflow/internal/lcc_hex_darts.h>
 
@@ -176,6 +177,52 @@ TEST_CASE("build: a mirrored hex is refused, or reoriented on request", "[core]"
   CHECK(r.warnings.size() == 1);
   CHECK(mesh.lcc().is_valid());
   CHECK(r.interior_faces == 1);
+}
+
+TEST_CASE("build: a mirrored hex without neighbours, or a mirrored component, is mis-ordered", "[core]") {
+  Segmented_hex_mesh mesh;
+  Hex_mesh_data one = unit_hex();
+  std::swap(one.hexes[0][0], one.hexes[0][4]);
+  std::swap(one.hexes[0][1], one.hexes[0][5]);
+  std::swap(one.hexes[0][2], one.hexes[0][6]);
+  std::swap(one.hexes[0][3], one.hexes[0][7]);
+  Build_report r = build_segmented_hex_mesh(one, mesh);
+  CHECK(r.status == Status::invalid_input);
+  CHECK_THAT(r.message, Catch::Contains("hex 0") && Catch::Contains("no neighbour"));
+
+  Hex_mesh_data grid = make_grid(3, 2, 2, [](const Point_3d&, Index, Index, Index) { return 0; });
+  for (Hex& h : grid.hexes) { std::swap(h[1], h[3]); std::swap(h[5], h[7]); }
+  r = build_segmented_hex_mesh(grid, mesh);
+  CHECK(r.status == Status::invalid_input);
+  CHECK_THAT(r.message, Catch::Contains("all 12 hexes of its connected component"));
+  Build_options o;
+  o.reorient_inverted_hexes = true;
+  r = build_segmented_hex_mesh(grid, mesh, o);
+  REQUIRE(r.ok());
+  CHECK(r.reoriented_hexes == 12);
+  CHECK(mesh.lcc().is_valid());
+  for (const Hex& h : to_hex_mesh_data(mesh).hexes) {
+    std::array<Point_3d, 8> x;
+    for (int c = 0; c < 8; ++c) x[c] = grid.points[static_cast<std::size_t>(h[c])];
+    for (double j : hex_corner_metrics(x).jacobian) CHECK(j > 0);
+  }
+}
+
+TEST_CASE("build: a genuinely inverted hex of a consistent mesh is kept (input of the untangler)", "[core]") {
+  // 3x3x3 grid; the centre hex's bottom and top vertices swap places: it is
+  // turned inside out (all 8 corners negative) but ordered like its neighbours.
+  Hex_mesh_data g = make_grid(3, 3, 3, [](const Point_3d&, Index, Index, Index) { return 0; });
+  const Hex centre = g.hexes[13];
+  for (int c = 0; c < 4; ++c) std::swap(g.points[static_cast<std::size_t>(centre[c])][2], g.points[static_cast<std::size_t>(centre[c + 4])][2]);
+  std::array<Point_3d, 8> x;
+  for (int c = 0; c < 8; ++c) x[c] = g.points[static_cast<std::size_t>(centre[c])];
+  for (double j : hex_corner_metrics(x).jacobian) REQUIRE(j < 0);
+  Segmented_hex_mesh mesh;
+  const Build_report r = build_segmented_hex_mesh(g, mesh);
+  REQUIRE(r.ok());
+  CHECK(r.reoriented_hexes == 0);
+  CHECK(mesh.lcc().is_valid());
+  CHECK(to_hex_mesh_data(mesh).hexes[13] == centre);
 }
 
 TEST_CASE("build: 1000 hexes at scale 1e-8 and 1e8 sew the same way", "[core]") {

@@ -1,0 +1,144 @@
+// The command line as a user meets it: exit codes, messages, outputs.
+
+#include <catch2/catch.hpp>
+
+#include <hexflow/IO/read_hex_mesh.h>
+#include <hexflow/IO/write_hex_mesh.h>
+#include <hexflow/generators.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code;
+  std::string out, err;
+};
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("hexflow_test_cli_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Run run_cli(const std::string& args) {
+  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
+  const std::string cmd = std::string(HEXFLOW_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+std::string write_cube(const std::string& name) {
+  hexflow::Hex_mesh_data m = hexflow::make_eight_material_cube(4);
+  const fs::path p = scratch() / name;
+  REQUIRE(hexflow::write_hex_mesh(p.string(), m).ok());
+  return p.string();
+}
+
+} // namespace
+
+TEST_CASE("cli: stats prints the paper's tables and exits 0", "[cli]") {
+  const std::string f = write_cube("cube.vtk");
+  const Run r = run_cli("stats " + f);
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("Table 3") && Catch::Contains("Table 2") && Catch::Contains("material 7"));
+  CHECK_THAT(r.out, Catch::Contains("36 patches, 54 curves"));
+}
+
+TEST_CASE("cli: stats --json carries the documented keys with the right values", "[cli]") {
+  const std::string f = write_cube("cube.msh");
+  const Run r = run_cli("stats " + f + " --json");
+  REQUIRE(r.code == 0);
+  for (const char* key : {"\"vertices\": 125", "\"hexes\": 64", "\"materials\"", "\"scaled_jacobian\"",
+                          "\"negative_corners\": 0", "\"bins\"", "\"condition\"", "\"volume_by_material\"",
+                          "\"patches\": 36", "\"curves\": 54", "\"fixed_vertices\": 27", "\"vertex_classes\"",
+                          "\"interior\": 8", "\"per_material\""})
+    CHECK_THAT(r.out, Catch::Contains(key));
+}
+
+TEST_CASE("cli: the embedded default runs without a file", "[cli]") {
+  const Run r = run_cli("stats");
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("embedded default") && Catch::Contains("4096 hexahedra"));
+}
+
+TEST_CASE("cli: bad input exits 1 with the file and line named", "[cli]") {
+  CHECK(run_cli("stats " + (scratch() / "missing.vtk").string()).code == 1);
+  const fs::path bad = scratch() / "truncated.vtk";
+  {
+    std::ofstream o(bad);
+    o << "# vtk DataFile Version 3.0\nbroken\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 double\n0 0 0\n1 0 0\n";
+  }
+  const Run r = run_cli("stats " + bad.string());
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("truncated.vtk:"));
+  const fs::path nonconf = scratch() / "three.vtk";
+  {
+    // Three hexes sharing one face.
+    hexflow::Hex_mesh_data m = hexflow::make_grid(1, 1, 2, [](const hexflow::Point_3d&, hexflow::Index, hexflow::Index, hexflow::Index) { return 0; });
+    hexflow::Hex third = m.hexes[1];
+    for (int c = 0; c < 4; ++c) {
+      hexflow::Point_3d p = m.points[static_cast<std::size_t>(m.hexes[1][4 + c])];
+      p[2] += 3;
+      m.points.push_back(p);
+      third[4 + c] = static_cast<hexflow::Index>(m.points.size() - 1);
+    }
+    m.hexes.push_back(third);
+    m.materials.push_back(0);
+    REQUIRE(hexflow::write_hex_mesh(nonconf.string(), m).ok());
+  }
+  const Run n = run_cli("stats " + nonconf.string());
+  CHECK(n.code == 1);
+  CHECK_THAT(n.err, Catch::Contains("hex 2") && Catch::Contains("non-conforming"));
+}
+
+TEST_CASE("cli: usage errors exit 2", "[cli]") {
+  CHECK(run_cli("").code == 2);
+  CHECK(run_cli("frobnicate").code == 2);
+  CHECK(run_cli("stats --no-such-option").code == 2);
+  CHECK(run_cli("boundary").code == 2);  // no -o
+  CHECK(run_cli("stats --feature-angle abc").code == 2);
+  CHECK(run_cli("--help").code == 0);
+}
+
+TEST_CASE("cli: boundary writes patches, curves and vertex classes for ParaView", "[cli]") {
+  const std::string f = write_cube("cube.mesh");
+  const fs::path out = scratch() / "boundary.vtk";
+  const Run r = run_cli("boundary " + f + " -o " + out.string());
+  REQUIRE(r.code == 0);
+  const std::string vtk = slurp(out);
+  CHECK_THAT(vtk, Catch::Contains("patch_id") && Catch::Contains("curve_id") && Catch::Contains("vertex_class"));
+  // 4^3 cube: 96 + 48 quads, 54 curves of 2 edges, 27 fixed vertices.
+  CHECK_THAT(vtk, Catch::Contains("CELL_TYPES " + std::to_string(96 + 48 + 54 * 2 + 27)));
+  // A failed write leaves nothing behind.
+  const Run bad = run_cli("boundary " + f + " -o " + (scratch() / "no" / "such" / "dir.vtk").string());
+  CHECK(bad.code == 1);
+  CHECK(!fs::exists(scratch() / "no"));
+}
+
+TEST_CASE("cli: generate writes meshes that read back", "[cli]") {
+  const fs::path out = scratch() / "poly.vtk";
+  REQUIRE(run_cli("generate voronoi --n 6 --grains 3 --seed 2 --perturb 0.2 -o " + out.string()).code == 0);
+  hexflow::Hex_mesh_data m;
+  REQUIRE(hexflow::read_hex_mesh(out.string(), m).ok());
+  CHECK(m.hexes.size() == 216);
+  CHECK(run_cli("generate cube --n 3 -o " + out.string()).code == 2);  // odd n
+}
