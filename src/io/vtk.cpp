@@ -473,7 +473,7 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
       for (std::int64_t c = 0; c < a; ++c) {
         const std::int64_t k = load_big_endian<std::int32_t>(p);
         p += 4;
-        if (k < 0 || used + 1 + k > b)
+        if (k < 0 || k > b || used + 1 + k + (a - c - 1) > b)  // each later cell needs its count
           tok_.fail("cell " + std::to_string(c) + ": vertex count " + std::to_string(k) +
                     " overruns the CELLS size " + std::to_string(b) + " (binary)");
         std::int64_t& o = offsets_[static_cast<std::size_t>(c) + 1];
@@ -490,7 +490,7 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
         const std::int64_t k = tok_.next_int([&] {
           return "the vertex count of cell " + std::to_string(c) + " (CELLS " + std::to_string(a) + ")";
         });
-        if (k < 0 || used + 1 + k > b)
+        if (k < 0 || k > b || used + 1 + k + (a - c - 1) > b)  // each later cell needs its count
           tok_.fail("cell " + std::to_string(c) + ": vertex count " + std::to_string(k) +
                     " overruns the CELLS size " + std::to_string(b));
         std::int64_t& o = offsets_[static_cast<std::size_t>(c) + 1];
