@@ -23,8 +23,8 @@ void check_mesh_for_writing(const Hex_mesh_data& mesh) {
       if (!std::isfinite(x)) throw Input_error("vertex " + std::to_string(p) + ": coordinate is not finite");
 }
 
-void check_vertex_index(const Tokenizer& tok, Index v, std::size_t number_of_vertices,
-                        std::int64_t element, const char* element_kind) {
+void check_vertex_index(const Tokenizer& tok, Index v, std::size_t number_of_vertices, std::int64_t element,
+                        const char* element_kind) {
   if (v < 0 || static_cast<std::uint64_t>(v) >= number_of_vertices)
     tok.fail(std::string(element_kind) + " " + std::to_string(element) + ": vertex index " +
              std::to_string(v) + " out of range [0, " + std::to_string(number_of_vertices) + ")");
@@ -54,14 +54,18 @@ std::string skipped_cells_warning(const std::unordered_map<int, std::int64_t>& c
                                   const char* type_kind) {
   std::map<int, std::int64_t> sorted(counts.begin(), counts.end());
   std::vector<std::pair<std::string, std::int64_t>> named;
-  for (const auto& [type, n] : sorted) named.emplace_back("of " + std::string(type_kind) + " " + std::to_string(type), n);
+  for (const auto& [type, n] : sorted)
+    named.emplace_back("of " + std::string(type_kind) + " " + std::to_string(type), n);
   return skipped_cells_warning(named);
 }
 
 bool Tag_map::insert(std::int64_t tag, Index index) {
   if (tag >= 0 && tag < dense_limit_) {
     const std::size_t t = static_cast<std::size_t>(tag);
-    if (t >= dense_.size()) dense_.resize(std::max(t + 1, std::min<std::size_t>(2 * dense_.size(), static_cast<std::size_t>(dense_limit_))), -1);
+    if (t >= dense_.size())
+      dense_.resize(
+          std::max(t + 1, std::min<std::size_t>(2 * dense_.size(), static_cast<std::size_t>(dense_limit_))),
+          -1);
     if (dense_[t] != -1) return false;
     dense_[t] = index;
     return true;

@@ -22,7 +22,7 @@ constexpr std::string_view material_name_prefix = "hexflow:material=";
 constexpr int gmsh_hexahedron = 5;
 
 struct Gmsh_type {
-  int nodes = 0;  ///< 0: unknown type
+  int nodes = 0; ///< 0: unknown type
   int dim = 0;
   const char* name = "";
 };
@@ -95,8 +95,8 @@ private:
   int major_ = 0;
   bool nodes_seen_ = false, elements_seen_ = false;
   Tag_map nodes_{0};
-  std::unordered_map<std::int64_t, std::int64_t> volume_physical_;  // 4.1: volume entity -> first physical tag
-  std::unordered_map<std::int64_t, int> named_material_;            // physical tag -> material, from names
+  std::unordered_map<std::int64_t, std::int64_t> volume_physical_; // 4.1: volume entity -> first physical tag
+  std::unordered_map<std::int64_t, int> named_material_;           // physical tag -> material, from names
   std::vector<std::int64_t> element_tags_;
   std::vector<char> material_is_physical_;
   std::unordered_map<int, std::int64_t> skipped_;
@@ -139,7 +139,8 @@ void Gmsh_reader::read() {
 
 void Gmsh_reader::read_format() {
   const std::string_view first = tok_.next("$MeshFormat");
-  if (first == "$NOD" || first == "$NOE") tok_.fail("Gmsh MSH 1 files are not supported (use MSH 2.2 or 4.1)");
+  if (first == "$NOD" || first == "$NOE")
+    tok_.fail("Gmsh MSH 1 files are not supported (use MSH 2.2 or 4.1)");
   if (first != "$MeshFormat") tok_.fail_expected(first, "$MeshFormat");
   const std::string_view version = tok_.next("the MSH version");
   const std::int64_t file_type = tok_.next_int("the MSH file type (0: ASCII)");
@@ -175,14 +176,11 @@ void Gmsh_reader::read_physical_names() {
   for (std::int64_t i = 0; i < n; ++i) {
     const std::int64_t dim = tok_.next_int("the dimension of a physical name");
     const std::int64_t tag = tok_.next_int("the tag of a physical name");
-    std::string_view name = tok_.rest_of_line();
-    while (!name.empty() && (name.front() == ' ' || name.front() == '\t')) name.remove_prefix(1);
-    while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
+    std::string_view name = trim(tok_.rest_of_line());
     if (name.size() >= 2 && name.front() == '"' && name.back() == '"') name = name.substr(1, name.size() - 2);
     if (dim == 3 && name.substr(0, material_name_prefix.size()) == material_name_prefix) {
       std::int64_t m;
-      if (parse_int(name.substr(material_name_prefix.size()), m))
-        named_material_[tag] = to_material(tok_, m);
+      if (parse_int(name.substr(material_name_prefix.size()), m)) named_material_[tag] = to_material(tok_, m);
     }
   }
   end_of("$EndPhysicalNames", " (more names than announced?)");
@@ -191,10 +189,13 @@ void Gmsh_reader::read_physical_names() {
 void Gmsh_reader::read_entities() {
   std::int64_t counts[4];
   static const char* const kinds[4] = {"point", "curve", "surface", "volume"};
-  for (int d = 0; d < 4; ++d) counts[d] = tok_.next_count(std::string("number of ") + kinds[d] + " entities", 8);
+  for (int d = 0; d < 4; ++d)
+    counts[d] = tok_.next_count(std::string("number of ") + kinds[d] + " entities", 8);
   for (int d = 0; d < 4; ++d)
     for (std::int64_t i = 0; i < counts[d]; ++i) {
-      auto what = [&] { return std::string("the ") + kinds[d] + " entity " + std::to_string(i) + " ($Entities)"; };
+      auto what = [&] {
+        return std::string("the ") + kinds[d] + " entity " + std::to_string(i) + " ($Entities)";
+      };
       const std::int64_t tag = tok_.next_int(what);
       for (int k = 0; k < (d == 0 ? 3 : 6); ++k) tok_.next_real(what);
       const std::int64_t nphys = tok_.next_count("number of physical tags", 2);
@@ -215,7 +216,8 @@ void Gmsh_reader::read_nodes_2() {
   nodes_ = Tag_map(n);
   mesh_.points.resize(static_cast<std::size_t>(n));
   for (std::int64_t i = 0; i < n; ++i) {
-    const std::int64_t tag = tok_.next_int([&] { return "the tag of node " + std::to_string(i) + " ($Nodes " + std::to_string(n) + ")"; });
+    const std::int64_t tag = tok_.next_int(
+        [&] { return "the tag of node " + std::to_string(i) + " ($Nodes " + std::to_string(n) + ")"; });
     if (!nodes_.insert(tag, i)) tok_.fail("node tag " + std::to_string(tag) + " appears twice");
     for (std::size_t k = 0; k < 3; ++k)
       mesh_.points[static_cast<std::size_t>(i)][k] =
@@ -233,7 +235,9 @@ void Gmsh_reader::read_nodes_4() {
   mesh_.points.resize(static_cast<std::size_t>(n));
   std::int64_t done = 0;
   for (std::int64_t b = 0; b < blocks; ++b) {
-    auto what = [&] { return "the header of node block " + std::to_string(b) + " (of " + std::to_string(blocks) + ")"; };
+    auto what = [&] {
+      return "the header of node block " + std::to_string(b) + " (of " + std::to_string(blocks) + ")";
+    };
     const std::int64_t dim = tok_.next_int(what);
     tok_.next_int(what);
     const std::int64_t parametric = tok_.next_int(what);
@@ -255,7 +259,8 @@ void Gmsh_reader::read_nodes_4() {
     done += count;
   }
   if (done != n)
-    tok_.fail("the node blocks hold " + std::to_string(done) + " nodes, the $Nodes header announced " + std::to_string(n));
+    tok_.fail("the node blocks hold " + std::to_string(done) + " nodes, the $Nodes header announced " +
+              std::to_string(n));
   end_of("$EndNodes", " after " + std::to_string(blocks) + " node blocks (more blocks than announced?)");
 }
 
@@ -272,9 +277,12 @@ Gmsh_type Gmsh_reader::element_type(std::int64_t t, const D& element) {
 void Gmsh_reader::add_hex(std::int64_t element_tag, std::int64_t material, bool physical) {
   Hex h;
   for (std::size_t j = 0; j < 8; ++j) {
-    const std::int64_t node = tok_.next_int([&] { return "node " + std::to_string(j) + " of element " + std::to_string(element_tag); });
+    const std::int64_t node = tok_.next_int(
+        [&] { return "node " + std::to_string(j) + " of element " + std::to_string(element_tag); });
     const Index v = nodes_.find(node);
-    if (v < 0) tok_.fail("element " + std::to_string(element_tag) + ": node tag " + std::to_string(node) + " does not exist");
+    if (v < 0)
+      tok_.fail("element " + std::to_string(element_tag) + ": node tag " + std::to_string(node) +
+                " does not exist");
     h[static_cast<std::size_t>(gmsh_from_vtk[j])] = v;
   }
   mesh_.hexes.push_back(h);
@@ -287,7 +295,8 @@ void Gmsh_reader::read_elements_2() {
   const std::int64_t n = tok_.next_count("$Elements count", 8);
   mesh_.hexes.reserve(static_cast<std::size_t>(n));
   for (std::int64_t e = 0; e < n; ++e) {
-    const std::int64_t tag = tok_.next_int([&] { return "the tag of element " + std::to_string(e) + " ($Elements " + std::to_string(n) + ")"; });
+    const std::int64_t tag = tok_.next_int(
+        [&] { return "the tag of element " + std::to_string(e) + " ($Elements " + std::to_string(n) + ")"; });
     const std::int64_t t = tok_.next_int([&] { return "the type of element " + std::to_string(tag); });
     const Gmsh_type type = element_type(t, [&] { return "element " + std::to_string(tag); });
     const std::int64_t ntags = tok_.next_count("number of element tags", 2);
@@ -301,7 +310,8 @@ void Gmsh_reader::read_elements_2() {
       add_hex(tag, physical != 0 ? physical : elementary, physical != 0);
     } else {
       ++skipped_[static_cast<int>(t)];
-      for (int k = 0; k < type.nodes; ++k) tok_.next_int([&] { return "a node of element " + std::to_string(tag); });
+      for (int k = 0; k < type.nodes; ++k)
+        tok_.next_int([&] { return "a node of element " + std::to_string(tag); });
     }
   }
   end_of("$EndElements", " after " + std::to_string(n) + " elements (more elements than the count?)");
@@ -315,14 +325,16 @@ void Gmsh_reader::read_elements_4() {
   mesh_.hexes.reserve(static_cast<std::size_t>(n));
   std::int64_t done = 0;
   for (std::int64_t b = 0; b < blocks; ++b) {
-    auto what = [&] { return "the header of element block " + std::to_string(b) + " (of " + std::to_string(blocks) + ")"; };
+    auto what = [&] {
+      return "the header of element block " + std::to_string(b) + " (of " + std::to_string(blocks) + ")";
+    };
     tok_.next_int(what);
     const std::int64_t entity = tok_.next_int(what);
     const std::int64_t t = tok_.next_int(what);
     const std::int64_t count = tok_.next_count("element block size", 8);
     if (done + count > n)
-      tok_.fail("element block " + std::to_string(b) + " brings the element count past the " + std::to_string(n) +
-                " of the $Elements header");
+      tok_.fail("element block " + std::to_string(b) + " brings the element count past the " +
+                std::to_string(n) + " of the $Elements header");
     const Gmsh_type type = element_type(
         t, [&] { return "element block " + std::to_string(b) + " (entity " + std::to_string(entity) + ")"; });
     if (type.dim == 3) {
@@ -330,7 +342,8 @@ void Gmsh_reader::read_elements_4() {
       const bool physical = it != volume_physical_.end();
       const std::int64_t material = physical ? it->second : entity;
       for (std::int64_t j = 0; j < count; ++j)
-        add_hex(tok_.next_int([&] { return "an element tag of element block " + std::to_string(b); }), material, physical);
+        add_hex(tok_.next_int([&] { return "an element tag of element block " + std::to_string(b); }),
+                material, physical);
     } else {
       skipped_[static_cast<int>(t)] += count;
       for (std::int64_t j = 0; j < count * (1 + type.nodes); ++j)
@@ -339,9 +352,10 @@ void Gmsh_reader::read_elements_4() {
     done += count;
   }
   if (done != n)
-    tok_.fail("the element blocks hold " + std::to_string(done) + " elements, the $Elements header announced " +
-              std::to_string(n));
-  end_of("$EndElements", " after " + std::to_string(blocks) + " element blocks (more blocks than announced?)");
+    tok_.fail("the element blocks hold " + std::to_string(done) +
+              " elements, the $Elements header announced " + std::to_string(n));
+  end_of("$EndElements",
+         " after " + std::to_string(blocks) + " element blocks (more blocks than announced?)");
 }
 
 /// The materials in increasing order and the shift s making every tag m + s >= 1.
@@ -349,7 +363,8 @@ void material_tags(const Hex_mesh_data& mesh, std::vector<int>& materials, std::
   materials = mesh.materials;
   std::sort(materials.begin(), materials.end());
   materials.erase(std::unique(materials.begin(), materials.end()), materials.end());
-  shift = (materials.empty() || materials.front() >= 1) ? 0 : 1 - static_cast<std::int64_t>(materials.front());
+  shift =
+      (materials.empty() || materials.front() >= 1) ? 0 : 1 - static_cast<std::int64_t>(materials.front());
 }
 
 void write_physical_names(Output& out, const std::vector<int>& materials, std::int64_t shift) {

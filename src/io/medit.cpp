@@ -13,7 +13,7 @@ enum class Kind { skip, lower, volume };
 
 struct Section_info {
   const char* name;
-  int values;  ///< numbers per record
+  int values; ///< numbers per record
   Kind kind;
 };
 
@@ -97,13 +97,13 @@ void read_medit(Tokenizer& tok, Hex_mesh_data& mesh, Warnings& warnings) {
         Hex& h = mesh.hexes[first + static_cast<std::size_t>(i)];
         for (std::size_t j = 0; j < 8; ++j) {
           const std::int64_t v = tok.next_int([&] {
-            return "vertex " + std::to_string(j + 1) + " of hexahedron " + std::to_string(i + 1) + " (Hexahedra " +
-                   std::to_string(n) + ")";
+            return "vertex " + std::to_string(j + 1) + " of hexahedron " + std::to_string(i + 1) +
+                   " (Hexahedra " + std::to_string(n) + ")";
           });
           // MEDIT numbers vertices from 1.
           if (v < 1 || static_cast<std::uint64_t>(v) > nv)
-            tok.fail("hexahedron " + std::to_string(i + 1) + ": vertex " + std::to_string(v) + " out of range [1, " +
-                     std::to_string(nv) + "]");
+            tok.fail("hexahedron " + std::to_string(i + 1) + ": vertex " + std::to_string(v) +
+                     " out of range [1, " + std::to_string(nv) + "]");
           h[j] = v - 1;
         }
         mesh.materials[first + static_cast<std::size_t>(i)] =
@@ -120,24 +120,20 @@ void read_medit(Tokenizer& tok, Hex_mesh_data& mesh, Warnings& warnings) {
       const Section_info* info = nullptr;
       for (const Section_info& s : sections)
         if (iequals(kw, s.name)) info = &s;
-      if (info == nullptr && !starts_like_keyword(kw)) {
-        double d;
-        if (parse_real(kw, d))
-          tok.fail("found the number " + quoted(kw) +
-                   " where a MEDIT keyword was expected (more records than the last count announced?)");
-        tok.fail("expected a MEDIT keyword, found " + quoted(kw));
-      }
+      if (info == nullptr && !starts_like_keyword(kw)) tok.fail_not_keyword(kw, "a MEDIT keyword");
       if (info != nullptr && info->kind == Kind::volume)
         tok.fail(std::string(info->name) + " are not supported: only hexahedral meshes are read");
       const std::string name = info ? info->name : std::string(kw);
-      const std::int64_t n = tok.next_count(name + " count", info ? 2 * static_cast<std::size_t>(info->values) : 2);
+      const std::int64_t n =
+          tok.next_count(name + " count", info ? 2 * static_cast<std::size_t>(info->values) : 2);
       if (info != nullptr) {
         for (std::int64_t i = 0; i < n * info->values; ++i) {
-          const std::string_view t = tok.next([&] { return "a value of " + name + " record " + std::to_string(i / info->values + 1); });
+          const std::string_view t = tok.next(
+              [&] { return "a value of " + name + " record " + std::to_string(i / info->values + 1); });
           double d;
           if (!parse_real(t, d))
-            tok.fail_expected(t, "a number in " + name + " record " + std::to_string(i / info->values + 1) + " (" +
-                                     name + " " + std::to_string(n) + ")");
+            tok.fail_expected(t, "a number in " + name + " record " + std::to_string(i / info->values + 1) +
+                                     " (" + name + " " + std::to_string(n) + ")");
         }
         if (info->kind == Kind::lower) skipped.emplace_back(name, n);
       } else {

@@ -9,8 +9,8 @@ namespace {
 
 // MFEM geometry types (mesh/geom.hpp): vertex count and name.
 constexpr int geometry_vertices[8] = {1, 2, 3, 4, 4, 8, 6, 5};
-constexpr const char* geometry_names[8] = {"points", "segments", "triangles", "squares",
-                                           "a tetrahedron", "a cube", "a prism", "a pyramid"};
+constexpr const char* geometry_names[8] = {"points",        "segments", "triangles", "squares",
+                                           "a tetrahedron", "a cube",   "a prism",   "a pyramid"};
 constexpr int mfem_cube = 5;
 
 int geometry_of(Tokenizer& tok, std::int64_t g) {
@@ -22,11 +22,10 @@ int geometry_of(Tokenizer& tok, std::int64_t g) {
 
 void read_mfem(Tokenizer& tok, Hex_mesh_data& mesh, Warnings& warnings) {
   tok.expect("MFEM");
-  std::string_view header = tok.rest_of_line();
-  while (!header.empty() && (header.front() == ' ' || header.front() == '\t')) header.remove_prefix(1);
-  while (!header.empty() && (header.back() == ' ' || header.back() == '\t')) header.remove_suffix(1);
+  const std::string_view header = trim(tok.rest_of_line());
   if (!(header == "mesh v1.0" || header == "mesh v1.1" || header == "mesh v1.2" || header == "mesh v1.3"))
-    tok.fail("unsupported MFEM format 'MFEM " + std::string(header) + "' (expected 'MFEM mesh v1.0' to 'v1.3')");
+    tok.fail("unsupported MFEM format 'MFEM " + std::string(header) +
+             "' (expected 'MFEM mesh v1.0' to 'v1.3')");
 
   bool dimension_seen = false, elements_seen = false, vertices_seen = false;
   // Vertices come last: indices are checked at the end, located by these.
@@ -53,11 +52,13 @@ void read_mfem(Tokenizer& tok, Hex_mesh_data& mesh, Warnings& warnings) {
           return "the attribute of element " + std::to_string(e) + " (elements " + std::to_string(n) + ")";
         });
         const long line = tok.line();
-        const int g = geometry_of(tok, tok.next_int([&] { return "the geometry of element " + std::to_string(e); }));
+        const int g =
+            geometry_of(tok, tok.next_int([&] { return "the geometry of element " + std::to_string(e); }));
         if (g == mfem_cube) {
           Hex h;
           for (std::size_t j = 0; j < 8; ++j)
-            h[j] = tok.next_int([&] { return "vertex " + std::to_string(j) + " of element " + std::to_string(e); });
+            h[j] = tok.next_int(
+                [&] { return "vertex " + std::to_string(j) + " of element " + std::to_string(e); });
           mesh.hexes.push_back(h);
           mesh.materials.push_back(to_material(tok, attribute));
           hex_lines.push_back(line);
@@ -75,9 +76,11 @@ void read_mfem(Tokenizer& tok, Hex_mesh_data& mesh, Warnings& warnings) {
       const std::int64_t n = tok.next_count("boundary count", 6);
       for (std::int64_t b = 0; b < n; ++b) {
         tok.next_int([&] {
-          return "the attribute of boundary element " + std::to_string(b) + " (boundary " + std::to_string(n) + ")";
+          return "the attribute of boundary element " + std::to_string(b) + " (boundary " +
+                 std::to_string(n) + ")";
         });
-        const int g = geometry_of(tok, tok.next_int([&] { return "the geometry of boundary element " + std::to_string(b); }));
+        const int g = geometry_of(
+            tok, tok.next_int([&] { return "the geometry of boundary element " + std::to_string(b); }));
         for (int j = 0; j < geometry_vertices[g]; ++j)
           tok.next_int([&] { return "a vertex of boundary element " + std::to_string(b); });
       }
@@ -111,11 +114,7 @@ void read_mfem(Tokenizer& tok, Hex_mesh_data& mesh, Warnings& warnings) {
     } else if (kw == "mfem_serial_mesh_end" || kw == "mfem_mesh_end") {
       break;
     } else {
-      double d;
-      if (parse_real(kw, d))
-        tok.fail("found the number " + quoted(kw) +
-                 " where an MFEM section was expected (more records than the last count announced?)");
-      tok.fail("unknown MFEM section " + quoted(kw));
+      tok.fail_not_keyword(kw, "an MFEM section");
     }
   }
   if (!elements_seen) tok.fail_at(tok.last_line(), "no elements section");
@@ -124,8 +123,8 @@ void read_mfem(Tokenizer& tok, Hex_mesh_data& mesh, Warnings& warnings) {
   for (std::size_t h = 0; h < mesh.hexes.size(); ++h)
     for (Index v : mesh.hexes[h])
       if (v < 0 || static_cast<std::size_t>(v) >= nv)
-        tok.fail_at(hex_lines[h], "element " + std::to_string(hex_elements[h]) + ": vertex index " + std::to_string(v) +
-                                      " out of range [0, " + std::to_string(nv) + ")");
+        tok.fail_at(hex_lines[h], "element " + std::to_string(hex_elements[h]) + ": vertex index " +
+                                      std::to_string(v) + " out of range [0, " + std::to_string(nv) + ")");
   std::vector<std::pair<std::string, std::int64_t>> named;
   for (int g = 0; g < 4; ++g)
     if (skipped.count(g)) named.emplace_back(geometry_names[g], skipped[g]);

@@ -51,9 +51,7 @@ bool Output::flush() {
 
 namespace {
 
-std::string error_text(int err) {
-  return err != 0 ? std::string(": ") + std::strerror(err) : std::string();
-}
+std::string error_text(int err) { return err != 0 ? std::string(": ") + std::strerror(err) : std::string(); }
 
 IO_report io_failure(const std::string& filename, const std::string& what) {
   IO_report r;
@@ -67,8 +65,8 @@ IO_report io_failure(const std::string& filename, const std::string& what) {
 
 IO_report write_atomically(const std::string& filename, const std::function<void(Output&)>& produce) {
   static std::atomic<unsigned long> counter{0};
-  const std::string temporary = filename + ".tmp." + std::to_string(HEXFLOW_GETPID()) + "." +
-                                std::to_string(counter.fetch_add(1));
+  const std::string temporary =
+      filename + ".tmp." + std::to_string(HEXFLOW_GETPID()) + "." + std::to_string(counter.fetch_add(1));
   errno = 0;
   std::FILE* f = std::fopen(temporary.c_str(), "wb");
   if (f == nullptr) return io_failure(filename, "cannot create " + temporary + error_text(errno));
@@ -78,8 +76,7 @@ IO_report write_atomically(const std::string& filename, const std::function<void
     Output out(f);
     produce(out);
     errno = 0;
-    if (!out.flush() || std::fflush(f) != 0 || std::ferror(f))
-      failure = "write error" + error_text(errno);
+    if (!out.flush() || std::fflush(f) != 0 || std::ferror(f)) failure = "write error" + error_text(errno);
   } catch (const std::bad_alloc&) {
     failure = "out of memory while writing";
   } catch (const std::exception& e) {

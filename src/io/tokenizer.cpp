@@ -64,6 +64,13 @@ std::string quoted(std::string_view token) {
   return s;
 }
 
+std::string_view trim(std::string_view s) {
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (!s.empty() && blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
 Tokenizer::Tokenizer(std::string file, std::string_view text, char comment)
     : file_(std::move(file)),
       begin_(text.data()),
@@ -71,8 +78,8 @@ Tokenizer::Tokenizer(std::string file, std::string_view text, char comment)
       end_(text.data() + text.size()),
       comment_(comment) {
   long newlines = 0;
-  for (const char* p = begin_; (p = static_cast<const char*>(
-                                    std::memchr(p, '\n', static_cast<std::size_t>(end_ - p)))) != nullptr;
+  for (const char* p = begin_;
+       (p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end_ - p)))) != nullptr;
        ++p)
     ++newlines;
   eof_line_ = newlines + ((text.empty() || text.back() == '\n') ? 0 : 1);
@@ -106,14 +113,22 @@ const char* Tokenizer::take_binary(std::size_t nbytes) {
   const char* b = pos_;
   pos_ += nbytes;
   // Keep counting physical lines, so that later messages match an editor's.
-  for (const char* p = b; (p = static_cast<const char*>(
-                               std::memchr(p, '\n', static_cast<std::size_t>(pos_ - p)))) != nullptr;
+  for (const char* p = b;
+       (p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(pos_ - p)))) != nullptr;
        ++p)
     ++line_;
   return b;
 }
 
 void Tokenizer::fail(const std::string& message) const { throw Input_error(file_, token_line_, message); }
+
+void Tokenizer::fail_not_keyword(std::string_view found, const char* expected) const {
+  double number;
+  if (parse_real(found, number))
+    fail("found the number " + quoted(found) + " where " + expected +
+         " was expected (more values than the last count announced?)");
+  fail("expected " + std::string(expected) + ", found " + quoted(found));
+}
 
 void Tokenizer::fail_at(long line, const std::string& message) const {
   throw Input_error(file_, line, message);

@@ -190,12 +190,31 @@ const char* vtk_cell_name(std::int64_t type) {
 /// Cell types of dimension 0, 1 or 2 (linear and higher-order), skipped.
 bool is_lower_dimensional(std::int64_t type) {
   switch (type) {
-    case 0: case 1: case 2: case 3: case 4: case 5: case 6: case 7: case 8: case 9:
-    case 21: case 22: case 23: case 28: case 30: case 34: case 35: case 36:
-    case 68: case 69: case 70: case 75: case 76: case 77:
-      return true;
-    default:
-      return false;
+    case 0:
+    case 1:
+    case 2:
+    case 3:
+    case 4:
+    case 5:
+    case 6:
+    case 7:
+    case 8:
+    case 9:
+    case 21:
+    case 22:
+    case 23:
+    case 28:
+    case 30:
+    case 34:
+    case 35:
+    case 36:
+    case 68:
+    case 69:
+    case 70:
+    case 75:
+    case 76:
+    case 77: return true;
+    default: return false;
   }
 }
 
@@ -205,8 +224,9 @@ constexpr int vtk_voxel = 11;
 constexpr std::array<int, 8> hex_from_voxel = {{0, 1, 3, 2, 4, 5, 7, 6}};
 
 /// Fallback material array names, in priority order (see IO_options).
-constexpr std::array<const char*, 8> fallback_names = {
-    {"MaterialId", "material_id", "Material", "mat", "CellEntityIds", "gmsh:physical", "medit:ref", "block_id"}};
+constexpr std::array<const char*, 8> fallback_names = {{"MaterialId", "material_id", "Material", "mat",
+                                                        "CellEntityIds", "gmsh:physical", "medit:ref",
+                                                        "block_id"}};
 
 class Vtk_reader {
 public:
@@ -251,15 +271,15 @@ private:
   bool cells_seen_ = false;
   bool types_seen_ = false;
   std::int64_t number_of_cells_ = 0;
-  std::vector<std::int64_t> offsets_;     // cells+1, into connectivity_
+  std::vector<std::int64_t> offsets_; // cells+1, into connectivity_
   std::vector<Index> connectivity_;
-  std::vector<std::int64_t> hex_cells_;   // the file cell of each hex
+  std::vector<std::int64_t> hex_cells_; // the file cell of each hex
   long cell_types_line_ = 0;
 
   Section section_ = Section::none;
   std::int64_t section_count_ = 0;
 
-  int best_priority_ = 1000;              // 0: options.material_array, 1..: fallbacks
+  int best_priority_ = 1000; // 0: options.material_array, 1..: fallbacks
   std::string best_name_;
   long best_line_ = 0;
   std::vector<std::int64_t> best_values_; // one per file cell
@@ -286,11 +306,7 @@ void Vtk_reader::read(Hex_mesh_data& mesh) {
     } else if (section_ != Section::none && read_attribute(kw)) {
       // done
     } else {
-      double number;
-      if (parse_real(kw, number))
-        tok_.fail("found the number " + quoted(kw) +
-                  " where a section keyword was expected (more values than the last count announced?)");
-      tok_.fail("unexpected keyword " + quoted(kw));
+      tok_.fail_not_keyword(kw, "a VTK keyword");
     }
   }
   if (!points_seen_) tok_.fail_at(tok_.last_line(), "no POINTS section");
@@ -318,12 +334,11 @@ void Vtk_reader::read_header() {
   if (!istarts_with(first, magic))
     tok_.fail("not a VTK legacy file: the first line must be '# vtk DataFile Version x.y', found " +
               quoted(first));
-  std::string_view version = first.substr(magic.size());
-  while (!version.empty() && (version.front() == ' ' || version.front() == '\t')) version.remove_prefix(1);
+  const std::string_view version = trim(first.substr(magic.size()));
   version5_ = !version.empty() && version.front() >= '5' && version.front() <= '9';
 
   if (tok_.remaining() == 0) tok_.fail_eof("a title line");
-  tok_.rest_of_line();  // title
+  tok_.rest_of_line(); // title
   if (tok_.at_end()) tok_.fail_eof("ASCII or BINARY");
   const std::string_view format = tok_.next("ASCII or BINARY");
   if (iequals(format, "BINARY"))
@@ -353,8 +368,8 @@ void Vtk_reader::for_each_int(std::int64_t n, Vtk_type t, const D& what, F&& f) 
     for (std::int64_t i = 0; i < n; ++i, p += sz) {
       std::int64_t v;
       if (!load_int(p, t, v))
-        tok_.fail(describe(what) + ": value " + std::to_string(i) + " (binary, " + std::to_string(load_real(p, t)) +
-                  ") is not an integer");
+        tok_.fail(describe(what) + ": value " + std::to_string(i) + " (binary, " +
+                  std::to_string(load_real(p, t)) + ") is not an integer");
       f(i, v);
     }
   } else if (is_real(t)) {
@@ -378,8 +393,8 @@ void Vtk_reader::read_ints(std::int64_t n, Vtk_type t, std::vector<std::int64_t>
 
 void Vtk_reader::skip_values(std::int64_t n, Vtk_type t, const char* what) {
   if (binary_) {
-    const std::size_t bytes = t == Vtk_type::bit ? static_cast<std::size_t>((n + 7) / 8)
-                                                 : static_cast<std::size_t>(n) * size_of(t);
+    const std::size_t bytes =
+        t == Vtk_type::bit ? static_cast<std::size_t>((n + 7) / 8) : static_cast<std::size_t>(n) * size_of(t);
     tok_.binary_block(bytes, what);
     return;
   }
@@ -405,7 +420,8 @@ void Vtk_reader::read_points(Hex_mesh_data& mesh) {
     for (std::int64_t i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k, p += sz) {
         const double x = load_real(p, t);
-        if (!std::isfinite(x)) tok_.fail("point " + std::to_string(i) + ": coordinate is not finite (binary)");
+        if (!std::isfinite(x))
+          tok_.fail("point " + std::to_string(i) + ": coordinate is not finite (binary)");
         mesh.points[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] = x;
       }
   } else {
@@ -452,7 +468,7 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
       tok_.fail_at(offsets_line, "the last OFFSETS value " + std::to_string(offsets_.back()) +
                                      " differs from the CONNECTIVITY size " + std::to_string(b));
     connectivity_.resize(static_cast<std::size_t>(b));
-    std::size_t c = 0;  // the cell of connectivity entry j
+    std::size_t c = 0; // the cell of connectivity entry j
     for_each_int(b, tc, "CONNECTIVITY values", [&](std::int64_t j, std::int64_t v) {
       while (offsets_[c + 1] <= j) ++c;
       check_vertex_index(tok_, v, nv, static_cast<std::int64_t>(c), "cell");
@@ -462,18 +478,19 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
     // Legacy: CELLS <n> <size>, then per cell "k i0 .. ik-1".
     tok_.check_count(a, "CELLS count", binary_ ? 4 : 2);
     tok_.check_count(b, "CELLS size", binary_ ? 4 : 2);
-    if (b < a) tok_.fail("CELLS size " + std::to_string(b) + " is smaller than the cell count " + std::to_string(a));
+    if (b < a)
+      tok_.fail("CELLS size " + std::to_string(b) + " is smaller than the cell count " + std::to_string(a));
     number_of_cells_ = a;
     offsets_.resize(static_cast<std::size_t>(a) + 1);
     offsets_[0] = 0;
     connectivity_.resize(static_cast<std::size_t>(b - a));
-    std::int64_t used = 0;  // values consumed, of b
+    std::int64_t used = 0; // values consumed, of b
     if (binary_) {
       const char* p = tok_.binary_block(static_cast<std::size_t>(b) * 4, "CELLS data");
       for (std::int64_t c = 0; c < a; ++c) {
         const std::int64_t k = load_big_endian<std::int32_t>(p);
         p += 4;
-        if (k < 0 || k > b || used + 1 + k + (a - c - 1) > b)  // each later cell needs its count
+        if (k < 0 || k > b || used + 1 + k + (a - c - 1) > b) // each later cell needs its count
           tok_.fail("cell " + std::to_string(c) + ": vertex count " + std::to_string(k) +
                     " overruns the CELLS size " + std::to_string(b) + " (binary)");
         std::int64_t& o = offsets_[static_cast<std::size_t>(c) + 1];
@@ -490,7 +507,7 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
         const std::int64_t k = tok_.next_int([&] {
           return "the vertex count of cell " + std::to_string(c) + " (CELLS " + std::to_string(a) + ")";
         });
-        if (k < 0 || k > b || used + 1 + k + (a - c - 1) > b)  // each later cell needs its count
+        if (k < 0 || k > b || used + 1 + k + (a - c - 1) > b) // each later cell needs its count
           tok_.fail("cell " + std::to_string(c) + ": vertex count " + std::to_string(k) +
                     " overruns the CELLS size " + std::to_string(b));
         std::int64_t& o = offsets_[static_cast<std::size_t>(c) + 1];
@@ -507,8 +524,8 @@ void Vtk_reader::read_cells(const Hex_mesh_data& mesh) {
       }
     }
     if (used != b)
-      tok_.fail_at(header_line, "CELLS size " + std::to_string(b) + " differs from the " + std::to_string(used) +
-                                    " values of its " + std::to_string(a) + " cells");
+      tok_.fail_at(header_line, "CELLS size " + std::to_string(b) + " differs from the " +
+                                    std::to_string(used) + " values of its " + std::to_string(a) + " cells");
   }
   skip_metadata();
 }
@@ -520,8 +537,8 @@ void Vtk_reader::read_cell_types(Hex_mesh_data& mesh) {
   const std::int64_t n = tok_.next_int("the number of cell types");
   cell_types_line_ = tok_.line();
   if (n != number_of_cells_)
-    tok_.fail("CELL_TYPES count " + std::to_string(n) + " differs from the " + std::to_string(number_of_cells_) +
-              " cells of CELLS");
+    tok_.fail("CELL_TYPES count " + std::to_string(n) + " differs from the " +
+              std::to_string(number_of_cells_) + " cells of CELLS");
   std::unordered_map<int, std::int64_t> skipped;
   const char* p = nullptr;
   if (binary_) p = tok_.binary_block(static_cast<std::size_t>(n) * 4, "CELL_TYPES data");
@@ -533,25 +550,27 @@ void Vtk_reader::read_cell_types(Hex_mesh_data& mesh) {
       type = load_big_endian<std::int32_t>(p);
       p += 4;
     } else {
-      type = tok_.next_int([&] { return "the type of cell " + std::to_string(c) + " (CELL_TYPES " + std::to_string(n) + ")"; });
+      type = tok_.next_int([&] {
+        return "the type of cell " + std::to_string(c) + " (CELL_TYPES " + std::to_string(n) + ")";
+      });
     }
     const std::size_t cs = static_cast<std::size_t>(c);
     const std::int64_t k = offsets_[cs + 1] - offsets_[cs];
     if (type == vtk_hexahedron || type == vtk_voxel) {
       if (k != 8)
         tok_.fail("cell " + std::to_string(c) + " is a " + (type == vtk_voxel ? "voxel" : "hexahedron") +
-                  " (VTK type " + std::to_string(type) + ") with " + std::to_string(k) + " vertices instead of 8");
+                  " (VTK type " + std::to_string(type) + ") with " + std::to_string(k) +
+                  " vertices instead of 8");
       const Index* v = connectivity_.data() + offsets_[cs];
       Hex h;
-      for (std::size_t i = 0; i < 8; ++i)
-        h[i] = type == vtk_voxel ? v[hex_from_voxel[i]] : v[i];
+      for (std::size_t i = 0; i < 8; ++i) h[i] = type == vtk_voxel ? v[hex_from_voxel[i]] : v[i];
       mesh.hexes.push_back(h);
       hex_cells_.push_back(c);
     } else if (is_lower_dimensional(type)) {
       ++skipped[static_cast<int>(type)];
     } else {
-      tok_.fail("cell " + std::to_string(c) + " is " + vtk_cell_name(type) + " (VTK type " + std::to_string(type) +
-                "): only hexahedra (12) and voxels (11) are supported");
+      tok_.fail("cell " + std::to_string(c) + " is " + vtk_cell_name(type) + " (VTK type " +
+                std::to_string(type) + "): only hexahedra (12) and voxels (11) are supported");
     }
   }
   const std::string w = skipped_cells_warning(skipped, "VTK type");
@@ -567,12 +586,12 @@ void Vtk_reader::read_section_start(Section s, const Hex_mesh_data& mesh) {
   if (cell) {
     if (!cells_seen_) tok_.fail("CELL_DATA before CELLS");
     if (n != number_of_cells_)
-      tok_.fail("CELL_DATA count " + std::to_string(n) + " differs from the " + std::to_string(number_of_cells_) +
-                " cells of CELLS");
+      tok_.fail("CELL_DATA count " + std::to_string(n) + " differs from the " +
+                std::to_string(number_of_cells_) + " cells of CELLS");
   } else {
     if (n != static_cast<std::int64_t>(mesh.points.size()))
-      tok_.fail("POINT_DATA count " + std::to_string(n) + " differs from the " + std::to_string(mesh.points.size()) +
-                " points of POINTS");
+      tok_.fail("POINT_DATA count " + std::to_string(n) + " differs from the " +
+                std::to_string(mesh.points.size()) + " points of POINTS");
   }
   section_ = s;
   section_count_ = n;
@@ -588,7 +607,9 @@ int Vtk_reader::priority(const std::string& name) const {
 void Vtk_reader::read_array(const std::string& name, std::string_view type_token, std::int64_t ncomp,
                             std::int64_t ntuples, bool in_cell_data, const char* kind) {
   const Vtk_type t = parse_type(type_token);
-  if (ncomp < 1) tok_.fail(std::string(kind) + " '" + name + "': number of components " + std::to_string(ncomp) + " is not positive");
+  if (ncomp < 1)
+    tok_.fail(std::string(kind) + " '" + name + "': number of components " + std::to_string(ncomp) +
+              " is not positive");
   const long line = tok_.line();
   const int prio = in_cell_data ? priority(name) : 1000;
   if (prio < best_priority_) {
@@ -610,7 +631,8 @@ void Vtk_reader::read_array(const std::string& name, std::string_view type_token
     }
   }
   tok_.check_count(ncomp, std::string(kind) + " '" + name + "' components", 1);
-  tok_.check_count(ntuples, std::string(kind) + " '" + name + "' size", static_cast<std::size_t>(ncomp) * min_bytes(t));
+  tok_.check_count(ntuples, std::string(kind) + " '" + name + "' size",
+                   static_cast<std::size_t>(ncomp) * min_bytes(t));
   skip_values(ncomp * ntuples, t, kind);
 }
 
@@ -623,20 +645,22 @@ bool Vtk_reader::read_attribute(std::string_view keyword) {
     std::int64_t ncomp = 1;
     std::int64_t v;
     if (parse_int(tok_.peek_on_line(), v)) ncomp = tok_.next_int("the SCALARS component count");
-    const bool has_table = binary_ ? tok_.next_line_starts_with("LOOKUP_TABLE") : iequals(tok_.peek(), "LOOKUP_TABLE");
+    const bool has_table =
+        binary_ ? tok_.next_line_starts_with("LOOKUP_TABLE") : iequals(tok_.peek(), "LOOKUP_TABLE");
     if (has_table) {
       tok_.next("LOOKUP_TABLE");
       tok_.next("the lookup table name");
     }
     read_array(name, type, ncomp, n, cell, "SCALARS");
   } else if (iequals(keyword, "VECTORS") || iequals(keyword, "NORMALS") || iequals(keyword, "TENSORS") ||
-             iequals(keyword, "TENSORS6") || iequals(keyword, "GLOBAL_IDS") || iequals(keyword, "PEDIGREE_IDS")) {
+             iequals(keyword, "TENSORS6") || iequals(keyword, "GLOBAL_IDS") ||
+             iequals(keyword, "PEDIGREE_IDS")) {
     const std::string name = vtk_decode_name(tok_.next("the array name"));
     const std::string_view type = tok_.next("the data type");
-    const std::int64_t ncomp = iequals(keyword, "TENSORS6") ? 6
-                               : iequals(keyword, "TENSORS") ? 9
+    const std::int64_t ncomp = iequals(keyword, "TENSORS6")                                   ? 6
+                               : iequals(keyword, "TENSORS")                                  ? 9
                                : (iequals(keyword, "VECTORS") || iequals(keyword, "NORMALS")) ? 3
-                                                                                               : 1;
+                                                                                              : 1;
     read_array(name, type, ncomp, n, false, "attribute");
   } else if (iequals(keyword, "TEXTURE_COORDINATES")) {
     const std::string name = vtk_decode_name(tok_.next("the array name"));
@@ -666,8 +690,10 @@ void Vtk_reader::read_field(bool in_cell_data) {
     const std::string_view raw = tok_.next([&] { return "the name of FIELD array " + std::to_string(i); });
     if (iequals(raw, "NULL_ARRAY")) continue;
     const std::string name = vtk_decode_name(raw);
-    const std::int64_t ncomp = tok_.next_int([&] { return "the component count of FIELD array '" + name + "'"; });
-    const std::int64_t ntuples = tok_.next_int([&] { return "the tuple count of FIELD array '" + name + "'"; });
+    const std::int64_t ncomp =
+        tok_.next_int([&] { return "the component count of FIELD array '" + name + "'"; });
+    const std::int64_t ntuples =
+        tok_.next_int([&] { return "the tuple count of FIELD array '" + name + "'"; });
     const std::string_view type = tok_.next([&] { return "the data type of FIELD array '" + name + "'"; });
     read_array(name, type, ncomp, ntuples, in_cell_data, "FIELD array");
     skip_metadata();

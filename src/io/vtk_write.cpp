@@ -28,7 +28,9 @@ struct Hex_cells {
 struct Mixed_cells {
   const Vtk_cells& cells;
   std::size_t count() const { return cells.cell_types.size(); }
-  std::size_t size(std::size_t c) const { return static_cast<std::size_t>(cells.offsets[c + 1] - cells.offsets[c]); }
+  std::size_t size(std::size_t c) const {
+    return static_cast<std::size_t>(cells.offsets[c + 1] - cells.offsets[c]);
+  }
   Index vertex(std::size_t c, std::size_t j) const {
     return cells.connectivity[static_cast<std::size_t>(cells.offsets[c]) + j];
   }
@@ -65,8 +67,8 @@ void write_arrays(Output& out, bool binary, const char* section, std::size_t n,
 }
 
 template <class Cells>
-void write_unstructured_grid(Output& out, bool binary, const std::vector<Point_3d>& points, const Cells& cells,
-                             const std::vector<Array_view>& cell_arrays,
+void write_unstructured_grid(Output& out, bool binary, const std::vector<Point_3d>& points,
+                             const Cells& cells, const std::vector<Array_view>& cell_arrays,
                              const std::vector<Array_view>& point_arrays) {
   out.text("# vtk DataFile Version 4.2\nhexflow\n");
   out.text(binary ? "BINARY\n" : "ASCII\n");
@@ -99,7 +101,8 @@ void write_unstructured_grid(Output& out, bool binary, const std::vector<Point_3
     const std::size_t k = cells.size(c);
     if (binary) {
       out.big_endian<std::int32_t>(static_cast<std::int32_t>(k));
-      for (std::size_t j = 0; j < k; ++j) out.big_endian<std::int32_t>(static_cast<std::int32_t>(cells.vertex(c, j)));
+      for (std::size_t j = 0; j < k; ++j)
+        out.big_endian<std::int32_t>(static_cast<std::int32_t>(cells.vertex(c, j)));
     } else {
       out.integer(static_cast<std::int64_t>(k));
       for (std::size_t j = 0; j < k; ++j) {
@@ -131,8 +134,8 @@ void check_vtk_cells(const Vtk_cells& cells, bool binary) {
   const std::size_t nc = cells.cell_types.size();
   const std::size_t np = cells.points.size();
   if (!(cells.offsets.size() == nc + 1 || (nc == 0 && cells.offsets.empty())))
-    throw Input_error("offsets has " + std::to_string(cells.offsets.size()) + " entries for " + std::to_string(nc) +
-                      " cells (expected cells + 1)");
+    throw Input_error("offsets has " + std::to_string(cells.offsets.size()) + " entries for " +
+                      std::to_string(nc) + " cells (expected cells + 1)");
   if (nc > 0) {
     if (cells.offsets.front() != 0) throw Input_error("offsets must start with 0");
     for (std::size_t c = 0; c < nc; ++c)
@@ -145,13 +148,14 @@ void check_vtk_cells(const Vtk_cells& cells, bool binary) {
     throw Input_error("connectivity without cells");
   }
   for (std::size_t c = 0; c < nc; ++c)
-    for (Index j = nc ? cells.offsets[c] : 0; j < cells.offsets[c + 1]; ++j) {
+    for (Index j = cells.offsets[c]; j < cells.offsets[c + 1]; ++j) {
       const Index v = cells.connectivity[static_cast<std::size_t>(j)];
       if (v < 0 || static_cast<std::size_t>(v) >= np)
-        throw Input_error("cell " + std::to_string(c) + ": vertex index " + std::to_string(v) + " out of range [0, " +
-                          std::to_string(np) + ")");
+        throw Input_error("cell " + std::to_string(c) + ": vertex index " + std::to_string(v) +
+                          " out of range [0, " + std::to_string(np) + ")");
     }
-  if (binary && (np > static_cast<std::size_t>(INT32_MAX) || cells.connectivity.size() + nc > static_cast<std::size_t>(INT32_MAX)))
+  if (binary && (np > static_cast<std::size_t>(INT32_MAX) ||
+                 cells.connectivity.size() + nc > static_cast<std::size_t>(INT32_MAX)))
     throw Input_error("too many points or cells for VTK legacy BINARY (32-bit cell indices)");
   for (std::size_t p = 0; p < np; ++p)
     for (double x : cells.points[p])

@@ -74,7 +74,8 @@ long line_of(const std::string& content, const std::string& marker) {
 std::vector<std::string> files_containing(const std::string& part) {
   std::vector<std::string> r;
   for (const auto& e : fs::directory_iterator(fs::path(temp("x")).parent_path()))
-    if (e.path().filename().string().find(part) != std::string::npos) r.push_back(e.path().filename().string());
+    if (e.path().filename().string().find(part) != std::string::npos)
+      r.push_back(e.path().filename().string());
   return r;
 }
 
@@ -90,8 +91,8 @@ Hex_mesh_data sample_mesh() {
   m.points[6][1] = -2.5e17;
   auto id = [](int x, int y, int z) { return Index(x + 4 * y + 8 * z); };
   for (int x = 0; x < 3; ++x)
-    m.hexes.push_back({id(x, 0, 0), id(x + 1, 0, 0), id(x + 1, 1, 0), id(x, 1, 0), id(x, 0, 1), id(x + 1, 0, 1),
-                       id(x + 1, 1, 1), id(x, 1, 1)});
+    m.hexes.push_back({id(x, 0, 0), id(x + 1, 0, 0), id(x + 1, 1, 0), id(x, 1, 0), id(x, 0, 1),
+                       id(x + 1, 0, 1), id(x + 1, 1, 1), id(x, 1, 1)});
   m.materials = {-1, 0, 7};
   return m;
 }
@@ -99,7 +100,7 @@ Hex_mesh_data sample_mesh() {
 void require_same(const Hex_mesh_data& a, const Hex_mesh_data& b) {
   REQUIRE(a.points.size() == b.points.size());
   for (std::size_t i = 0; i < a.points.size(); ++i)
-    for (std::size_t k = 0; k < 3; ++k) REQUIRE(a.points[i][k] == b.points[i][k]);  // exact
+    for (std::size_t k = 0; k < 3; ++k) REQUIRE(a.points[i][k] == b.points[i][k]); // exact
   REQUIRE(a.hexes == b.hexes);
   REQUIRE(a.materials == b.materials);
 }
@@ -129,7 +130,7 @@ IO_report read_text(const std::string& name, const std::string& content, Hex_mes
 /// message containing `what`, and the mesh left empty.
 void expect_error(const std::string& name, const std::string& content, long line, const std::string& what) {
   Hex_mesh_data m;
-  m.points.push_back({1, 2, 3});  // must be cleared
+  m.points.push_back({1, 2, 3}); // must be cleared
   const IO_report r = read_text(name, content, m);
   INFO(r.message);
   CHECK(r.status == Status::invalid_input);
@@ -165,7 +166,8 @@ const std::string cube_points =
     "0 0 1  1 0 1  1 1 1  0 1 1\n";
 
 std::string vtk_header(const char* version = "4.2", const char* format = "ASCII") {
-  return std::string("# vtk DataFile Version ") + version + "\ntest\n" + format + "\nDATASET UNSTRUCTURED_GRID\n";
+  return std::string("# vtk DataFile Version ") + version + "\ntest\n" + format +
+         "\nDATASET UNSTRUCTURED_GRID\n";
 }
 
 std::string one_cube_vtk(const std::string& cell_data = "") {
@@ -183,7 +185,8 @@ TEST_CASE("vtk: round trip ascii keeps coordinates, connectivity and materials")
   CHECK(text.find("\nASCII\n") != std::string::npos);
   CHECK(text.find("POINTS 16 double\n") != std::string::npos);
   CHECK(text.find("CELLS 3 27\n") != std::string::npos);
-  CHECK(text.find("CELL_DATA 3\nSCALARS material int 1\nLOOKUP_TABLE default\n-1\n0\n7\n") != std::string::npos);
+  CHECK(text.find("CELL_DATA 3\nSCALARS material int 1\nLOOKUP_TABLE default\n-1\n0\n7\n") !=
+        std::string::npos);
 }
 
 TEST_CASE("vtk: round trip binary keeps coordinates, connectivity and materials") {
@@ -200,7 +203,7 @@ TEST_CASE("vtk: round trip binary keeps coordinates, connectivity and materials"
 
 TEST_CASE("vtk: round trip with a custom material array name") {
   IO_options o;
-  o.material_array = "grain id";  // a blank: written as %20
+  o.material_array = "grain id"; // a blank: written as %20
   round_trip("rt_named.vtk", o);
   CHECK(read_file(temp("rt_named.vtk")).find("SCALARS grain%20id int 1") != std::string::npos);
 }
@@ -230,7 +233,7 @@ TEST_CASE("vtk: reads the 5.1 OFFSETS/CONNECTIVITY layout written by meshio (asc
   REQUIRE(m.hexes.size() == 2);
   CHECK(m.hexes[0] == Hex{{0, 1, 2, 3, 4, 5, 6, 7}});
   CHECK(m.hexes[1] == Hex{{4, 5, 6, 7, 8, 9, 10, 11}});
-  CHECK(m.materials == std::vector<int>{3, -2});  // the quad's 7 is dropped with it
+  CHECK(m.materials == std::vector<int>{3, -2}); // the quad's 7 is dropped with it
   CHECK(has_warning(r, "skipped 1 lower-dimensional cell"));
 }
 
@@ -241,14 +244,16 @@ TEST_CASE("vtk: reads the 5.1 layout in binary (big-endian, int64 offsets)") {
       for (int x = 0; x < 2; ++x)
         for (double c : {x + 0.1, y + 0.2, z + 0.3}) points += big_endian<double>(c);
   const std::int64_t conn[16] = {0, 1, 3, 2, 4, 5, 7, 6, 4, 5, 7, 6, 8, 9, 11, 10};
-  std::string offsets = big_endian<std::int64_t>(0) + big_endian<std::int64_t>(8) + big_endian<std::int64_t>(16);
+  std::string offsets =
+      big_endian<std::int64_t>(0) + big_endian<std::int64_t>(8) + big_endian<std::int64_t>(16);
   std::string connectivity;
   for (std::int64_t v : conn) connectivity += big_endian<std::int64_t>(v);
   const std::string text = vtk_header("5.1", "BINARY") + "POINTS 12 double\n" + points +
                            "\nMETADATA\nINFORMATION 0\n\n"
-                           "CELLS 3 16\nOFFSETS vtktypeint64\n" + offsets + "\nCONNECTIVITY vtktypeint64\n" +
-                           connectivity + "\nCELL_TYPES 2\n" + big_endian<std::int32_t>(12) +
-                           big_endian<std::int32_t>(12) + "\nCELL_DATA 2\nFIELD FieldData 1\nCellEntityIds 1 2 int\n" +
+                           "CELLS 3 16\nOFFSETS vtktypeint64\n" +
+                           offsets + "\nCONNECTIVITY vtktypeint64\n" + connectivity + "\nCELL_TYPES 2\n" +
+                           big_endian<std::int32_t>(12) + big_endian<std::int32_t>(12) +
+                           "\nCELL_DATA 2\nFIELD FieldData 1\nCellEntityIds 1 2 int\n" +
                            big_endian<std::int32_t>(5) + big_endian<std::int32_t>(-6) + "\n";
   Hex_mesh_data m;
   const IO_report r = read_text("meshio51b.vtk", text, m);
@@ -263,11 +268,12 @@ TEST_CASE("vtk: reads the 5.1 layout in binary (big-endian, int64 offsets)") {
 }
 
 TEST_CASE("vtk: the material array is options.material_array, else the first fallback name present") {
-  const std::string data = "CELL_DATA 1\n"
-                           "SCALARS mat int 1\nLOOKUP_TABLE default\n4\n"
-                           "SCALARS MaterialId int\nLOOKUP_TABLE default\n5\n"
-                           "SCALARS zone float 1\nLOOKUP_TABLE default\n6.0\n"
-                           "SCALARS gmsh:physical long 1\n7\n";  // no LOOKUP_TABLE line
+  const std::string data =
+      "CELL_DATA 1\n"
+      "SCALARS mat int 1\nLOOKUP_TABLE default\n4\n"
+      "SCALARS MaterialId int\nLOOKUP_TABLE default\n5\n"
+      "SCALARS zone float 1\nLOOKUP_TABLE default\n6.0\n"
+      "SCALARS gmsh:physical long 1\n7\n"; // no LOOKUP_TABLE line
   const std::string text = one_cube_vtk(data);
   Hex_mesh_data m;
   IO_options o;
@@ -278,7 +284,7 @@ TEST_CASE("vtk: the material array is options.material_array, else the first fal
   CHECK(m.materials == std::vector<int>{5});
   CHECK(r.warnings.empty());
 
-  o.material_array = "zone";  // a float array with integral values
+  o.material_array = "zone"; // a float array with integral values
   r = read_text("fallback.vtk", text, m, o);
   REQUIRE(r.ok());
   CHECK(m.materials == std::vector<int>{6});
@@ -305,7 +311,8 @@ TEST_CASE("vtk: the material array is options.material_array, else the first fal
 
 TEST_CASE("vtk: without a material array every material is 0, with a warning") {
   Hex_mesh_data m;
-  const IO_report r = read_text("nomat.vtk", one_cube_vtk("CELL_DATA 1\nSCALARS GLOBAL_ID int 1\nLOOKUP_TABLE default\n42\n"), m);
+  const IO_report r = read_text(
+      "nomat.vtk", one_cube_vtk("CELL_DATA 1\nSCALARS GLOBAL_ID int 1\nLOOKUP_TABLE default\n42\n"), m);
   REQUIRE(r.ok());
   CHECK(m.materials == std::vector<int>{0});
   CHECK(has_warning(r, "every material is 0"));
@@ -343,7 +350,7 @@ TEST_CASE("vtk: lower-dimensional cells are skipped with a warning, with their c
   REQUIRE(r.ok());
   REQUIRE(m.hexes.size() == 1);
   CHECK(m.hexes[0] == Hex{{0, 1, 2, 3, 4, 5, 6, 7}});
-  CHECK(m.materials == std::vector<int>{40});  // the hex is cell 3
+  CHECK(m.materials == std::vector<int>{40}); // the hex is cell 3
   CHECK(has_warning(r, "skipped 4 lower-dimensional cells"));
 }
 
@@ -353,17 +360,18 @@ TEST_CASE("medit: round trip keeps coordinates, connectivity and materials") {
   round_trip("rt.mesh");
   const std::string text = read_file(temp("rt.mesh"));
   CHECK(text.find("MeshVersionFormatted 2\n") == 0);
-  CHECK(text.find("Hexahedra\n3\n1 2 6 5 9 10 14 13 -1\n") != std::string::npos);  // 1-based, ref = material
+  CHECK(text.find("Hexahedra\n3\n1 2 6 5 9 10 14 13 -1\n") != std::string::npos); // 1-based, ref = material
 }
 
 TEST_CASE("medit: other sections are skipped, comments ignored, keywords case-insensitive") {
-  const std::string text = "# written by hand\nMeshVersionFormatted 1\nDimension\n3\n"
-                           "Vertices 8 # count on the keyword's line\n"
-                           "0 0 0 1\n1 0 0 1\n1 1 0 1\n0 1 0 1\n0 0 1 2\n1 0 1 2\n1 1 1 2\n0 1 1 2\n"
-                           "Edges\n1\n1 2 0\nTriangles\n2\n1 2 3 5\n1 3 4 5\n"
-                           "Quadrilaterals\n1\n1 2 3 4 6\nCorners\n2\n1 2\nRidges 1\n1\nRequiredVertices\n1 3\n"
-                           "Normals\n1\n0 0 1\nNormalAtVertices\n1\n1 1\n"
-                           "HEXAHEDRA\n1\n1 2 3 4 5 6 7 8 42\nEnd\n";
+  const std::string text =
+      "# written by hand\nMeshVersionFormatted 1\nDimension\n3\n"
+      "Vertices 8 # count on the keyword's line\n"
+      "0 0 0 1\n1 0 0 1\n1 1 0 1\n0 1 0 1\n0 0 1 2\n1 0 1 2\n1 1 1 2\n0 1 1 2\n"
+      "Edges\n1\n1 2 0\nTriangles\n2\n1 2 3 5\n1 3 4 5\n"
+      "Quadrilaterals\n1\n1 2 3 4 6\nCorners\n2\n1 2\nRidges 1\n1\nRequiredVertices\n1 3\n"
+      "Normals\n1\n0 0 1\nNormalAtVertices\n1\n1 1\n"
+      "HEXAHEDRA\n1\n1 2 3 4 5 6 7 8 42\nEnd\n";
   Hex_mesh_data m;
   const IO_report r = read_text("sections.mesh", text, m);
   INFO(r.message);
@@ -377,14 +385,16 @@ TEST_CASE("medit: other sections are skipped, comments ignored, keywords case-in
 }
 
 TEST_CASE("medit: tetrahedra are refused") {
-  const std::string text = "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
-                           "Tetrahedra\n1\n1 2 3 4 1\nEnd\n";
+  const std::string text =
+      "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
+      "Tetrahedra\n1\n1 2 3 4 1\nEnd\n";
   expect_error("tet.mesh", text, line_of(text, "Tetrahedra"), "Tetrahedra are not supported");
 }
 
 TEST_CASE("medit: a vertex index out of range is refused") {
-  const std::string text = "MeshVersionFormatted 2\nDimension 3\nVertices\n8\n0 0 0 0\n1 0 0 0\n1 1 0 0\n0 1 0 0\n"
-                           "0 0 1 0\n1 0 1 0\n1 1 1 0\n0 1 1 0\nHexahedra\n1\n1 2 3 4 5 6 7 9 1\nEnd\n";
+  const std::string text =
+      "MeshVersionFormatted 2\nDimension 3\nVertices\n8\n0 0 0 0\n1 0 0 0\n1 1 0 0\n0 1 0 0\n"
+      "0 0 1 0\n1 0 1 0\n1 1 1 0\n0 1 1 0\nHexahedra\n1\n1 2 3 4 5 6 7 9 1\nEnd\n";
   expect_error("range.mesh", text, line_of(text, "1 2 3 4 5 6 7 9"), "vertex 9 out of range [1, 8]");
 }
 
@@ -394,7 +404,7 @@ namespace {
 const std::string mfem_two_hexes =
     "MFEM mesh v1.3\n\n# geometry 5 = cube\n\ndimension\n3\n\nelements\n3\n"
     "1 5 0 1 4 3 6 7 10 9\n"
-    "4 3 0 1 4 3\n"  // a square among the elements: skipped
+    "4 3 0 1 4 3\n" // a square among the elements: skipped
     "2 5 1 2 5 4 7 8 11 10\n\n"
     "attribute_sets\n2\n\"Left part\" 1 1\n\"Both\" 2 1 2\n\n"
     "boundary\n2\n1 3 0 3 9 6\n2 3 2 5 11 8\n\n"
@@ -412,7 +422,7 @@ TEST_CASE("mfem: reads hexes with attributes as materials (read only)") {
   REQUIRE(m.points.size() == 12);
   CHECK(m.points[11] == Point_3d{{2, 1, 1}});
   REQUIRE(m.hexes.size() == 2);
-  CHECK(m.hexes[0] == Hex{{0, 1, 4, 3, 6, 7, 10, 9}});  // MFEM's cube order is VTK's
+  CHECK(m.hexes[0] == Hex{{0, 1, 4, 3, 6, 7, 10, 9}}); // MFEM's cube order is VTK's
   CHECK(m.hexes[1] == Hex{{1, 2, 5, 4, 7, 8, 11, 10}});
   CHECK(m.materials == std::vector<int>{1, 2});
   CHECK(has_warning(r, "skipped 1 lower-dimensional cell (1 squares)"));
@@ -463,22 +473,23 @@ TEST_CASE("gmsh: positive materials are written unchanged as physical and entity
   CHECK(text.find("\n3 1 5 1\n2 2 3 7 6 10 11 15 14\n") != std::string::npos);
   Hex_mesh_data r;
   REQUIRE(read_hex_mesh(path, r).ok());
-  require_same(m, r);  // hexes back in element-tag order
+  require_same(m, r); // hexes back in element-tag order
 }
 
 TEST_CASE("gmsh: reads 2.2 with sparse node tags, skipped lower elements and physical/elementary tags") {
-  const std::string text = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n"
-                           "$PhysicalNames\n1\n3 5 \"grain five\"\n$EndPhysicalNames\n"
-                           "$Nodes\n12\n"
-                           "10 0 0 0\n20 1 0 0\n30 1 1 0\n40 0 1 0\n50 0 0 1\n60 1 0 1\n70 1 1 1\n80 0 1 1\n"
-                           "1000000007 0 0 2\n90 1 0 2\n100 1 1 2\n110 0 1 2\n$EndNodes\n"
-                           "$Elements\n5\n"
-                           "1 15 2 0 1 10\n"
-                           "2 1 2 0 1 10 20\n"
-                           "3 3 2 0 1 10 20 30 40\n"
-                           "4 5 2 5 1 10 20 30 40 50 60 70 80\n"
-                           "5 5 3 0 9 1 50 60 70 80 1000000007 90 100 110\n"
-                           "$EndElements\n$Comments\nanything $here\n$EndComments\n";
+  const std::string text =
+      "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n"
+      "$PhysicalNames\n1\n3 5 \"grain five\"\n$EndPhysicalNames\n"
+      "$Nodes\n12\n"
+      "10 0 0 0\n20 1 0 0\n30 1 1 0\n40 0 1 0\n50 0 0 1\n60 1 0 1\n70 1 1 1\n80 0 1 1\n"
+      "1000000007 0 0 2\n90 1 0 2\n100 1 1 2\n110 0 1 2\n$EndNodes\n"
+      "$Elements\n5\n"
+      "1 15 2 0 1 10\n"
+      "2 1 2 0 1 10 20\n"
+      "3 3 2 0 1 10 20 30 40\n"
+      "4 5 2 5 1 10 20 30 40 50 60 70 80\n"
+      "5 5 3 0 9 1 50 60 70 80 1000000007 90 100 110\n"
+      "$EndElements\n$Comments\nanything $here\n$EndComments\n";
   Hex_mesh_data m;
   const IO_report r = read_text("sparse22.msh", text, m);
   INFO(r.message);
@@ -488,29 +499,30 @@ TEST_CASE("gmsh: reads 2.2 with sparse node tags, skipped lower elements and phy
   REQUIRE(m.hexes.size() == 2);
   CHECK(m.hexes[0] == Hex{{0, 1, 2, 3, 4, 5, 6, 7}});
   CHECK(m.hexes[1] == Hex{{4, 5, 6, 7, 8, 9, 10, 11}});
-  CHECK(m.materials == std::vector<int>{5, 9});  // physical 5; physical 0 -> elementary 9
+  CHECK(m.materials == std::vector<int>{5, 9}); // physical 5; physical 0 -> elementary 9
   CHECK(has_warning(r, "skipped 3 lower-dimensional cells"));
 }
 
 TEST_CASE("gmsh: reads 4.1 entities, node blocks with sparse tags and parametric nodes") {
-  const std::string text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n"
-                           "$Entities\n1 0 1 2\n"
-                           "1 0 0 0 0\n"
-                           "1 0 0 0 1 1 0 1 11 0\n"
-                           "7 0 0 0 1 1 1 1 21 1 1\n"
-                           "8 0 0 1 1 1 2 0 1 -1\n"
-                           "$EndEntities\n"
-                           "$Nodes\n3 12 1 500\n"
-                           "0 1 0 1\n500\n0 0 0\n"
-                           "2 1 1 3\n2\n3\n4\n1 0 0 0.5 0\n1 1 0 0.5 0.5\n0 1 0 0 0.5\n"
-                           "3 7 0 8\n105\n106\n107\n108\n109\n110\n111\n112\n"
-                           "0 0 1\n1 0 1\n1 1 1\n0 1 1\n0 0 2\n1 0 2\n1 1 2\n0 1 2\n"
-                           "$EndNodes\n"
-                           "$Elements\n3 4 1 12\n"
-                           "2 1 3 2\n1 500 2 3 4\n2 500 3 4 2\n"
-                           "3 8 5 1\n12 105 106 107 108 109 110 111 112\n"
-                           "3 7 5 1\n3 500 2 3 4 105 106 107 108\n"
-                           "$EndElements\n";
+  const std::string text =
+      "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n"
+      "$Entities\n1 0 1 2\n"
+      "1 0 0 0 0\n"
+      "1 0 0 0 1 1 0 1 11 0\n"
+      "7 0 0 0 1 1 1 1 21 1 1\n"
+      "8 0 0 1 1 1 2 0 1 -1\n"
+      "$EndEntities\n"
+      "$Nodes\n3 12 1 500\n"
+      "0 1 0 1\n500\n0 0 0\n"
+      "2 1 1 3\n2\n3\n4\n1 0 0 0.5 0\n1 1 0 0.5 0.5\n0 1 0 0 0.5\n"
+      "3 7 0 8\n105\n106\n107\n108\n109\n110\n111\n112\n"
+      "0 0 1\n1 0 1\n1 1 1\n0 1 1\n0 0 2\n1 0 2\n1 1 2\n0 1 2\n"
+      "$EndNodes\n"
+      "$Elements\n3 4 1 12\n"
+      "2 1 3 2\n1 500 2 3 4\n2 500 3 4 2\n"
+      "3 8 5 1\n12 105 106 107 108 109 110 111 112\n"
+      "3 7 5 1\n3 500 2 3 4 105 106 107 108\n"
+      "$EndElements\n";
   Hex_mesh_data m;
   const IO_report r = read_text("entities41.msh", text, m);
   INFO(r.message);
@@ -529,8 +541,9 @@ TEST_CASE("gmsh: reads 4.1 entities, node blocks with sparse tags and parametric
 TEST_CASE("gmsh: binary files, tetrahedra and second-order hexahedra are refused") {
   expect_error("binary.msh", "$MeshFormat\n4.1 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n", 2,
                "binary Gmsh files are not supported");
-  const std::string head = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n"
-                           "$EndNodes\n$Elements\n2\n1 2 2 1 1 1 2 3\n";
+  const std::string head =
+      "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n"
+      "$EndNodes\n$Elements\n2\n1 2 2 1 1 1 2 3\n";
   const std::string tet = head + "2 4 2 1 1 1 2 3 4\n$EndElements\n";
   expect_error("tet.msh", tet, line_of(tet, "2 4 2"), "element 2 is a tetrahedron (Gmsh type 4)");
   const std::string hex20 = head + "2 17 2 1 1 1 2 3 4 1 2 3 4 1 2 3 4 1 2 3 4 1 2 3 4\n$EndElements\n";
@@ -543,30 +556,37 @@ TEST_CASE("gmsh: binary files, tetrahedra and second-order hexahedra are refused
 
 TEST_CASE("errors: a truncated file names the end of the file and its last line") {
   std::string text = vtk_header() + "POINTS 2 double\n0.000000 0.000000 0.000000\n1.000000 0.0";
-  expect_error("truncated.vtk", text, 7, "unexpected end of file (expected z coordinate of point 1 (POINTS 2))");
+  expect_error("truncated.vtk", text, 7,
+               "unexpected end of file (expected z coordinate of point 1 (POINTS 2))");
 
-  const std::string mesh = "MeshVersionFormatted 2\nDimension 3\nVertices\n2\n0.000000 0.000000 0.000000 0\n1.0";
+  const std::string mesh =
+      "MeshVersionFormatted 2\nDimension 3\nVertices\n2\n0.000000 0.000000 0.000000 0\n1.0";
   expect_error("truncated.mesh", mesh, 6, "unexpected end of file (expected y coordinate of vertex 2");
 
-  const std::string msh = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0.000000 0.000000 0.000000\n2 1 0";
+  const std::string msh =
+      "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0.000000 0.000000 0.000000\n2 1 0";
   expect_error("truncated.msh", msh, 7, "unexpected end of file (expected a coordinate of node 2)");
 
   // Cut so short that the counts themselves cannot fit: refused at the count.
   text = one_cube_vtk();
   text = text.substr(0, text.find("5 6 7"));
   expect_error("truncated2.vtk", text, line_of(text, "CELLS"),
-               "CELLS size 9 is more than the rest of the file can hold (12 bytes): a wrong count or a truncated file");
+               "CELLS size 9 is more than the rest of the file can hold (12 bytes): a wrong count or a "
+               "truncated file");
 }
 
 TEST_CASE("errors: a wrong point count") {
   // POINTS 9 but 8 points: CELLS is found where the 9th x is expected.
   std::string text = one_cube_vtk();
   text.replace(text.find("POINTS 8"), 8, "POINTS 9");
-  expect_error("points9.vtk", text, line_of(text, "CELLS"), "expected x coordinate of point 8 (POINTS 9), found 'CELLS'");
+  expect_error("points9.vtk", text, line_of(text, "CELLS"),
+               "expected x coordinate of point 8 (POINTS 9), found 'CELLS'");
   // POINTS 7 but 8 points: a number where a keyword is expected.
   text = one_cube_vtk();
   text.replace(text.find("POINTS 8"), 8, "POINTS 7");
-  expect_error("points7.vtk", text, line_of(text, "0 1 1\n"), "where a section keyword was expected");
+  expect_error(
+      "points7.vtk", text, line_of(text, "0 1 1\n"),
+      "found the number '0' where a VTK keyword was expected (more values than the last count announced?)");
   // Gmsh: more nodes than the count.
   const std::string msh = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n2 1 0 0\n$EndNodes\n";
   expect_error("nodes.msh", msh, 7, "expected $EndNodes after 1 nodes");
@@ -580,16 +600,21 @@ TEST_CASE("errors: a wrong cell count") {
   text = one_cube_vtk();
   text.replace(text.find("CELLS 1 9"), 9, "CELLS 1 10");
   expect_error("cellsize.vtk", text, line_of(text, "CELLS 1 10"), "CELLS size 10 differs from the 9 values");
+  text = one_cube_vtk("CELL_DATA 1\nSCALARS material int 1\nLOOKUP_TABLE default\n1\n");
+  text.replace(text.find("CELLS 1 9"), 9, "CELLS 3 10"); // no room left for cells 1 and 2
+  expect_error("cells3.vtk", text, line_of(text, "8 0 1 2"),
+               "cell 0: vertex count 8 overruns the CELLS size 10");
   text = one_cube_vtk();
   text.replace(text.find("CELL_TYPES 1"), 12, "CELL_TYPES 2");
-  expect_error("types2.vtk", text, line_of(text, "CELL_TYPES"), "CELL_TYPES count 2 differs from the 1 cells");
+  expect_error("types2.vtk", text, line_of(text, "CELL_TYPES"),
+               "CELL_TYPES count 2 differs from the 1 cells");
   text = one_cube_vtk("CELL_DATA 2\n");
   expect_error("celldata2.vtk", text, line_of(text, "CELL_DATA"), "CELL_DATA count 2 differs");
 }
 
 TEST_CASE("errors: a tetrahedron among the cells names the cell and its line") {
-  const std::string text = vtk_header() + cube_points +
-                           "CELLS 2 14\n8 0 1 2 3 4 5 6 7\n4 0 1 2 4\nCELL_TYPES 2\n12\n10\n";
+  const std::string text =
+      vtk_header() + cube_points + "CELLS 2 14\n8 0 1 2 3 4 5 6 7\n4 0 1 2 4\nCELL_TYPES 2\n12\n10\n";
   expect_error("tet.vtk", text, line_of(text, "10\n"), "cell 1 is a tetrahedron (VTK type 10)");
   const std::string wedge = vtk_header() + cube_points + "CELLS 1 7\n6 0 1 2 4 5 6\nCELL_TYPES 1\n13\n";
   expect_error("wedge.vtk", wedge, line_of(wedge, "13\n"), "cell 0 is a wedge");
@@ -611,7 +636,8 @@ TEST_CASE("errors: text where a number is expected") {
 TEST_CASE("errors: a vertex index out of range") {
   std::string text = one_cube_vtk();
   text.replace(text.find("8 0 1 2 3 4 5 6 7"), 17, "8 0 1 2 3 4 5 6 8");
-  expect_error("range.vtk", text, line_of(text, "8 0 1 2 3 4 5 6 8"), "cell 0: vertex index 8 out of range [0, 8)");
+  expect_error("range.vtk", text, line_of(text, "8 0 1 2 3 4 5 6 8"),
+               "cell 0: vertex index 8 out of range [0, 8)");
   text = one_cube_vtk();
   text.replace(text.find("8 0 1 2 3 4 5 6 7"), 17, "8 0 1 2 3 4 5 6 -1");
   expect_error("negative.vtk", text, line_of(text, "-1"), "vertex index -1 out of range");
@@ -621,13 +647,17 @@ TEST_CASE("errors: a header count of 10^12 points fails fast, without allocating
   const auto start = std::chrono::steady_clock::now();
   std::string text = one_cube_vtk();
   text.replace(text.find("POINTS 8"), 8, "POINTS 1000000000000");
-  expect_error("huge.vtk", text, line_of(text, "POINTS"), "POINTS count 1000000000000 is more than the rest of the file can hold");
+  expect_error("huge.vtk", text, line_of(text, "POINTS"),
+               "POINTS count 1000000000000 is more than the rest of the file can hold");
   const std::string mesh = "MeshVersionFormatted 2\nDimension 3\nVertices\n1000000000000\n0 0 0 0\n";
-  expect_error("huge.mesh", mesh, 4, "Vertices count 1000000000000 is more than the rest of the file can hold");
+  expect_error("huge.mesh", mesh, 4,
+               "Vertices count 1000000000000 is more than the rest of the file can hold");
   const std::string msh = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 1000000000000 1 1000000000000\n";
   expect_error("huge.msh", msh, 5, "$Nodes count 1000000000000 is more than the rest of the file can hold");
-  const std::string cells = vtk_header() + cube_points + "CELLS 1000000000000 9000000000000\n8 0 1 2 3 4 5 6 7\n";
-  expect_error("hugecells.vtk", cells, line_of(cells, "CELLS"), "CELLS count 1000000000000 is more than the rest of the file can hold");
+  const std::string cells =
+      vtk_header() + cube_points + "CELLS 1000000000000 9000000000000\n8 0 1 2 3 4 5 6 7\n";
+  expect_error("hugecells.vtk", cells, line_of(cells, "CELLS"),
+               "CELLS count 1000000000000 is more than the rest of the file can hold");
   CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(2));
 }
 
@@ -655,7 +685,8 @@ TEST_CASE("errors: a missing file is an io_error, an unknown extension invalid i
 
 TEST_CASE("errors: not the expected format") {
   expect_error("notvtk.vtk", "solid cube\nfacet\n", 1, "not a VTK legacy file");
-  expect_error("grid.vtk", vtk_header().replace(vtk_header().find("UNSTRUCTURED_GRID"), 17, "STRUCTURED_POINTS"), 4,
+  expect_error("grid.vtk",
+               vtk_header().replace(vtk_header().find("UNSTRUCTURED_GRID"), 17, "STRUCTURED_POINTS"), 4,
                "unsupported dataset type 'STRUCTURED_POINTS'");
   expect_error("version.msh", "$MeshFormat\n4.0 0 8\n$EndMeshFormat\n", 2, "MSH 4.0 is not supported");
   expect_error("nc.mesh", "MFEM NC mesh v1.0\n", 1, "unsupported MFEM format");
@@ -681,20 +712,46 @@ TEST_CASE("write: bad data over an existing file keeps the old file intact") {
     const std::string path = temp(name);
     write_file(path, "old content\n");
     Hex_mesh_data bad = sample_mesh();
-    bad.materials.pop_back();  // 3 hexes, 2 materials
+    bad.materials.pop_back(); // 3 hexes, 2 materials
     IO_report r = write_hex_mesh(path, bad);
     CHECK(r.status == Status::invalid_input);
     CHECK(r.message.find("3 hexes but 2 materials") != std::string::npos);
     CHECK(read_file(path) == "old content\n");
 
     bad = sample_mesh();
-    bad.hexes[1][4] = 16;  // 16 points
+    bad.hexes[1][4] = 16; // 16 points
     r = write_hex_mesh(path, bad);
     CHECK(r.status == Status::invalid_input);
     CHECK(r.message.find("hex 1: vertex index 16 out of range") != std::string::npos);
     CHECK(read_file(path) == "old content\n");
   }
   CHECK(files_containing(".tmp.").empty());
+}
+
+TEST_CASE("write: an empty mesh round-trips in every format, with a warning on reading") {
+  for (const char* name : {"empty.vtk", "empty.mesh", "empty.msh"}) {
+    for (int version : {41, 22}) {
+      IO_options o;
+      o.gmsh_version = version;
+      REQUIRE(write_hex_mesh(temp(name), Hex_mesh_data(), o).ok());
+      Hex_mesh_data m;
+      const IO_report r = read_hex_mesh(temp(name), m);
+      INFO(name << ": " << r.message);
+      CHECK(r.ok());
+      CHECK(m.points.empty());
+      CHECK(m.hexes.empty());
+      CHECK(has_warning(r, "no hexahedron"));
+    }
+  }
+  // Points without hexes.
+  Hex_mesh_data points_only;
+  points_only.points = {{{1, 2, 3}}, {{4, 5, 6}}};
+  for (const char* name : {"points.vtk", "points.mesh", "points.msh"}) {
+    REQUIRE(write_hex_mesh(temp(name), points_only).ok());
+    Hex_mesh_data m;
+    REQUIRE(read_hex_mesh(temp(name), m).ok());
+    CHECK(m.points == points_only.points);
+  }
 }
 
 TEST_CASE("write: a successful write replaces the file and leaves no temporary") {
@@ -707,7 +764,8 @@ TEST_CASE("write: a successful write replaces the file and leaves no temporary")
 
 TEST_CASE("write: write_vtk_cells writes mixed cells with int and real data") {
   Vtk_cells c;
-  c.points = {{{0, 0, 0}}, {{1, 0, 0}}, {{1, 1, 0}}, {{0, 1, 0}}, {{0, 0, 1}}, {{1, 0, 1}}, {{1, 1, 1}}, {{0, 1, 1}}};
+  c.points = {{{0, 0, 0}}, {{1, 0, 0}}, {{1, 1, 0}}, {{0, 1, 0}},
+              {{0, 0, 1}}, {{1, 0, 1}}, {{1, 1, 1}}, {{0, 1, 1}}};
   c.add_cell(9, {0, 1, 2, 3});
   c.add_cell(3, {0, 4});
   c.add_cell(12, {0, 1, 2, 3, 4, 5, 6, 7});
@@ -756,7 +814,7 @@ TEST_CASE("write: write_vtk_cells checks every array size first") {
   CHECK(r.status == Status::invalid_input);
   CHECK(r.message.find("cell 0: vertex index 2 out of range [0, 2)") != std::string::npos);
   c.connectivity[1] = 1;
-  c.cell_types.push_back(1);  // a type without offsets
+  c.cell_types.push_back(1); // a type without offsets
   r = write_vtk_cells(path, c);
   CHECK(r.status == Status::invalid_input);
   CHECK(r.message.find("offsets has 2 entries for 2 cells") != std::string::npos);

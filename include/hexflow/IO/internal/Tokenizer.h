@@ -35,6 +35,9 @@ bool istarts_with(std::string_view s, std::string_view prefix);
 /// `'token'` for messages, shortened when long, control bytes escaped.
 std::string quoted(std::string_view token);
 
+/// `s` without leading and trailing blanks (spaces, tabs, '\r').
+std::string_view trim(std::string_view s);
+
 /// A message part given either as text or as a callable returning text (so
 /// that the hot paths build no string unless something fails).
 template <class D>
@@ -145,8 +148,7 @@ public:
   template <class D>
   void check_count(std::int64_t n, const D& what, std::size_t min_bytes_per_item) const {
     if (n < 0) fail(describe(what) + " is negative (" + std::to_string(n) + ")");
-    if (min_bytes_per_item > 0 &&
-        static_cast<std::uint64_t>(n) > remaining() / min_bytes_per_item)
+    if (min_bytes_per_item > 0 && static_cast<std::uint64_t>(n) > remaining() / min_bytes_per_item)
       fail(describe(what) + " " + std::to_string(n) + " is more than the rest of the file can hold (" +
            std::to_string(remaining()) + " bytes): a wrong count or a truncated file");
   }
@@ -187,8 +189,8 @@ public:
   const char* binary_block(std::size_t nbytes, const D& what) {
     finish_header_line(what);
     if (nbytes > remaining())
-      fail("truncated binary data: " + describe(what) + " needs " + std::to_string(nbytes) +
-           " bytes, only " + std::to_string(remaining()) + " follow");
+      fail("truncated binary data: " + describe(what) + " needs " + std::to_string(nbytes) + " bytes, only " +
+           std::to_string(remaining()) + " follow");
     return take_binary(nbytes);
   }
 
@@ -200,6 +202,10 @@ public:
   [[noreturn]] void fail_expected(std::string_view found, const D& what) const {
     fail("expected " + describe(what) + ", found " + quoted(found));
   }
+  /// `found` where a keyword (`expected`, e.g. "a VTK keyword") should be: a
+  /// number there means the last count was too small, which the message says.
+  [[noreturn]] void fail_not_keyword(std::string_view found, const char* expected) const;
+
   template <class D>
   [[noreturn]] void fail_eof(const D& what) const {
     fail_at(eof_line_, "unexpected end of file (expected " + describe(what) + ")");

@@ -48,16 +48,15 @@ void check_mesh_for_writing(const Hex_mesh_data& mesh);
 
 /// Fails at the tokenizer's line unless 0 <= v < number_of_vertices.
 /// `element` is the element's index (0-based, in the file's order).
-void check_vertex_index(const Tokenizer& tok, Index v, std::size_t number_of_vertices,
-                        std::int64_t element, const char* element_kind = "element");
+void check_vertex_index(const Tokenizer& tok, Index v, std::size_t number_of_vertices, std::int64_t element,
+                        const char* element_kind = "element");
 
 /// A material id read as a 64-bit integer, checked to fit in an int.
 int to_material(const Tokenizer& tok, std::int64_t value);
 
 /// "skipped 12 lower-dimensional cells (4 of VTK type 3, 8 of VTK type 9)":
 /// `counts[type]` cells of each skipped type. Empty when nothing was skipped.
-std::string skipped_cells_warning(const std::unordered_map<int, std::int64_t>& counts,
-                                  const char* type_kind);
+std::string skipped_cells_warning(const std::unordered_map<int, std::int64_t>& counts, const char* type_kind);
 /// The same with named kinds, in the given order: "skipped 3 lower-dimensional
 /// cells (2 Triangles, 1 Edges)".
 std::string skipped_cells_warning(const std::vector<std::pair<std::string, std::int64_t>>& counts);
@@ -67,8 +66,7 @@ std::string skipped_cells_warning(const std::vector<std::pair<std::string, std::
 /// the expected count, never by the size of a tag.
 class Tag_map {
 public:
-  explicit Tag_map(std::int64_t expected_count)
-      : dense_limit_(2 * expected_count + 1024) {}
+  explicit Tag_map(std::int64_t expected_count) : dense_limit_(2 * expected_count + 1024) {}
   /// False when `tag` is already present.
   bool insert(std::int64_t tag, Index index);
   /// -1 when absent.
