@@ -265,7 +265,6 @@ private:
   const IO_options& options_;
   Warnings& warnings_;
   bool binary_ = false;
-  bool version5_ = false;
 
   bool points_seen_ = false;
   bool cells_seen_ = false;
@@ -274,7 +273,6 @@ private:
   std::vector<std::int64_t> offsets_; // cells+1, into connectivity_
   std::vector<Index> connectivity_;
   std::vector<std::int64_t> hex_cells_; // the file cell of each hex
-  long cell_types_line_ = 0;
 
   Section section_ = Section::none;
   std::int64_t section_count_ = 0;
@@ -334,8 +332,7 @@ void Vtk_reader::read_header() {
   if (!istarts_with(first, magic))
     tok_.fail("not a VTK legacy file: the first line must be '# vtk DataFile Version x.y', found " +
               quoted(first));
-  const std::string_view version = trim(first.substr(magic.size()));
-  version5_ = !version.empty() && version.front() >= '5' && version.front() <= '9';
+  // The version (2.0 to 5.1) is not needed: the CELLS layout shows in the data.
 
   if (tok_.remaining() == 0) tok_.fail_eof("a title line");
   tok_.rest_of_line(); // title
@@ -535,7 +532,6 @@ void Vtk_reader::read_cell_types(Hex_mesh_data& mesh) {
   if (types_seen_) tok_.fail("a second CELL_TYPES section");
   types_seen_ = true;
   const std::int64_t n = tok_.next_int("the number of cell types");
-  cell_types_line_ = tok_.line();
   if (n != number_of_cells_)
     tok_.fail("CELL_TYPES count " + std::to_string(n) + " differs from the " +
               std::to_string(number_of_cells_) + " cells of CELLS");
@@ -623,7 +619,7 @@ void Vtk_reader::read_array(const std::string& name, std::string_view type_token
                 std::to_string(number_of_cells_) + " cells");
     } else {
       tok_.check_count(ntuples, std::string(kind) + " '" + name + "' size", min_bytes(t));
-      read_ints(ntuples, t, best_values_, [&] { return "material array '" + name + "'"; });
+      read_ints(ntuples, t, best_values_, [&] { return "a value of material array '" + name + "'"; });
       best_priority_ = prio;
       best_name_ = name;
       best_line_ = line;

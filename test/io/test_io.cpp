@@ -426,6 +426,17 @@ TEST_CASE("mfem: reads hexes with attributes as materials (read only)") {
   CHECK(m.hexes[1] == Hex{{1, 2, 5, 4, 7, 8, 11, 10}});
   CHECK(m.materials == std::vector<int>{1, 2});
   CHECK(has_warning(r, "skipped 1 lower-dimensional cell (1 squares)"));
+
+  // Version 1.0 has no attribute sets.
+  std::string v10 = mfem_two_hexes;
+  v10.replace(0, 14, "MFEM mesh v1.0");
+  v10.erase(v10.find("attribute_sets"), v10.find("boundary") - v10.find("attribute_sets"));
+  v10.erase(v10.find("bdr_attribute_sets"), v10.find("vertices") - v10.find("bdr_attribute_sets"));
+  Hex_mesh_data m10;
+  REQUIRE(read_text("two10.mesh", v10, m10).ok());
+  CHECK(m10.hexes == m.hexes);
+  CHECK(m10.points == m.points);
+  CHECK(m10.materials == m.materials);
 }
 
 TEST_CASE("mfem: curved meshes, tetrahedra and bad vertex indices are refused") {
