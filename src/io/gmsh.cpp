@@ -302,9 +302,9 @@ void Gmsh_reader::read_elements_2() {
     const std::int64_t ntags = tok_.next_count("number of element tags", 2);
     std::int64_t physical = 0, elementary = 0;
     for (std::int64_t k = 0; k < ntags; ++k) {
-      const std::int64_t t = tok_.next_int([&] { return "a tag of element " + std::to_string(tag); });
-      if (k == 0) physical = t;
-      if (k == 1) elementary = t;
+      const std::int64_t value = tok_.next_int([&] { return "a tag of element " + std::to_string(tag); });
+      if (k == 0) physical = value;
+      if (k == 1) elementary = value;
     }
     if (type.dim == 3) {
       add_hex(tag, physical != 0 ? physical : elementary, physical != 0);
