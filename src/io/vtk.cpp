@@ -4,7 +4,9 @@
 
 #include <hexflow/IO/internal/formats.h>
 
+#include <algorithm>
 #include <array>
+#include <iterator>
 #include <cmath>
 #include <cstring>
 
@@ -182,40 +184,23 @@ const char* vtk_cell_name(std::int64_t type) {
     case 27: return "a quadratic pyramid";
     case 29: return "a triquadratic hexahedron";
     case 42: return "a polyhedron";
-    case 71: return "a Lagrange hexahedron";
+    case 71: return "a Lagrange tetrahedron";
+    case 72: return "a Lagrange hexahedron";
+    case 73: return "a Lagrange wedge";
+    case 74: return "a Lagrange pyramid";
+    case 78: return "a Bezier tetrahedron";
+    case 79: return "a Bezier hexahedron";
     default: return "a cell";
   }
 }
 
 /// Cell types of dimension 0, 1 or 2 (linear and higher-order), skipped.
 bool is_lower_dimensional(std::int64_t type) {
-  switch (type) {
-    case 0:
-    case 1:
-    case 2:
-    case 3:
-    case 4:
-    case 5:
-    case 6:
-    case 7:
-    case 8:
-    case 9:
-    case 21:
-    case 22:
-    case 23:
-    case 28:
-    case 30:
-    case 34:
-    case 35:
-    case 36:
-    case 68:
-    case 69:
-    case 70:
-    case 75:
-    case 76:
-    case 77: return true;
-    default: return false;
-  }
+  // Empty and linear 0D-2D cells; quadratic edge, triangle, quads; cubic line,
+  // quadratic polygon; higher-order, Lagrange and Bezier curves and surfaces.
+  static constexpr int types[] = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  21, 22, 23, 28, 30,
+                                  34, 35, 36, 60, 61, 62, 63, 68, 69, 70, 75, 76, 77};
+  return std::find(std::begin(types), std::end(types), type) != std::end(types);
 }
 
 constexpr int vtk_hexahedron = 12;
