@@ -1,0 +1,113 @@
+#ifndef HEXFLOW_INTERNAL_HEX_OPTIMIZER_H
+#define HEXFLOW_INTERNAL_HEX_OPTIMIZER_H
+
+/// \file internal/Hex_optimizer.h
+/// The machinery behind `untangle()`, `optimize_interior()` and
+/// `improve_jacobians()`: vertex-to-corner incidences, the cached scaled
+/// Jacobian of every corner, the dependent corners of a vertex (its *star*:
+/// in every hex at the vertex, the corner there and the corners at its three
+/// edge neighbours), exact-sign trial moves, sliding of boundary vertices and
+/// the per-material volume guard.
+///
+/// Every move is tried on the mesh itself and undone when refused, so the
+/// mesh is always consistent. Work is sequential, in vertex (or hex, corner)
+/// index order: two runs give bit-identical results.
+
+#include <hexflow/Boundary_data.h>
+#include <hexflow/Hex_mesh_data.h>
+#include <hexflow/internal/Boundary_projector.h>
+#include <hexflow/optimization_parameters.h>
+#include <hexflow/optimization_report.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hexflow {
+namespace internal {
+
+/// Checks a mesh, its boundary and motion parameters at a public entry.
+/// Empty when usable; otherwise the reason (the mesh is not touched).
+std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_data& boundary,
+                                     const Motion_parameters& motion);
+
+/// Corner summary of a whole mesh (exact signs; `target` counts below_target).
+Corner_summary summarize_corners(const Hex_mesh_data& mesh, double target);
+
+/// Volume of each material (sorted by material id).
+std::vector<std::pair<int, double>> material_volumes(const Hex_mesh_data& mesh, const std::vector<Point_3d>& points);
+
+class Hex_optimizer {
+public:
+  /// Precondition: `check_optimization_input(mesh, boundary, motion)` is empty.
+  Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary, const Motion_parameters& motion);
+
+  /// Eq. (19) sweeps over the vertices whose star has a corner below `threshold`.
+  void lp_sweeps(double threshold, double trust_region, int max_sweeps, int halvings, double min_improvement,
+                 Optimization_report& report);
+  /// Eq. (20)-(22) on the interior vertices.
+  void global_flow(const Global_optimization_parameters& p, Optimization_report& report);
+  /// Sec. 4.6.3: gradient moves for the corners below each threshold, then LP sweeps.
+  void threshold_pass(const Threshold_parameters& p, Optimization_report& report);
+
+  /// Energy (20) at the current positions (the global flow's parameters).
+  double energy(double lambda) const;
+
+  /// Fills `volumes`, `max_relative_volume_change`, `max_displacement` of `r`.
+  void finish_report(Optimization_report& r) const;
+  /// The positions at construction.
+  const std::vector<Point_3d>& start_points() const { return start_; }
+
+  std::size_t vertices() const { return mesh_.points.size(); }
+
+private:
+  enum Mobility : std::uint8_t { immobile = 0, on_curve = 1, on_surface = 2, free_3d = 3 };
+  struct Star_state {
+    double min = 0;       // smallest scaled Jacobian
+    double deficit = 0;   // sum of max(0, tau - SJ)
+  };
+
+  std::size_t star(Index v, std::vector<Index>& corners) const;  // corners as 8 h + k
+  double star_min(Index v) const;
+  /// Evaluates the star of v at p (v is moved there, and moved back unless
+  /// the caller keeps it). Fills the scratch values; returns false when a
+  /// corner valid before becomes non-positive.
+  bool evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after);
+  /// Keeps v at the last evaluated position (commits the scratch values).
+  void keep(Index v, const Point_3d& p, int foot);
+  bool volume_allows(Index v, const Point_3d& p, std::vector<double>& delta) const;
+  double local_edge_length(Index v) const;
+  /// The move basis of v (columns: 3 for interior, 2 tangents on a surface, 1 on a curve).
+  int basis(Index v, std::array<Point_3d, 3>& b) const;
+  /// p for interior vertices, its projection onto the reference interface otherwise.
+  Point_3d constrain(Index v, const Point_3d& p, int& foot) const;
+  bool lp_move(Index v, double trust_region, int halvings, double min_improvement, Optimization_report& r);
+  bool gradient_move(Index v, Index corner, double tau, double step, int halvings, Optimization_report& r);
+  double material_h(Index v) const;
+  Point_3d energy_gradient(Index v, double lambda, double& weight) const;
+  double vertex_energy(Index v, double lambda) const;
+
+  Hex_mesh_data& mesh_;
+  const Boundary_data& boundary_;
+  Motion_parameters motion_;
+  std::vector<Point_3d> start_;
+  std::unique_ptr<Boundary_projector> projector_;
+  std::vector<std::uint8_t> mobility_;
+  std::vector<std::size_t> vh_offset_;  // vertex -> 8 h + corner (CSR)
+  std::vector<Index> vh_;
+  std::vector<double> sj_;              // scaled Jacobian of every corner, 8 per hex
+  std::vector<int> material_index_;     // per hex: index into materials_
+  std::vector<int> materials_;
+  std::vector<double> reference_volume_, volume_, start_volume_, h_;
+  // scratch of evaluate_at
+  std::vector<Index> scratch_corners_;
+  std::vector<double> scratch_sj_;
+  std::vector<double> scratch_delta_;
+};
+
+} // namespace internal
+} // namespace hexflow
+
+#endif

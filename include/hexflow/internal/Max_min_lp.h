@@ -1,0 +1,48 @@
+#ifndef HEXFLOW_INTERNAL_MAX_MIN_LP_H
+#define HEXFLOW_INTERNAL_MAX_MIN_LP_H
+
+/// \file internal/Max_min_lp.h
+/// The linear program of the local untangling (paper Eq. 19), solved with
+/// GLPK's primal simplex:
+///
+///     maximise t  subject to  a_r . u - t >= b_r  (r = 1..m),  -1 <= u_j <= 1  (j < d)
+///
+/// with d <= 3 move coordinates u (scaled by the trust region) and m rows
+/// (one per dependent corner Jacobian). One GLPK problem per thread, reused
+/// from solve to solve; GLPK's terminal output is switched off for that
+/// thread. No GLPK type in this header.
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+namespace hexflow {
+namespace internal {
+
+class Max_min_lp {
+public:
+  /// The problem of the calling thread (created on first use).
+  static Max_min_lp& for_this_thread();
+
+  /// Solves the program above. Returns false (and leaves `u`, `t`
+  /// unspecified) when the input is unusable (d not in 1..3, no row, a
+  /// non-finite coefficient) or when GLPK finds no optimum; never aborts.
+  bool solve(int d, const std::vector<std::array<double, 3>>& a, const std::vector<double>& b,
+             std::array<double, 3>& u, double& t);
+
+  Max_min_lp(const Max_min_lp&) = delete;
+  Max_min_lp& operator=(const Max_min_lp&) = delete;
+  ~Max_min_lp();
+
+private:
+  Max_min_lp();
+  void* problem_ = nullptr;  // glp_prob*
+  int rows_ = 0;
+  std::vector<int> index_;
+  std::vector<double> value_;
+};
+
+} // namespace internal
+} // namespace hexflow
+
+#endif

@@ -1,0 +1,164 @@
+#ifndef HEXFLOW_OPTIMIZATION_PARAMETERS_H
+#define HEXFLOW_OPTIMIZATION_PARAMETERS_H
+
+/// \file optimization_parameters.h
+/// Every parameter of the hex interior optimisation (paper Sec. 4.6) with its
+/// default, in one place: `untangle()` (untangle.h, Eq. 19),
+/// `optimize_interior()` (optimize_interior.h, Eq. 20-22),
+/// `improve_jacobians()` (improve_jacobians.h, Sec. 4.6.3) and the three in a
+/// row, `optimize_hex_mesh()` (optimize_hex_mesh.h). The tutorial
+/// doc/tutorials/05_interior_optimization.md lists the same defaults (a test
+/// compares them).
+///
+/// Scale invariance: every length is relative to the local edge length l_v
+/// (the mean length of the hex edges at vertex v) or to h (the cube root of
+/// the mean hex volume of a material); every quality measure is a scaled
+/// Jacobian. A mesh scaled by s is optimised to the same mesh scaled by s.
+
+#include <hexflow/Hex_mesh_data.h>
+
+#include <vector>
+
+namespace hexflow {
+
+/// How the vertices on the boundary (outer skin and material interfaces) may move.
+enum class Boundary_motion {
+  fixed,  ///< only interior vertices move
+  slide   ///< surface vertices slide in their patch and curve vertices along their curve, each
+          ///< projected back onto the *reference* interface; fixed vertices never move
+};
+
+inline const char* to_string(Boundary_motion m) { return m == Boundary_motion::fixed ? "fixed" : "slide"; }
+
+/// What every stage shares: which vertices move and onto what they are kept.
+struct Motion_parameters {
+  /// Boundary vertices: slide (default) or fixed. Vertices of class `fixed`
+  /// never move either way.
+  Boundary_motion boundary = Boundary_motion::slide;
+  /// The positions that define the interface the sliding vertices are
+  /// projected onto (the boundary quads and curves of `Boundary_data` at these
+  /// positions) and the reference volume of each material. Same size as the
+  /// mesh's points. nullptr (default): the positions at the start of the call.
+  /// A pipeline that calls several stages passes the positions it started
+  /// from, so that the stages do not drift from the input interface.
+  const std::vector<Point_3d>* reference_points = nullptr;
+  /// A boundary move is refused when it would take the volume of a material
+  /// further than this fraction from its reference volume (the volume of the
+  /// reference positions). Interior moves keep every material volume exactly
+  /// (the signed trilinear volumes of a material sum to the volume its
+  /// boundary quads enclose). Default: 0.004 (0.4 %, inside the 0.5 % target).
+  double volume_tolerance = 0.004;
+};
+
+/// Local untangling, Eq. (19): each vertex v one of whose dependent corners
+/// has a scaled Jacobian below `threshold` is moved to the solution of
+/// max t  s.t.  J_k(x_v + d) / L_k >= t for every corner k whose Jacobian depends on x_v,
+/// |d_j| <= r (each coordinate; in the tangent plane or along the curve for a sliding vertex)
+/// where L_k is the product of the three edge lengths of corner k at the
+/// current positions (so the objective is the linearised scaled Jacobian)
+/// and r = `trust_region` l_v. The dependent corners of v are, in every hex at
+/// v, the corner at v and the three corners at its edge neighbours (det(e1,
+/// e2, e3) is affine in each of its four points). GLPK simplex.
+struct Untangle_parameters {
+  /// A vertex is relocated when the smallest scaled Jacobian of its dependent
+  /// corners is below this. Default: 0.05 (inverted and nearly flat corners).
+  double threshold = 0.05;
+  /// Half-width r of the box of the move, as a fraction of l_v. Default: 0.5.
+  double trust_region = 0.5;
+  /// Sweeps over the vertices (index order); the stage stops earlier when a
+  /// sweep accepts no move. Default: 100.
+  int max_sweeps = 100;
+  /// A rejected LP move (the exact scaled Jacobians did not improve) is halved
+  /// up to this many times. Default: 4.
+  int halvings = 4;
+  /// A move is accepted when the smallest scaled Jacobian of the dependent
+  /// corners rises by more than this and no dependent corner becomes
+  /// inverted. Default: 1e-9.
+  double min_improvement = 1e-9;
+  Motion_parameters motion;
+};
+
+/// Global optimisation, Eq. (20)-(22): explicit Euler steps of the L2
+/// gradient flow of
+/// E = 1/2 sum_i E1(x_i) + lambda sum_i E2(x_i)
+/// over the interior vertices (boundary vertices stay where they are), with
+/// E1 the squared deviations of the edge, face-diagonal and hex-diagonal
+/// distances from h, sqrt(2) h and sqrt(3) h, and E2 the squared deviations
+/// of the corner Jacobians at x_i from their mean. h = cube root of the mean
+/// hex volume of the vertex's material.
+struct Global_optimization_parameters {
+  /// Explicit Euler iterations. Default: 20.
+  int iterations = 20;
+  /// Time step tau: x_i -= tau grad_i / n_i with n_i the number of distance
+  /// terms of E1(x_i) (the gradient is a length). Default: 0.5.
+  double time_step = 0.5;
+  /// lambda = `lambda` / h^4, so that E2 (a volume squared) weighs like E1 (a
+  /// length squared) at every scale. Default: 0.5.
+  double lambda = 0.5;
+  /// A step of vertex i is halved (up to `halvings` times, then dropped) until
+  /// no valid dependent corner becomes inverted and the smallest dependent
+  /// scaled Jacobian stays >= min(floor, its value before the step).
+  /// Default: 0.1.
+  double floor = 0.1;
+  /// Default: 4.
+  int halvings = 4;
+  /// Stop when an iteration lowers the energy by less than this fraction.
+  /// Default: 1e-4.
+  double relative_tolerance = 1e-4;
+};
+
+/// The further improvement of Sec. 4.6.3: for thresholds tau_1 < ... <=
+/// `target` (`levels` equal steps from `start`), every corner whose scaled
+/// Jacobian is below tau is raised by moving each of its four vertices that
+/// may move (the corner's vertex and its three edge neighbours; boundary
+/// vertices only tangentially when sliding) along the gradient of the
+/// corner's scaled Jacobian. A move is kept when it lowers the deficit
+/// sum_k max(0, tau - SJ_k) over the vertex's dependent corners and does not
+/// lower their minimum. Corners still below tau after `gradient_sweeps` are
+/// then treated by max-min LP moves (Eq. 19 with threshold tau), which also
+/// raise corners at fixed vertices through their neighbours.
+struct Threshold_parameters {
+  /// The scaled Jacobian to reach at every corner. Default: 0.2 (the paper
+  /// uses 0.1).
+  double target = 0.2;
+  /// First threshold. Default: 0.05.
+  double start = 0.05;
+  /// Number of thresholds from `start` to `target`. Default: 4.
+  int levels = 4;
+  /// Gradient sweeps over the corners below tau, per threshold. Default: 10.
+  int gradient_sweeps = 10;
+  /// Length of the first gradient trial step, as a fraction of l_v (halved up
+  /// to `halvings` times). Default: 0.2.
+  double step = 0.2;
+  /// Default: 5.
+  int halvings = 5;
+  /// LP sweeps per threshold after the gradient sweeps (0: none). Default: 30.
+  int lp_sweeps = 30;
+  /// Trust region of those LP moves (fraction of l_v). Default: 0.3.
+  double trust_region = 0.3;
+  Motion_parameters motion;
+};
+
+/// `optimize_hex_mesh()`: untangle, global optimisation, untangle again when
+/// inverted corners are left, threshold pass.
+struct Hex_optimization_parameters {
+  bool untangle = true;          ///< run `untangle()`. Default: true.
+  bool optimize = true;          ///< run `optimize_interior()`. Default: true.
+  bool threshold = true;         ///< run `improve_jacobians()`. Default: true.
+  /// Scaled Jacobian every corner should reach (status target_not_reached
+  /// otherwise); also `threshold_pass.target`. Default: 0.2.
+  double target = 0.2;
+  /// Compute `Mesh_statistics` before and after (about 1 s per 1M hexes).
+  /// Default: true.
+  bool statistics = true;
+  /// Shared by the three stages (`reference_points` nullptr: the positions
+  /// at the start of `optimize_hex_mesh()`).
+  Motion_parameters motion;
+  Untangle_parameters local;                 ///< `motion` and nothing else overridden
+  Global_optimization_parameters global;
+  Threshold_parameters threshold_pass;       ///< `target` and `motion` overridden
+};
+
+} // namespace hexflow
+
+#endif

@@ -1,0 +1,716 @@
+// internal::Hex_optimizer: the local (Eq. 19), global (Eq. 20-22) and
+// threshold (Sec. 4.6.3) moves of the interior optimisation.
+
+#include <hexflow/internal/Hex_optimizer.h>
+#include <hexflow/internal/Max_min_lp.h>
+#include <hexflow/internal/hex_ordering.h>
+#include <hexflow/quality.h>
+
+#include "vec3.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace hexflow {
+namespace internal {
+
+using namespace opt;
+
+namespace {
+
+constexpr double infinity = std::numeric_limits<double>::infinity();
+
+// slot[c][j]: the position of corner c among the edge neighbours of its j-th
+// edge neighbour k = corner_neighbors[c][j] (corner_neighbors[k][slot] == c).
+struct Slot_table {
+  std::array<std::array<int, 3>, 8> slot{};
+  std::array<std::array<int, 3>, 8> face_diagonal{};  // corners differing from c in two parameters
+  Slot_table() {
+    for (int c = 0; c < 8; ++c) {
+      for (int j = 0; j < 3; ++j) {
+        const int k = corner_neighbors[c][j];
+        for (int s = 0; s < 3; ++s)
+          if (corner_neighbors[k][s] == c) slot[c][j] = s;
+      }
+      int n = 0;
+      for (int k = 0; k < 8; ++k) {
+        int diff = 0;
+        for (int a = 0; a < 3; ++a) diff += corner_uvw[c][a] != corner_uvw[k][a];
+        if (diff == 2) face_diagonal[c][n++] = k;
+      }
+    }
+  }
+};
+const Slot_table& tables() {
+  static const Slot_table t;
+  return t;
+}
+
+// The frame of corner k of hex `hex` at `points`.
+struct Frame {
+  Point_3d e[3];
+  double l[3];
+  double jacobian, product;
+};
+inline Frame frame(const std::vector<Point_3d>& x, const Hex& hex, int k) {
+  Frame f;
+  const Point_3d& xk = x[hex[k]];
+  for (int s = 0; s < 3; ++s) {
+    f.e[s] = x[hex[corner_neighbors[k][s]]] - xk;
+    f.l[s] = norm(f.e[s]);
+  }
+  f.jacobian = dot(f.e[0], cross(f.e[1], f.e[2]));
+  f.product = f.l[0] * f.l[1] * f.l[2];
+  return f;
+}
+
+inline double corner_sj(const std::vector<Point_3d>& x, const Hex& hex, int k) {
+  const auto& n = corner_neighbors[k];
+  return hex_corner_metric(x[hex[k]], x[hex[n[0]]], x[hex[n[1]]], x[hex[n[2]]]).scaled_jacobian;
+}
+
+// Gradient of the Jacobian of corner k with respect to the point of corner
+// `at` of the same hex (`at` is k or one of its edge neighbours).
+inline Point_3d jacobian_gradient(const Frame& f, int k, int at) {
+  if (at == k) return -1.0 * (cross(f.e[1], f.e[2]) + cross(f.e[2], f.e[0]) + cross(f.e[0], f.e[1]));
+  for (int s = 0; s < 3; ++s)
+    if (corner_neighbors[k][s] == at) return cross(f.e[(s + 1) % 3], f.e[(s + 2) % 3]);
+  return {{0, 0, 0}};
+}
+
+// Gradient of the scaled Jacobian of corner k with respect to corner `at`.
+inline Point_3d scaled_jacobian_gradient(const Frame& f, int k, int at) {
+  if (!(f.product > 0)) return jacobian_gradient(f, k, at);
+  const double sj = f.jacobian / f.product;
+  Point_3d g = (1.0 / f.product) * jacobian_gradient(f, k, at);
+  if (at == k) {
+    for (int s = 0; s < 3; ++s) g += (sj / (f.l[s] * f.l[s])) * f.e[s];
+  } else {
+    for (int s = 0; s < 3; ++s)
+      if (corner_neighbors[k][s] == at) g += (-sj / (f.l[s] * f.l[s])) * f.e[s];
+  }
+  return g;
+}
+
+} // namespace
+
+// ---------------------------------------------------------------------------
+// Free helpers
+
+std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_data& boundary,
+                                     const Motion_parameters& motion) {
+  const std::size_t n = mesh.points.size();
+  if (mesh.materials.size() != mesh.hexes.size())
+    return "mesh: " + std::to_string(mesh.materials.size()) + " materials for " + std::to_string(mesh.hexes.size()) +
+           " hexes";
+  for (std::size_t v = 0; v < n; ++v)
+    if (!finite(mesh.points[v])) return "vertex " + std::to_string(v) + ": non-finite coordinate";
+  for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
+    const Hex& hex = mesh.hexes[h];
+    for (int c = 0; c < 8; ++c) {
+      if (hex[c] < 0 || static_cast<std::size_t>(hex[c]) >= n)
+        return "hex " + std::to_string(h) + ": vertex index out of range";
+      for (int d = 0; d < c; ++d)
+        if (hex[d] == hex[c]) return "hex " + std::to_string(h) + ": vertex repeated";
+    }
+  }
+  const std::string b = Boundary_projector::check(boundary, n);
+  if (!b.empty()) return b;
+  if (motion.reference_points) {
+    if (motion.reference_points->size() != n) return "reference points: wrong number of points";
+    for (std::size_t v = 0; v < n; ++v)
+      if (!finite((*motion.reference_points)[v])) return "reference point " + std::to_string(v) + ": non-finite";
+  }
+  if (!(motion.volume_tolerance >= 0) || !std::isfinite(motion.volume_tolerance))
+    return "volume_tolerance must be a finite number >= 0";
+  return std::string();
+}
+
+Corner_summary summarize_corners(const Hex_mesh_data& mesh, double target) {
+  Corner_summary s;
+  double sum = 0, mn = infinity;
+  for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
+    const Hex_corners c = hex_corner_metrics(hex_points(mesh, static_cast<Index>(h)));
+    for (int k = 0; k < 8; ++k) {
+      const double sj = c.scaled_jacobian[k];
+      s.negative += c.jacobian[k] < 0;
+      s.non_positive += !(sj > 0);
+      s.below_target += sj < target;
+      mn = std::min(mn, sj);
+      sum += sj;
+    }
+  }
+  s.corners = 8 * mesh.hexes.size();
+  s.min_scaled_jacobian = s.corners ? mn : 0;
+  s.mean_scaled_jacobian = s.corners ? sum / static_cast<double>(s.corners) : 0;
+  return s;
+}
+
+std::vector<std::pair<int, double>> material_volumes(const Hex_mesh_data& mesh, const std::vector<Point_3d>& points) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
+    std::array<Point_3d, 8> x;
+    for (int c = 0; c < 8; ++c) x[c] = points[mesh.hexes[h][c]];
+    v[mesh.materials[h]] += hex_volume(x);
+  }
+  return {v.begin(), v.end()};
+}
+
+// ---------------------------------------------------------------------------
+// Construction
+
+Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary, const Motion_parameters& motion)
+    : mesh_(mesh), boundary_(boundary), motion_(motion), start_(mesh.points) {
+  const std::size_t n = mesh.points.size(), nh = mesh.hexes.size();
+  const std::vector<Point_3d>& reference = motion.reference_points ? *motion.reference_points : start_;
+  projector_ = std::make_unique<Boundary_projector>(boundary, reference);
+  motion_.reference_points = nullptr;  // not kept: the caller's vector may go away
+
+  vh_offset_.assign(n + 1, 0);
+  for (const Hex& hex : mesh.hexes)
+    for (Index v : hex) ++vh_offset_[static_cast<std::size_t>(v) + 1];
+  for (std::size_t i = 0; i < n; ++i) vh_offset_[i + 1] += vh_offset_[i];
+  vh_.resize(vh_offset_[n]);
+  {
+    std::vector<std::size_t> fill(vh_offset_.begin(), vh_offset_.end() - 1);
+    for (std::size_t h = 0; h < nh; ++h)
+      for (int c = 0; c < 8; ++c) vh_[fill[static_cast<std::size_t>(mesh.hexes[h][c])]++] = static_cast<Index>(8 * h + c);
+  }
+
+  mobility_.assign(n, immobile);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (vh_offset_[v] == vh_offset_[v + 1]) continue;  // on no hex
+    switch (boundary.vertex_class[v]) {
+      case Vertex_class::interior: mobility_[v] = free_3d; break;
+      case Vertex_class::surface: mobility_[v] = motion.boundary == Boundary_motion::slide ? on_surface : immobile; break;
+      case Vertex_class::curve: mobility_[v] = motion.boundary == Boundary_motion::slide ? on_curve : immobile; break;
+      case Vertex_class::fixed: mobility_[v] = immobile; break;
+    }
+  }
+
+  sj_.resize(8 * nh);
+  for (std::size_t h = 0; h < nh; ++h)
+    for (int k = 0; k < 8; ++k) sj_[8 * h + k] = corner_sj(mesh.points, mesh.hexes[h], k);
+
+  // Materials, their reference and current volumes, h = cbrt(mean |hex volume|).
+  std::map<int, int> index;
+  for (int m : mesh.materials) index.emplace(m, 0);
+  for (auto& e : index) {
+    e.second = static_cast<int>(materials_.size());
+    materials_.push_back(e.first);
+  }
+  material_index_.resize(nh);
+  for (std::size_t h = 0; h < nh; ++h) material_index_[h] = index[mesh.materials[h]];
+  const std::size_t nm = materials_.size();
+  reference_volume_.assign(nm, 0);
+  volume_.assign(nm, 0);
+  h_.assign(nm, 0);
+  std::vector<double> abs_volume(nm, 0);
+  std::vector<std::size_t> count(nm, 0);
+  for (std::size_t h = 0; h < nh; ++h) {
+    std::array<Point_3d, 8> x, xr;
+    for (int c = 0; c < 8; ++c) {
+      x[c] = mesh.points[mesh.hexes[h][c]];
+      xr[c] = reference[mesh.hexes[h][c]];
+    }
+    const double v = hex_volume(x);
+    const int m = material_index_[h];
+    volume_[m] += v;
+    reference_volume_[m] += hex_volume(xr);
+    abs_volume[m] += std::fabs(v);
+    ++count[m];
+  }
+  start_volume_ = volume_;
+  for (std::size_t m = 0; m < nm; ++m) h_[m] = count[m] ? std::cbrt(abs_volume[m] / static_cast<double>(count[m])) : 0;
+}
+
+// ---------------------------------------------------------------------------
+// Stars and trial moves
+
+std::size_t Hex_optimizer::star(Index v, std::vector<Index>& corners) const {
+  corners.clear();
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index hc = vh_[i];
+    const Index h8 = hc - hc % 8;
+    const int c = static_cast<int>(hc % 8);
+    corners.push_back(hc);
+    for (int j = 0; j < 3; ++j) corners.push_back(h8 + corner_neighbors[c][j]);
+  }
+  return corners.size();
+}
+
+double Hex_optimizer::star_min(Index v) const {
+  double m = infinity;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index hc = vh_[i];
+    const Index h8 = hc - hc % 8;
+    const int c = static_cast<int>(hc % 8);
+    m = std::min(m, sj_[hc]);
+    for (int j = 0; j < 3; ++j) m = std::min(m, sj_[h8 + corner_neighbors[c][j]]);
+  }
+  return m;
+}
+
+bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after) {
+  star(v, scratch_corners_);
+  scratch_sj_.resize(scratch_corners_.size());
+  const Point_3d old = mesh_.points[v];
+  mesh_.points[v] = p;
+  bool valid = true;
+  after.min = infinity;
+  after.deficit = 0;
+  for (std::size_t i = 0; i < scratch_corners_.size(); ++i) {
+    const Index hk = scratch_corners_[i];
+    const double sj = corner_sj(mesh_.points, mesh_.hexes[hk / 8], static_cast<int>(hk % 8));
+    scratch_sj_[i] = sj;
+    if (sj_[hk] > 0 && !(sj > 0)) valid = false;
+    after.min = std::min(after.min, sj);
+    if (sj < tau) after.deficit += tau - sj;
+  }
+  mesh_.points[v] = old;
+  return valid;
+}
+
+void Hex_optimizer::keep(Index v, const Point_3d& p, int foot) {
+  mesh_.points[v] = p;
+  for (std::size_t i = 0; i < scratch_corners_.size(); ++i) sj_[scratch_corners_[i]] = scratch_sj_[i];
+  if (mobility_[v] == on_surface || mobility_[v] == on_curve) {
+    projector_->commit(v, foot);
+    for (std::size_t m = 0; m < scratch_delta_.size(); ++m) volume_[m] += scratch_delta_[m];
+  }
+}
+
+bool Hex_optimizer::volume_allows(Index v, const Point_3d& p, std::vector<double>& delta) const {
+  delta.assign(materials_.size(), 0.0);
+  if (mobility_[v] != on_surface && mobility_[v] != on_curve) return true;
+  Hex_mesh_data& mesh = mesh_;
+  const Point_3d old = mesh.points[v];
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index h = vh_[i] / 8;
+    const double before = hex_volume(hex_points(mesh, h));
+    mesh.points[v] = p;
+    const double after = hex_volume(hex_points(mesh, h));
+    mesh.points[v] = old;
+    delta[material_index_[h]] += after - before;
+  }
+  for (std::size_t m = 0; m < materials_.size(); ++m) {
+    if (delta[m] == 0) continue;
+    const double dev_now = std::fabs(volume_[m] - reference_volume_[m]);
+    const double dev_new = std::fabs(volume_[m] + delta[m] - reference_volume_[m]);
+    if (dev_new > motion_.volume_tolerance * std::fabs(reference_volume_[m]) && dev_new > dev_now) return false;
+  }
+  return true;
+}
+
+double Hex_optimizer::local_edge_length(Index v) const {
+  double sum = 0;
+  int n = 0;
+  const Point_3d& x = mesh_.points[v];
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index hc = vh_[i];
+    const Hex& hex = mesh_.hexes[hc / 8];
+    for (int j = 0; j < 3; ++j) {
+      sum += distance(x, mesh_.points[hex[corner_neighbors[hc % 8][j]]]);
+      ++n;
+    }
+  }
+  return n ? sum / n : 0;
+}
+
+int Hex_optimizer::basis(Index v, std::array<Point_3d, 3>& b) const {
+  switch (mobility_[v]) {
+    case free_3d:
+      b = {{{{1, 0, 0}}, {{0, 1, 0}}, {{0, 0, 1}}}};
+      return 3;
+    case on_surface: {
+      const Point_3d n = projector_->surface_normal(v, mesh_.points);
+      if (norm(n) == 0) return 0;
+      // the axis least aligned with n
+      int a = 0;
+      for (int i = 1; i < 3; ++i)
+        if (std::fabs(n[i]) < std::fabs(n[a])) a = i;
+      Point_3d axis{{0, 0, 0}};
+      axis[a] = 1;
+      b[0] = normalized(cross(n, axis));
+      b[1] = cross(n, b[0]);
+      return 2;
+    }
+    case on_curve: {
+      b[0] = projector_->curve_tangent(v, mesh_.points);
+      return norm(b[0]) == 0 ? 0 : 1;
+    }
+    default: return 0;
+  }
+}
+
+Point_3d Hex_optimizer::constrain(Index v, const Point_3d& p, int& foot) const {
+  foot = -1;
+  if (mobility_[v] == on_surface) return projector_->project_surface(v, p, foot);
+  if (mobility_[v] == on_curve) return projector_->project_curve(v, p, foot);
+  return p;
+}
+
+// ---------------------------------------------------------------------------
+// Local untangling, Eq. (19)
+
+bool Hex_optimizer::lp_move(Index v, double trust_region, int halvings, double min_improvement,
+                            Optimization_report& r) {
+  const double l = local_edge_length(v);
+  const double radius = trust_region * l;
+  if (!(radius > 0) || !std::isfinite(radius)) return false;
+  std::array<Point_3d, 3> b;
+  const int d = basis(v, b);
+  if (d == 0) return false;
+
+  thread_local std::vector<std::array<double, 3>> rows;
+  thread_local std::vector<double> rhs;
+  thread_local std::vector<Index> corners;
+  star(v, corners);
+  rows.resize(corners.size());
+  rhs.resize(corners.size());
+  double old_min = infinity, linear_min = infinity;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const Index hk = corners[i];
+    const Hex& hex = mesh_.hexes[hk / 8];
+    const int k = static_cast<int>(hk % 8);
+    int at = 0;
+    while (hex[at] != v) ++at;
+    const Frame f = frame(mesh_.points, hex, k);
+    const double scale = f.product > 0 ? f.product : l * l * l;
+    const Point_3d g = jacobian_gradient(f, k, at);
+    for (int j = 0; j < 3; ++j) rows[i][j] = j < d ? dot(g, b[j]) * radius / scale : 0.0;
+    rhs[i] = -f.jacobian / scale;
+    linear_min = std::min(linear_min, f.jacobian / scale);
+    old_min = std::min(old_min, sj_[hk]);
+  }
+  std::array<double, 3> u{};
+  double t = 0;
+  ++r.vertices_visited;
+  if (!Max_min_lp::for_this_thread().solve(d, rows, rhs, u, t)) {
+    ++r.lp_failures;
+    return false;
+  }
+  ++r.lps_solved;
+  if (!(t > linear_min + 1e-12)) return false;  // already optimal within its box
+  Point_3d dx{{0, 0, 0}};
+  for (int j = 0; j < d; ++j) dx += (radius * u[j]) * b[j];
+  const Point_3d x0 = mesh_.points[v];
+  Star_state after;
+  bool volume_refused = false;
+  double s = 1;
+  for (int i = 0; i <= halvings; ++i, s *= 0.5) {
+    int foot = -1;
+    const Point_3d p = constrain(v, x0 + s * dx, foot);
+    if (!finite(p)) continue;
+    if (!evaluate_at(v, p, 0.0, after) || !(after.min > old_min + min_improvement)) continue;
+    if (!volume_allows(v, p, scratch_delta_)) {
+      volume_refused = true;
+      continue;
+    }
+    keep(v, p, foot);
+    ++r.moves_accepted;
+    if (i > 0) ++r.moves_shortened;
+    if (mobility_[v] != free_3d) ++r.boundary_moves;
+    return true;
+  }
+  if (volume_refused) ++r.moves_refused_volume;
+  else ++r.moves_refused;
+  return false;
+}
+
+void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_sweeps, int halvings,
+                              double min_improvement, Optimization_report& r) {
+  const std::size_t n = mesh_.points.size();
+  std::vector<char> mark(n);
+  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+    std::fill(mark.begin(), mark.end(), 0);
+    bool any = false;
+    for (std::size_t hk = 0; hk < sj_.size(); ++hk) {
+      if (!(sj_[hk] < threshold)) continue;
+      const Hex& hex = mesh_.hexes[hk / 8];
+      const int k = static_cast<int>(hk % 8);
+      mark[hex[k]] = 1;
+      for (int j = 0; j < 3; ++j) mark[hex[corner_neighbors[k][j]]] = 1;
+      any = true;
+    }
+    if (!any) break;
+    std::size_t accepted = 0;
+    for (std::size_t v = 0; v < n; ++v) {
+      if (!mark[v] || mobility_[v] == immobile) continue;
+      if (!(star_min(static_cast<Index>(v)) < threshold)) continue;
+      accepted += lp_move(static_cast<Index>(v), trust_region, halvings, min_improvement, r);
+    }
+    ++r.sweeps;
+    if (accepted == 0) break;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Global optimisation, Eq. (20)-(22)
+
+double Hex_optimizer::material_h(Index v) const {
+  const std::size_t i = vh_offset_[v];
+  return h_[material_index_[vh_[i] / 8]];
+}
+
+namespace {
+// The distinct edge and face-diagonal neighbours and the hex diagonals of v.
+struct Neighbourhood {
+  std::vector<Index> edge, face, diagonal;
+};
+void unique_sorted(std::vector<Index>& a) {
+  std::sort(a.begin(), a.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+}
+} // namespace
+
+Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight) const {
+  thread_local Neighbourhood nb;
+  nb.edge.clear();
+  nb.face.clear();
+  nb.diagonal.clear();
+  const Slot_table& t = tables();
+  const double h = material_h(v);
+  const double lambda = h > 0 ? lambda0 / (h * h * h * h) : 0;
+  const Point_3d& x = mesh_.points[v];
+  double jmean = 0;
+  int nhex = 0;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index hc = vh_[i];
+    const Hex& hex = mesh_.hexes[hc / 8];
+    const int c = static_cast<int>(hc % 8);
+    for (int j = 0; j < 3; ++j) {
+      nb.edge.push_back(hex[corner_neighbors[c][j]]);
+      nb.face.push_back(hex[t.face_diagonal[c][j]]);
+    }
+    nb.diagonal.push_back(hex[opposite_corner[c]]);
+    jmean += frame(mesh_.points, hex, c).jacobian;
+    ++nhex;
+  }
+  if (nhex == 0) {
+    weight = 0;
+    return {{0, 0, 0}};
+  }
+  jmean /= nhex;
+  unique_sorted(nb.edge);
+  unique_sorted(nb.face);
+  Point_3d g{{0, 0, 0}};
+  auto spring = [&](const std::vector<Index>& list, double rest) {
+    for (Index w : list) {
+      const Point_3d d = x - mesh_.points[w];
+      const double len = norm(d);
+      if (len > 0) g += ((len - rest) / len) * d;
+    }
+  };
+  spring(nb.edge, h);
+  spring(nb.face, std::sqrt(2.0) * h);
+  spring(nb.diagonal, std::sqrt(3.0) * h);
+  weight = static_cast<double>(nb.edge.size() + nb.face.size() + nb.diagonal.size());
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index hc = vh_[i];
+    const Frame f = frame(mesh_.points, mesh_.hexes[hc / 8], static_cast<int>(hc % 8));
+    const Point_3d s = cross(f.e[1], f.e[2]) + cross(f.e[2], f.e[0]) + cross(f.e[0], f.e[1]);
+    g += (-lambda * (f.jacobian - jmean)) * s;
+    weight += lambda * dot(s, s);
+  }
+  return g;
+}
+
+double Hex_optimizer::vertex_energy(Index v, double lambda0) const {
+  const Slot_table& t = tables();
+  const double h = material_h(v);
+  const double lambda = h > 0 ? lambda0 / (h * h * h * h) : 0;
+  const Point_3d& x = mesh_.points[v];
+  std::vector<Index> edge, face;
+  double e1 = 0, jmean = 0;
+  int nhex = 0;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index hc = vh_[i];
+    const Hex& hex = mesh_.hexes[hc / 8];
+    const int c = static_cast<int>(hc % 8);
+    for (int j = 0; j < 3; ++j) {
+      edge.push_back(hex[corner_neighbors[c][j]]);
+      face.push_back(hex[t.face_diagonal[c][j]]);
+    }
+    const double dd = distance(x, mesh_.points[hex[opposite_corner[c]]]) - std::sqrt(3.0) * h;
+    e1 += dd * dd;
+    jmean += frame(mesh_.points, hex, c).jacobian;
+    ++nhex;
+  }
+  if (nhex == 0) return 0;
+  jmean /= nhex;
+  unique_sorted(edge);
+  unique_sorted(face);
+  for (Index w : edge) {
+    const double dd = distance(x, mesh_.points[w]) - h;
+    e1 += dd * dd;
+  }
+  for (Index w : face) {
+    const double dd = distance(x, mesh_.points[w]) - std::sqrt(2.0) * h;
+    e1 += dd * dd;
+  }
+  double e2 = 0;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Index hc = vh_[i];
+    const double dj = frame(mesh_.points, mesh_.hexes[hc / 8], static_cast<int>(hc % 8)).jacobian - jmean;
+    e2 += dj * dj;
+  }
+  return 0.5 * e1 + lambda * e2;
+}
+
+double Hex_optimizer::energy(double lambda0) const {
+  double e = 0;
+  for (std::size_t v = 0; v < mesh_.points.size(); ++v)
+    if (mobility_[v] == free_3d) e += vertex_energy(static_cast<Index>(v), lambda0);
+  return e;
+}
+
+void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimization_report& r) {
+  const std::size_t n = mesh_.points.size();
+  std::vector<Point_3d> step(n, Point_3d{{0, 0, 0}});
+  double e = energy(p.lambda);
+  r.energy_before = e;
+  for (int it = 0; it < p.iterations; ++it) {
+    for (std::size_t v = 0; v < n; ++v) {  // explicit Euler: every gradient at the same positions
+      if (mobility_[v] != free_3d) continue;
+      double w = 0;
+      const Point_3d g = energy_gradient(static_cast<Index>(v), p.lambda, w);
+      step[v] = w > 0 ? (-p.time_step / w) * g : Point_3d{{0, 0, 0}};
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+      if (mobility_[v] != free_3d || (step[v][0] == 0 && step[v][1] == 0 && step[v][2] == 0)) continue;
+      const Index vi = static_cast<Index>(v);
+      const double old_min = star_min(vi);
+      const double floor = std::min(p.floor, old_min);
+      const Point_3d x0 = mesh_.points[v];
+      ++r.vertices_visited;
+      double s = 1;
+      bool done = false;
+      for (int i = 0; i <= p.halvings && !done; ++i, s *= 0.5) {
+        const Point_3d x = x0 + s * step[v];
+        if (!finite(x)) continue;
+        Star_state after;
+        if (!evaluate_at(vi, x, 0.0, after) || !(after.min >= floor)) continue;
+        keep(vi, x, -1);
+        ++r.moves_accepted;
+        if (i > 0) ++r.moves_shortened;
+        done = true;
+      }
+      if (!done) ++r.moves_refused;
+    }
+    ++r.sweeps;
+    const double e_new = energy(p.lambda);
+    const bool converged = !(e - e_new > p.relative_tolerance * e);
+    e = e_new;
+    if (converged) break;
+  }
+  r.energy_after = e;
+}
+
+// ---------------------------------------------------------------------------
+// Further improvement, Sec. 4.6.3
+
+bool Hex_optimizer::gradient_move(Index m, Index hk, double tau, double step, int halvings, Optimization_report& r) {
+  const Hex& hex = mesh_.hexes[hk / 8];
+  const int k = static_cast<int>(hk % 8);
+  int at = 0;
+  while (hex[at] != m) ++at;
+  const Frame f = frame(mesh_.points, hex, k);
+  const Point_3d g = scaled_jacobian_gradient(f, k, at);
+  std::array<Point_3d, 3> b;
+  const int d = basis(m, b);
+  Point_3d gt{{0, 0, 0}};
+  for (int j = 0; j < d; ++j) gt += dot(g, b[j]) * b[j];
+  const Point_3d dir = normalized(gt);
+  if (norm(dir) == 0 || !finite(dir)) return false;
+  const double l = local_edge_length(m);
+  if (!(l > 0)) return false;
+
+  thread_local std::vector<Index> corners;
+  star(m, corners);
+  double old_min = infinity, old_deficit = 0;
+  for (Index c : corners) {
+    old_min = std::min(old_min, sj_[c]);
+    if (sj_[c] < tau) old_deficit += tau - sj_[c];
+  }
+  const Point_3d x0 = mesh_.points[m];
+  ++r.vertices_visited;
+  bool volume_refused = false;
+  double s = step * l;
+  for (int i = 0; i <= halvings; ++i, s *= 0.5) {
+    int foot = -1;
+    const Point_3d p = constrain(m, x0 + s * dir, foot);
+    if (!finite(p)) continue;
+    Star_state after;
+    if (!evaluate_at(m, p, tau, after)) continue;
+    if (!(after.deficit < old_deficit - 1e-12) || !(after.min >= old_min)) continue;
+    if (!volume_allows(m, p, scratch_delta_)) {
+      volume_refused = true;
+      continue;
+    }
+    keep(m, p, foot);
+    ++r.moves_accepted;
+    ++r.gradient_moves;
+    if (i > 0) ++r.moves_shortened;
+    if (mobility_[m] != free_3d) ++r.boundary_moves;
+    return true;
+  }
+  if (volume_refused) ++r.moves_refused_volume;
+  else ++r.moves_refused;
+  return false;
+}
+
+void Hex_optimizer::threshold_pass(const Threshold_parameters& p, Optimization_report& r) {
+  std::vector<double> levels;
+  if (p.levels <= 1) levels.push_back(p.target);
+  else
+    for (int i = 0; i < p.levels; ++i) levels.push_back(p.start + (p.target - p.start) * i / (p.levels - 1));
+  for (double tau : levels) {
+    r.thresholds.push_back(tau);
+    for (int sweep = 0; sweep < p.gradient_sweeps; ++sweep) {
+      std::size_t moved = 0;
+      bool any = false;
+      for (std::size_t hk = 0; hk < sj_.size(); ++hk) {
+        if (!(sj_[hk] < tau)) continue;
+        any = true;
+        const Hex& hex = mesh_.hexes[hk / 8];
+        const int k = static_cast<int>(hk % 8);
+        const Index verts[4] = {hex[k], hex[corner_neighbors[k][0]], hex[corner_neighbors[k][1]],
+                                hex[corner_neighbors[k][2]]};
+        for (Index m : verts) {
+          if (!(sj_[hk] < tau)) break;
+          if (mobility_[m] == immobile) continue;
+          moved += gradient_move(m, static_cast<Index>(hk), tau, p.step, p.halvings, r);
+        }
+      }
+      ++r.sweeps;
+      if (!any || moved == 0) break;
+    }
+    if (p.lp_sweeps > 0) lp_sweeps(tau, p.trust_region, p.lp_sweeps, p.halvings, 1e-9, r);
+  }
+}
+
+// ---------------------------------------------------------------------------
+
+void Hex_optimizer::finish_report(Optimization_report& r) const {
+  const auto now = material_volumes(mesh_, mesh_.points);
+  r.volumes.clear();
+  r.max_relative_volume_change = 0;
+  for (std::size_t m = 0; m < materials_.size(); ++m) {
+    Material_volume_change c;
+    c.material = materials_[m];
+    c.reference = reference_volume_[m];
+    c.before = start_volume_[m];
+    c.after = now[m].second;
+    r.max_relative_volume_change = std::max(r.max_relative_volume_change, std::fabs(c.relative_change()));
+    r.volumes.push_back(c);
+  }
+  double d = 0;
+  for (std::size_t v = 0; v < start_.size(); ++v) d = std::max(d, distance(start_[v], mesh_.points[v]));
+  r.max_displacement = d;
+}
+
+} // namespace internal
+} // namespace hexflow

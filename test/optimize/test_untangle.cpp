@@ -1,0 +1,87 @@
+// Local untangling (Eq. 19) and its LP.
+
+#include "helpers.h"
+
+#include <hexflow/generators.h>
+#include <hexflow/internal/Max_min_lp.h>
+#include <hexflow/quality.h>
+#include <hexflow/untangle.h>
+
+#include <catch2/catch.hpp>
+
+using namespace hexflow;
+using namespace hexflow_test;
+
+namespace {
+Hex_mesh_data unit_grid(Index n) {
+  return make_grid(n, n, n, [](const Point_3d&, Index, Index, Index) { return 0; });
+}
+Index vertex_at(const Hex_mesh_data& m, double x, double y, double z) {
+  for (std::size_t v = 0; v < m.points.size(); ++v)
+    if (m.points[v][0] == x && m.points[v][1] == y && m.points[v][2] == z) return static_cast<Index>(v);
+  return -1;
+}
+} // namespace
+
+TEST_CASE("Max_min_lp: solves a small max-min program and refuses bad input", "[optimize][lp]") {
+  auto& lp = internal::Max_min_lp::for_this_thread();
+  // maximise min(u1, -u1 + 1, u2) on [-1,1]^2: t = 0.5 at u1 = 0.5, u2 >= 0.5
+  std::vector<std::array<double, 3>> a = {{{1, 0, 0}}, {{-1, 0, 0}}, {{0, 1, 0}}};
+  std::vector<double> b = {0, -1, 0};
+  std::array<double, 3> u{};
+  double t = 0;
+  REQUIRE(lp.solve(2, a, b, u, t));
+  CHECK(t == Approx(0.5));
+  CHECK(u[0] == Approx(0.5));
+  CHECK(u[1] >= 0.5 - 1e-12);
+  // fewer rows next time: the problem is resized
+  a.resize(1);
+  b.resize(1);
+  REQUIRE(lp.solve(1, a, b, u, t));
+  CHECK(t == Approx(1.0));
+  // unusable input is refused, never passed to GLPK
+  CHECK_FALSE(lp.solve(0, a, b, u, t));
+  CHECK_FALSE(lp.solve(4, a, b, u, t));
+  a[0][0] = std::nan("");
+  CHECK_FALSE(lp.solve(1, a, b, u, t));
+  std::vector<std::array<double, 3>> none;
+  std::vector<double> nob;
+  CHECK_FALSE(lp.solve(3, none, nob, u, t));
+}
+
+TEST_CASE("untangle: one inverted interior vertex of a 3x3x3 grid is untangled by the LP", "[optimize][untangle]") {
+  Hex_mesh_data m = unit_grid(3);
+  const Boundary_data b = boundary_of(m);
+  const Index v = vertex_at(m, 1, 1, 1);
+  REQUIRE(v >= 0);
+  REQUIRE(b.vertex_class[v] == Vertex_class::interior);
+  m.points[v] = {{2.4, 2.3, 2.2}};  // through the opposite corner of its cell
+  const std::vector<Point_3d> before = m.points;
+  REQUIRE(non_positive_corners(m) > 0);
+
+  Untangle_parameters p;
+  p.motion.boundary = Boundary_motion::fixed;
+  const Optimization_report r = untangle(m, b, p);
+  CHECK(r.status == Status::success);
+  CHECK(r.before.negative > 0);
+  CHECK(r.after.negative == 0);
+  CHECK(r.after.non_positive == 0);
+  CHECK(non_positive_corners(m) == 0);
+  CHECK(min_scaled_jacobian(m) > 0);
+  CHECK(r.lps_solved > 0);
+  CHECK(r.lp_failures == 0);
+  CHECK(r.moves_accepted > 0);
+  for (std::size_t w = 0; w < m.points.size(); ++w)
+    if (b.vertex_class[w] != Vertex_class::interior) CHECK(m.points[w] == before[w]);
+}
+
+TEST_CASE("untangle: a vertex is moved only when its neighbourhood improves", "[optimize][untangle]") {
+  // An untangled grid: nothing to do, nothing moves.
+  Hex_mesh_data m = unit_grid(3);
+  const Boundary_data b = boundary_of(m);
+  const std::vector<Point_3d> before = m.points;
+  const Optimization_report r = untangle(m, b);
+  CHECK(r.status == Status::success);
+  CHECK(r.moves_accepted == 0);
+  CHECK(m.points == before);
+}
