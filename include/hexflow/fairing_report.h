@@ -1,0 +1,57 @@
+#ifndef HEXFLOW_FAIRING_REPORT_H
+#define HEXFLOW_FAIRING_REPORT_H
+
+/// \file fairing_report.h
+/// The report every fairing operation returns (`fair_curves()`,
+/// `regularize_boundary()`, `smooth_surface_patches()`, `improve_surface()`).
+
+#include <hexflow/Status.h>
+#include <hexflow/surface_statistics.h>
+
+#include <string>
+#include <vector>
+
+namespace hexflow {
+
+struct Fairing_report {
+  /// success; invalid_input (the surface or the attached hex mesh was
+  /// refused, nothing moved: `message` says why); solver_failed (a step
+  /// produced a non-finite position: every point was restored to where the
+  /// operation started).
+  Status status = Status::success;
+  std::string message;
+  std::string operation;           ///< "fair_curves", "regularize_boundary", ...
+
+  int flow_steps = 0;              ///< surface flow steps done
+  int curve_steps = 0;             ///< curve diffusion steps done
+  int regularization_iterations = 0;  ///< tangential iterations done (all passes)
+  int regularization_passes = 0;
+
+  double seconds = 0;              ///< whole operation
+  double seconds_regularization = 0, seconds_curves = 0, seconds_flow = 0, seconds_statistics = 0;
+
+  Surface_statistics before;       ///< the input
+  Surface_statistics regularized;  ///< improve_surface(): after the first regularization
+  Surface_statistics after;        ///< the result
+
+  double max_displacement = 0;     ///< largest distance of a vertex from its start
+  std::size_t moves = 0;           ///< vertex moves applied (whole or shortened)
+  std::size_t shortened_moves = 0; ///< halved to keep the attached hexes positive
+  std::size_t refused_moves = 0;   ///< dropped: every halving still inverted a hex corner
+  std::size_t clamped_moves = 0;   ///< longer than `max_move_fraction` l_i, shortened
+  std::size_t wider_ring_fits = 0; ///< quadric fits redone over the 2-ring (rank deficient 1-ring)
+  std::size_t planar_fits = 0;     ///< fits left with the basis {1, u, v}
+
+  /// Area (and total enclosed volume) before the first step and after every
+  /// step of the surface flow (`flow_steps + 1` entries when recorded).
+  std::vector<double> area_history, volume_history;
+
+  bool ok() const { return status == Status::success; }
+};
+
+/// JSON object with every field above (statistics as `to_json(Surface_statistics)`).
+std::string to_json(const Fairing_report& r, int indent = 2);
+
+} // namespace hexflow
+
+#endif

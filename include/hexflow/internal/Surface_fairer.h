@@ -1,0 +1,97 @@
+#ifndef HEXFLOW_INTERNAL_SURFACE_FAIRER_H
+#define HEXFLOW_INTERNAL_SURFACE_FAIRER_H
+
+/// \file internal/Surface_fairer.h
+/// The stateful machinery behind `fair_curves()`, `regularize_boundary()`,
+/// `smooth_surface_patches()` and `improve_surface()`: the surface's
+/// topology as compressed arrays (vertex-quad incidences, one "slot" per
+/// (patch, vertex) pair with its ring within the patch, the ordered rings of
+/// the surface vertices, vertex-hex incidences of an attached hex mesh), the
+/// guarded vertex move, and one step of each flow. No Eigen in this header.
+
+#include <hexflow/Quad_surface.h>
+#include <hexflow/fairing_parameters.h>
+#include <hexflow/fairing_report.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hexflow {
+namespace internal {
+
+class Quadric_fitter;
+
+class Surface_fairer {
+public:
+  /// `hex` may be null. Nothing is checked or built here: call `prepare()`.
+  Surface_fairer(Quad_surface& surface, Hex_mesh_data* hex, Fairing_report& report);
+  ~Surface_fairer();
+
+  /// Checks the surface (and that the hex mesh's points agree with it on the
+  /// surface's vertices) and builds the topology. Sets report.status to
+  /// invalid_input and returns false when refused.
+  bool prepare();
+
+  /// One regularization iteration (curves, then patches).
+  void regularize_iteration(const Regularization_parameters& p);
+  /// One curve diffusion step.
+  void curve_diffusion_step(const Curve_fairing_parameters& p);
+  /// One step of the surface flow.
+  void flow_step(const Surface_smoothing_parameters& p);
+
+  /// Appends the current area and volume to the report's histories.
+  void record_history();
+  /// True when a step produced a non-finite position (then `restore()`).
+  bool failed() const { return failed_; }
+  /// Puts every point (and the hex mesh's) back where `prepare()` found them.
+  void restore();
+  /// Sets max_displacement in the report.
+  void finish();
+
+private:
+  struct Slot_geometry;
+
+  void build_topology();
+  void build_slot_ring(std::size_t slot);
+  double local_length(Index v, int patch) const;
+  /// Applies displacement `d` to vertex v with the guards; returns false if refused.
+  bool move(Index v, Point_3d d, double ell, const Move_parameters& mp);
+  bool hex_move_ok(Index v, const Point_3d& target) const;
+  /// The fit at slot s (patch-local ring, 2-ring fallback, planar fallback).
+  void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out);
+  Point_3d area_normal(Index v, int patch) const;
+  Point_3d volume_gradient(Index v, int patch) const;
+  void patch_regularization(const Regularization_parameters& p);
+  void curve_regularization(const Regularization_parameters& p);
+
+  Quad_surface& s_;
+  Hex_mesh_data* hex_;
+  Fairing_report& report_;
+  bool failed_ = false;
+  std::vector<Point_3d> start_points_, start_hex_points_;
+
+  // vertex -> quads (all patches)
+  std::vector<std::size_t> vq_first_, vq_;
+  // slots: one per (vertex, patch of one of its quads); slots of a vertex are consecutive
+  std::vector<std::size_t> vs_first_;        // vertex -> first slot
+  std::vector<Index> slot_vertex_;
+  std::vector<int> slot_patch_;
+  // ring of a slot: the other vertices of its quads in its patch, as slot ids;
+  // for surface vertices ordered: n edge neighbours (counter-clockwise), then the n opposite vertices
+  std::vector<std::size_t> ring_first_, ring_;
+  std::vector<char> ordered_;                // slot ring is an ordered disk (surface vertices)
+  std::vector<std::size_t> surface_slots_;   // slots of the surface vertices, in vertex order
+  std::vector<char> patch_has_surface_;
+  // vertex -> (hex << 3 | corner) of the attached mesh
+  std::vector<std::size_t> vh_first_, vh_;
+
+  std::unique_ptr<Quadric_fitter> fitter_;
+  std::vector<const Point_3d*> gather_;
+  std::vector<double> scratch_w_;
+};
+
+} // namespace internal
+} // namespace hexflow
+
+#endif

@@ -1,0 +1,641 @@
+// The machinery of the fairing operations: topology, guarded moves, and one
+// step of each flow (curve diffusion Eq. 2-5, curve regularization Eq. 6-8,
+// surface flows Eq. 10-13, patch regularization Eq. 16-18).
+
+#include <hexflow/internal/Quadric_fit.h>
+#include <hexflow/internal/Surface_fairer.h>
+#include <hexflow/internal/hex_ordering.h>
+#include <hexflow/quality.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hexflow {
+namespace internal {
+namespace {
+
+using P = Point_3d;
+inline P operator+(const P& a, const P& b) { return {{a[0] + b[0], a[1] + b[1], a[2] + b[2]}}; }
+inline P operator-(const P& a, const P& b) { return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}}; }
+inline P operator*(double s, const P& a) { return {{s * a[0], s * a[1], s * a[2]}}; }
+inline double dot(const P& a, const P& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline P cross(const P& a, const P& b) {
+  return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+}
+inline double norm(const P& a) { return std::sqrt(dot(a, a)); }
+inline bool finite(const P& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); }
+
+/// Unit tangent at the middle of three points of the quadratic through them
+/// (parametrised by chord length).
+P quadratic_tangent(const P& xm, const P& x0, const P& xp) {
+  const double d0 = norm(x0 - xm), d1 = norm(xp - x0);
+  if (!(d0 > 0) || !(d1 > 0)) return P{};
+  const double am = -d1 / (d0 * (d0 + d1)), a0 = (d1 - d0) / (d0 * d1), ap = d0 / (d1 * (d0 + d1));
+  const P t = am * xm + a0 * x0 + ap * xp;
+  const double l = norm(t);
+  return l > 0 ? (1.0 / l) * t : P{};
+}
+
+} // namespace
+
+struct Surface_fairer::Slot_geometry {
+  Quadric_fit_result fit;
+  double area = 0;
+  std::vector<std::size_t> wide_ring;  // the 2-ring (slot ids) of a second_ring fit
+};
+
+Surface_fairer::Surface_fairer(Quad_surface& surface, Hex_mesh_data* hex, Fairing_report& report)
+    : s_(surface), hex_(hex), report_(report), fitter_(new Quadric_fitter) {}
+
+Surface_fairer::~Surface_fairer() = default;
+
+bool Surface_fairer::prepare() {
+  std::string m = check_quad_surface(s_);
+  if (m.empty() && hex_) {
+    if (hex_->points.size() != s_.points.size())
+      m = "the attached hex mesh has " + std::to_string(hex_->points.size()) + " points, the surface " +
+          std::to_string(s_.points.size());
+    for (std::size_t h = 0; m.empty() && h < hex_->hexes.size(); ++h)
+      for (Index v : hex_->hexes[h])
+        if (v < 0 || static_cast<std::size_t>(v) >= hex_->points.size()) {
+          m = "hex " + std::to_string(h) + ": vertex index " + std::to_string(v) + " out of range";
+          break;
+        }
+    for (std::size_t i = 0; m.empty() && i < s_.quads.size(); ++i)
+      for (Index v : s_.quads[i].vertices)
+        if (hex_->points[v] != s_.points[v]) {
+          m = "vertex " + std::to_string(v) + ": the attached hex mesh and the surface disagree on its position";
+          break;
+        }
+  }
+  if (!m.empty()) {
+    report_.status = Status::invalid_input;
+    report_.message = m;
+    return false;
+  }
+  start_points_ = s_.points;
+  if (hex_) start_hex_points_ = hex_->points;
+  build_topology();
+  return true;
+}
+
+void Surface_fairer::build_topology() {
+  const std::size_t nv = s_.points.size(), nq = s_.quads.size();
+  vq_first_.assign(nv + 1, 0);
+  for (const Boundary_quad& q : s_.quads)
+    for (Index v : q.vertices) ++vq_first_[static_cast<std::size_t>(v) + 1];
+  for (std::size_t v = 0; v < nv; ++v) vq_first_[v + 1] += vq_first_[v];
+  vq_.assign(4 * nq, 0);
+  {
+    std::vector<std::size_t> fill(vq_first_.begin(), vq_first_.end() - 1);
+    for (std::size_t i = 0; i < nq; ++i)
+      for (Index v : s_.quads[i].vertices) vq_[fill[static_cast<std::size_t>(v)]++] = i;
+  }
+  // Slots.
+  vs_first_.assign(nv + 1, 0);
+  slot_vertex_.clear();
+  slot_patch_.clear();
+  std::vector<int> ps;
+  for (std::size_t v = 0; v < nv; ++v) {
+    vs_first_[v] = slot_vertex_.size();
+    ps.clear();
+    for (std::size_t k = vq_first_[v]; k < vq_first_[v + 1]; ++k) ps.push_back(s_.quads[vq_[k]].patch);
+    std::sort(ps.begin(), ps.end());
+    ps.erase(std::unique(ps.begin(), ps.end()), ps.end());
+    for (int p : ps) {
+      slot_vertex_.push_back(static_cast<Index>(v));
+      slot_patch_.push_back(p);
+    }
+  }
+  vs_first_[nv] = slot_vertex_.size();
+  const std::size_t ns = slot_vertex_.size();
+  ring_first_.assign(1, 0);
+  ring_.clear();
+  ordered_.assign(ns, 0);
+  for (std::size_t s = 0; s < ns; ++s) {
+    build_slot_ring(s);
+    ring_first_.push_back(ring_.size());
+  }
+  surface_slots_.clear();
+  patch_has_surface_.assign(s_.patches.size(), 0);
+  for (std::size_t v = 0; v < nv; ++v)
+    if (s_.vertex_class[v] == Vertex_class::surface && vs_first_[v + 1] == vs_first_[v] + 1) {
+      surface_slots_.push_back(vs_first_[v]);
+      patch_has_surface_[static_cast<std::size_t>(slot_patch_[vs_first_[v]])] = 1;
+    }
+  // Vertex -> (hex, corner) of the attached mesh.
+  vh_first_.clear();
+  vh_.clear();
+  if (hex_) {
+    vh_first_.assign(nv + 1, 0);
+    for (const Hex& h : hex_->hexes)
+      for (Index v : h) ++vh_first_[static_cast<std::size_t>(v) + 1];
+    for (std::size_t v = 0; v < nv; ++v) vh_first_[v + 1] += vh_first_[v];
+    vh_.assign(vh_first_[nv], 0);
+    std::vector<std::size_t> fill(vh_first_.begin(), vh_first_.end() - 1);
+    for (std::size_t h = 0; h < hex_->hexes.size(); ++h)
+      for (std::size_t c = 0; c < 8; ++c) vh_[fill[static_cast<std::size_t>(hex_->hexes[h][c])]++] = (h << 3) | c;
+  }
+}
+
+void Surface_fairer::build_slot_ring(std::size_t s) {
+  const Index v = slot_vertex_[s];
+  const int p = slot_patch_[s];
+  struct Corner {
+    Index a, b, c;  // next, opposite, previous vertex of the quad seen from v
+  };
+  std::vector<Corner> cs;
+  for (std::size_t k = vq_first_[static_cast<std::size_t>(v)]; k < vq_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+    const Boundary_quad& q = s_.quads[vq_[k]];
+    if (q.patch != p) continue;
+    for (int j = 0; j < 4; ++j)
+      if (q.vertices[j] == v) cs.push_back({q.vertices[(j + 1) % 4], q.vertices[(j + 2) % 4], q.vertices[(j + 3) % 4]});
+  }
+  auto slot_of = [&](Index x) {
+    for (std::size_t t = vs_first_[static_cast<std::size_t>(x)]; t < vs_first_[static_cast<std::size_t>(x) + 1]; ++t)
+      if (slot_patch_[t] == p) return t;
+    return std::size_t(-1);  // cannot happen: x is on a quad of p
+  };
+  std::vector<Index> ring;
+  bool ordered = false;
+  if (s_.vertex_class[static_cast<std::size_t>(v)] == Vertex_class::surface && cs.size() >= 3) {
+    // Chain the quads around v: the next quad starts where this one ends.
+    std::vector<char> used(cs.size(), 0);
+    std::vector<std::size_t> order{0};
+    used[0] = 1;
+    for (std::size_t n = 1; n < cs.size(); ++n) {
+      const Index want = cs[order.back()].c;
+      std::size_t next = cs.size();
+      for (std::size_t k = 0; k < cs.size(); ++k)
+        if (!used[k] && cs[k].a == want) { next = k; break; }
+      if (next == cs.size()) break;
+      used[next] = 1;
+      order.push_back(next);
+    }
+    if (order.size() == cs.size() && cs[order.back()].c == cs[order.front()].a) {
+      ordered = true;
+      for (std::size_t k : order) ring.push_back(cs[k].a);
+      for (std::size_t k : order) ring.push_back(cs[k].b);
+    }
+  }
+  if (!ordered) {
+    for (const Corner& c : cs)
+      for (Index x : {c.a, c.b, c.c})
+        if (std::find(ring.begin(), ring.end(), x) == ring.end()) ring.push_back(x);
+  }
+  ordered_[s] = ordered;
+  for (Index x : ring) ring_.push_back(slot_of(x));
+}
+
+Point_3d Surface_fairer::volume_gradient(Index v, int patch) const {
+  // dV/dx_v = sum over the quads at v of the integral of phi_v x_s x x_t
+  // (2 x 2 Gauss, exact for the bilinear quad).
+  static const double g[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
+  P sum{};
+  for (std::size_t k = vq_first_[static_cast<std::size_t>(v)]; k < vq_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+    const Boundary_quad& q = s_.quads[vq_[k]];
+    if (q.patch != patch) continue;
+    int j = 0;
+    while (q.vertices[j] != v) ++j;
+    const P& x0 = s_.points[q.vertices[0]];
+    const P& x1 = s_.points[q.vertices[1]];
+    const P& x2 = s_.points[q.vertices[2]];
+    const P& x3 = s_.points[q.vertices[3]];
+    for (double a : g)
+      for (double b : g) {
+        const P xs = (1 - b) * (x1 - x0) + b * (x2 - x3), xt = (1 - a) * (x3 - x0) + a * (x2 - x1);
+        const double phi = j == 0 ? (1 - a) * (1 - b) : j == 1 ? a * (1 - b) : j == 2 ? a * b : (1 - a) * b;
+        sum = sum + (0.25 * phi) * cross(xs, xt);
+      }
+  }
+  return sum;
+}
+
+Point_3d Surface_fairer::area_normal(Index v, int patch) const {
+  P sum{};
+  for (std::size_t k = vq_first_[static_cast<std::size_t>(v)]; k < vq_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+    const Boundary_quad& q = s_.quads[vq_[k]];
+    if (q.patch != patch) continue;
+    const auto& x = s_.points;
+    sum = sum + cross(x[q.vertices[2]] - x[q.vertices[0]], x[q.vertices[3]] - x[q.vertices[1]]);
+  }
+  const double l = norm(sum);
+  return l > 0 ? (1.0 / l) * sum : P{};
+}
+
+double Surface_fairer::local_length(Index v, int patch) const {
+  double sum = 0;
+  int n = 0;
+  for (std::size_t k = vq_first_[static_cast<std::size_t>(v)]; k < vq_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+    const Boundary_quad& q = s_.quads[vq_[k]];
+    if (q.patch != patch) continue;
+    for (int j = 0; j < 4; ++j)
+      if (q.vertices[j] == v) {
+        sum += norm(s_.points[q.vertices[(j + 1) % 4]] - s_.points[v]) +
+               norm(s_.points[q.vertices[(j + 3) % 4]] - s_.points[v]);
+        n += 2;
+      }
+  }
+  return n > 0 ? sum / n : 0;
+}
+
+bool Surface_fairer::hex_move_ok(Index v, const Point_3d& target) const {
+  for (std::size_t k = vh_first_[static_cast<std::size_t>(v)]; k < vh_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+    const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
+    std::array<P, 8> x, old;
+    for (std::size_t i = 0; i < 8; ++i) x[i] = old[i] = hex_->points[static_cast<std::size_t>(hex_->hexes[h][i])];
+    x[c] = target;
+    const std::size_t corners[4] = {c, static_cast<std::size_t>(corner_neighbors[c][0]),
+                                    static_cast<std::size_t>(corner_neighbors[c][1]),
+                                    static_cast<std::size_t>(corner_neighbors[c][2])};
+    for (std::size_t i : corners) {
+      const auto& nb = corner_neighbors[i];
+      const Corner_metrics m = hex_corner_metric(x[i], x[nb[0]], x[nb[1]], x[nb[2]]);
+      if (m.jacobian > 0) continue;
+      const Corner_metrics m0 = hex_corner_metric(old[i], old[nb[0]], old[nb[1]], old[nb[2]]);
+      if (m0.jacobian > 0) return false;  // would turn a positive corner non-positive
+    }
+  }
+  return true;
+}
+
+bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp) {
+  if (!finite(d)) {
+    failed_ = true;
+    return false;
+  }
+  const double len = norm(d);
+  if (len == 0) return true;
+  const double cap = mp.max_move_fraction * ell;
+  if (cap > 0 && len > cap) {
+    d = (cap / len) * d;
+    ++report_.clamped_moves;
+  }
+  P& x = s_.points[static_cast<std::size_t>(v)];
+  if (hex_) {
+    for (int k = 0; k <= mp.halvings; ++k) {
+      const P target = x + d;
+      if (hex_move_ok(v, target)) {
+        x = target;
+        hex_->points[static_cast<std::size_t>(v)] = target;
+        ++report_.moves;
+        if (k > 0) ++report_.shortened_moves;
+        return true;
+      }
+      d = 0.5 * d;
+    }
+    ++report_.refused_moves;
+    return false;
+  }
+  x = x + d;
+  ++report_.moves;
+  return true;
+}
+
+void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out) {
+  const Index v = slot_vertex_[s];
+  const int p = slot_patch_[s];
+  out.wide_ring.clear();
+  const P n0p = area_normal(v, p);
+  const Vec3 n0 = to_vec(n0p);
+  const std::size_t r0 = ring_first_[s], r1 = ring_first_[s + 1];
+  const int m = static_cast<int>(r1 - r0) + 1;
+  gather_.assign(1, &s_.points[static_cast<std::size_t>(v)]);
+  double ell = 0;
+  for (std::size_t k = r0; k < r1; ++k) {
+    const P& x = s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
+    gather_.push_back(&x);
+    ell += norm(x - s_.points[static_cast<std::size_t>(v)]);
+  }
+  ell = m > 1 ? ell / (m - 1) : 0;
+  if (n0.squaredNorm() == 0 || !(ell > 0)) {
+    out.fit = Quadric_fit_result();
+    return;
+  }
+  scratch_w_.assign(static_cast<std::size_t>(m), 0.0);
+  if (fitter_->fit(gather_.data(), m, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr))
+    return;
+  // Rank deficient: the 2-ring within the patch.
+  std::vector<std::size_t>& wide = out.wide_ring;
+  for (std::size_t k = r0; k < r1; ++k) {
+    const std::size_t t = ring_[k];
+    if (std::find(wide.begin(), wide.end(), t) == wide.end()) wide.push_back(t);
+  }
+  for (std::size_t k = r0; k < r1; ++k) {
+    const std::size_t t = ring_[k];
+    for (std::size_t j = ring_first_[t]; j < ring_first_[t + 1]; ++j) {
+      const std::size_t u = ring_[j];
+      if (u != s && std::find(wide.begin(), wide.end(), u) == wide.end()) wide.push_back(u);
+    }
+  }
+  gather_.assign(1, &s_.points[static_cast<std::size_t>(v)]);
+  for (std::size_t t : wide) gather_.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[t])]);
+  const int m2 = static_cast<int>(gather_.size());
+  scratch_w_.assign(static_cast<std::size_t>(m2), 0.0);
+  if (fitter_->fit(gather_.data(), m2, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr)) {
+    out.fit.kind = Fit_kind::second_ring;
+    ++report_.wider_ring_fits;
+    return;
+  }
+  wide.clear();
+  ++report_.planar_fits;
+  gather_.resize(static_cast<std::size_t>(m));
+  for (std::size_t k = r0; k < r1; ++k) gather_[k - r0 + 1] = &s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
+  scratch_w_.assign(static_cast<std::size_t>(m), 0.0);
+  if (!fitter_->fit(gather_.data(), m, n0, ell, 3, gp, out.fit, nullptr, nullptr)) {
+    out.fit = Quadric_fit_result();
+    out.fit.normal = n0;
+  }
+}
+
+void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
+  const Surface_flow f = p.flow;
+  const bool fourth = flow_order(f) == 4;
+  const double c = p.time_step > 0 ? p.time_step : default_time_step(f);
+  const std::size_t ns = slot_vertex_.size();
+
+  // Geometry of the slots needed: the surface vertices; for the fourth-order
+  // flows also every other slot of their patches (H at the ring of each
+  // surface vertex).
+  std::vector<char> need(ns, 0);
+  for (std::size_t s : surface_slots_) {
+    need[s] = 1;
+    if (fourth)
+      for (std::size_t k = ring_first_[s]; k < ring_first_[s + 1]; ++k) need[ring_[k]] = 1;
+  }
+  std::vector<double> H(ns, 0), K(ns, 0), A(ns, 0);
+  std::vector<P> N(ns, P{}), Hv(ns, P{});
+  std::vector<double> W;                    // weights of the surface slots: self + ring
+  std::vector<std::size_t> w_first(ns + 1, 0);
+  std::vector<std::vector<std::size_t>> wide(fourth ? ns : 0);
+  std::vector<std::vector<double>> wide_w(fourth ? ns : 0);
+  std::vector<char> bad(ns, 0);
+  if (fourth) {
+    for (std::size_t s = 0; s < ns; ++s)
+      w_first[s + 1] = w_first[s] + (s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] == Vertex_class::surface
+                                         ? ring_first_[s + 1] - ring_first_[s] + 1
+                                         : 0);
+    W.assign(w_first[ns], 0.0);
+  }
+  Slot_geometry g;
+  for (std::size_t s = 0; s < ns; ++s) {
+    if (!need[s]) continue;
+    const bool is_surface = s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] == Vertex_class::surface;
+    fit_slot(s, p.geometry, fourth && is_surface, g);
+    H[s] = g.fit.H;
+    K[s] = g.fit.K;
+    N[s] = to_point(g.fit.normal);
+    Hv[s] = to_point(g.fit.mean_curvature_vector);
+    bad[s] = g.fit.kind == Fit_kind::planar || g.fit.kind == Fit_kind::failed;
+    if (fourth && is_surface) {
+      if (g.fit.kind == Fit_kind::second_ring) {
+        wide[s] = g.wide_ring;
+        wide_w[s] = scratch_w_;
+      } else if (g.fit.kind == Fit_kind::first_ring) {
+        std::copy(scratch_w_.begin(), scratch_w_.end(), W.begin() + static_cast<std::ptrdiff_t>(w_first[s]));
+      }
+    }
+  }
+  // Border slots without a curvature (planar fallback): the mean H of their
+  // fitted ring neighbours in the patch.
+  if (fourth)
+    for (std::size_t s = 0; s < ns; ++s)
+      if (need[s] && bad[s] && s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] != Vertex_class::surface) {
+        double sum = 0;
+        int n = 0;
+        for (std::size_t k = ring_first_[s]; k < ring_first_[s + 1]; ++k)
+          if (need[ring_[k]] && !bad[ring_[k]]) { sum += H[ring_[k]]; ++n; }
+        H[s] = n ? sum / n : 0;
+      }
+
+  // AMCF: the area-weighted mean H of each patch's surface vertices.
+  std::vector<double> hbar(s_.patches.size(), 0);
+  if (f == Surface_flow::amcf) {
+    std::vector<double> num(s_.patches.size(), 0), den(s_.patches.size(), 0);
+    for (std::size_t s : surface_slots_) {
+      const Index v = slot_vertex_[s];
+      // The vertex's share of the area as n_i . dV/dx_i (the bilinear
+      // quads' exact volume gradient): h then keeps the discrete volume to
+      // first order (the quarter ring area overstates it at staircase corners).
+      const double a = std::max(0.0, dot(N[s], volume_gradient(v, slot_patch_[s])));
+      A[s] = a;
+      num[static_cast<std::size_t>(slot_patch_[s])] += H[s] * a;
+      den[static_cast<std::size_t>(slot_patch_[s])] += a;
+    }
+    for (std::size_t i = 0; i < hbar.size(); ++i) hbar[i] = den[i] > 0 ? num[i] / den[i] : 0;
+  }
+
+  // Velocities of the surface vertices, then the moves.
+  std::vector<P> d(surface_slots_.size());
+  std::vector<double> ells(surface_slots_.size());
+  for (std::size_t i = 0; i < surface_slots_.size(); ++i) {
+    const std::size_t s = surface_slots_[i];
+    const Index v = slot_vertex_[s];
+    const double ell = local_length(v, slot_patch_[s]);
+    ells[i] = ell;
+    const double tau = fourth ? c * ell * ell * ell * ell : c * ell * ell;
+    P vel{};
+    double lapH = 0;
+    if (fourth && !bad[s]) {
+      if (!wide[s].empty()) {
+        lapH = wide_w[s][0] * H[s];
+        for (std::size_t k = 0; k < wide[s].size(); ++k) lapH += wide_w[s][k + 1] * H[wide[s][k]];
+      } else {
+        const double* w = W.data() + w_first[s];
+        lapH = w[0] * H[s];
+        for (std::size_t k = ring_first_[s]; k < ring_first_[s + 1]; ++k) lapH += w[k - ring_first_[s] + 1] * H[ring_[k]];
+      }
+    }
+    switch (f) {
+      case Surface_flow::mcf: vel = 2.0 * Hv[s]; break;
+      case Surface_flow::amcf: vel = -(H[s] - hbar[static_cast<std::size_t>(slot_patch_[s])]) * N[s]; break;
+      case Surface_flow::sdf: vel = (2.0 * lapH) * N[s]; break;
+      case Surface_flow::wf: vel = (lapH + 2.0 * H[s] * (H[s] * H[s] - K[s])) * N[s]; break;
+    }
+    if (bad[s]) vel = P{};
+    d[i] = tau * vel;
+  }
+  for (std::size_t i = 0; i < surface_slots_.size(); ++i)
+    move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves);
+  ++report_.flow_steps;
+}
+
+namespace {
+
+/// Indexing of a curve's distinct vertices 0..n-1: edge k joins k and k+1
+/// (mod n when closed); vertex i has the incoming edge `in(i)` and the
+/// outgoing edge i; free vertices are all (closed) or 1..n-2 (open).
+struct Curve_index {
+  std::size_t n;
+  bool closed;
+  Curve_index(const Curve& c) : n(c.closed ? c.vertices.size() - 1 : c.vertices.size()), closed(c.closed) {}
+  std::size_t edges() const { return closed ? n : n - 1; }
+  std::size_t prev(std::size_t i) const { return closed ? (i + n - 1) % n : i - 1; }
+  std::size_t next(std::size_t i) const { return closed ? (i + 1) % n : i + 1; }
+  std::size_t in(std::size_t i) const { return prev(i); }  // edge prev(i) joins prev(i) and i
+  std::size_t first_free() const { return closed ? 0 : 1; }
+  std::size_t end_free() const { return closed ? n : n - 1; }
+};
+
+} // namespace
+
+void Surface_fairer::curve_diffusion_step(const Curve_fairing_parameters& p) {
+  std::vector<std::pair<Index, P>> moves;
+  std::vector<double> ells;
+  for (const Curve& cv : s_.curves) {
+    const Curve_index ci(cv);
+    if (ci.n < 3) continue;
+    auto X = [&](std::size_t i) -> const P& { return s_.points[static_cast<std::size_t>(cv.vertices[i])]; };
+    std::vector<P> t(ci.n, P{});
+    std::vector<double> L(ci.n, 0);
+    for (std::size_t e = 0; e < ci.edges(); ++e) {
+      const P d = X(ci.next(e)) - X(e);
+      L[e] = norm(d);
+      t[e] = L[e] > 0 ? (1.0 / L[e]) * d : P{};
+    }
+    // Eq. (3)-(4): kappa_i = (t_{i+1} - t_i) / s_i; zero at the fixed ends.
+    std::vector<P> kappa(ci.n, P{});
+    std::vector<double> si(ci.n, 0);
+    for (std::size_t i = ci.first_free(); i < ci.end_free(); ++i) {
+      si[i] = 0.5 * (L[ci.in(i)] + L[i]);
+      if (si[i] > 0) kappa[i] = (1.0 / si[i]) * (t[i] - t[ci.in(i)]);
+    }
+    for (std::size_t i = ci.first_free(); i < ci.end_free(); ++i) {
+      const double Lm = L[ci.in(i)], Lp = L[i];
+      if (!(Lm > 0) || !(Lp > 0) || !(si[i] > 0)) continue;
+      // The discrete Laplacian of kappa (Sec. 4.2).
+      const P lap = (1.0 / si[i]) * ((1.0 / Lp) * (kappa[ci.next(i)] - kappa[i]) -
+                                     (1.0 / Lm) * (kappa[i] - kappa[ci.prev(i)]));
+      const double kn = norm(kappa[i]);
+      P vel;
+      if (kn * si[i] > 1e-9) {
+        const P nrm = (1.0 / kn) * kappa[i];
+        vel = -dot(lap, nrm) * nrm;  // Eq. (2)
+      } else {  // straight here, no principal normal: the part of the Laplacian across the curve
+        P T = t[ci.in(i)] + t[i];
+        const double tl = norm(T);
+        if (tl > 0) T = (1.0 / tl) * T;
+        vel = -1.0 * (lap - dot(lap, T) * T);
+      }
+      const double tau = p.time_step * si[i] * si[i] * si[i] * si[i];
+      moves.push_back({cv.vertices[i], tau * vel});
+      ells.push_back(si[i]);
+    }
+  }
+  for (std::size_t k = 0; k < moves.size(); ++k) move(moves[k].first, moves[k].second, ells[k], p.moves);
+  ++report_.curve_steps;
+}
+
+void Surface_fairer::curve_regularization(const Regularization_parameters& p) {
+  std::vector<std::pair<Index, P>> moves;
+  std::vector<double> ells;
+  for (const Curve& cv : s_.curves) {
+    const Curve_index ci(cv);
+    if (ci.n < 3) continue;
+    auto X = [&](std::size_t i) -> const P& { return s_.points[static_cast<std::size_t>(cv.vertices[i])]; };
+    double h = 0;  // Eq. (6): the mean edge length of the curve
+    for (std::size_t e = 0; e < ci.edges(); ++e) h += norm(X(ci.next(e)) - X(e));
+    h /= static_cast<double>(ci.edges());
+    for (std::size_t i = ci.first_free(); i < ci.end_free(); ++i) {
+      const std::size_t im = ci.prev(i), ip = ci.next(i);
+      const P e = quadratic_tangent(X(im), X(i), X(ip));
+      const P dp = X(i) - X(ip), dm = X(i) - X(im);
+      const double lp = norm(dp), lm = norm(dm);
+      if (!(lp > 0) || !(lm > 0)) continue;
+      const double delta = (lp - h) * dot(e, dp) / lp + (lm - h) * dot(e, dm) / lm;  // delta(E, e_i), Eq. (8)
+      moves.push_back({cv.vertices[i], (-p.curve_time_step * delta) * e});
+      ells.push_back(0.5 * (lp + lm));
+    }
+  }
+  for (std::size_t k = 0; k < moves.size(); ++k) move(moves[k].first, moves[k].second, ells[k], p.moves);
+}
+
+void Surface_fairer::patch_regularization(const Regularization_parameters& p) {
+  // h per patch: sqrt of the mean quad area (Eq. 16), or local (Remark 1).
+  std::vector<double> qarea(s_.quads.size());
+  std::vector<double> parea(s_.patches.size(), 0);
+  std::vector<std::size_t> pcount(s_.patches.size(), 0);
+  for (std::size_t i = 0; i < s_.quads.size(); ++i) {
+    const auto& q = s_.quads[i].vertices;
+    qarea[i] = quad_area(s_.points[q[0]], s_.points[q[1]], s_.points[q[2]], s_.points[q[3]]);
+    parea[static_cast<std::size_t>(s_.quads[i].patch)] += qarea[i];
+    ++pcount[static_cast<std::size_t>(s_.quads[i].patch)];
+  }
+  const double sqrt2 = std::sqrt(2.0);
+  std::vector<P> d(surface_slots_.size(), P{});
+  std::vector<double> ells(surface_slots_.size(), 0);
+  for (std::size_t i = 0; i < surface_slots_.size(); ++i) {
+    const std::size_t s = surface_slots_[i];
+    if (!ordered_[s]) continue;
+    const Index v = slot_vertex_[s];
+    const int patch = slot_patch_[s];
+    const P x = s_.points[static_cast<std::size_t>(v)];
+    const P n = area_normal(v, patch);
+    if (dot(n, n) == 0) continue;
+    const std::size_t r0 = ring_first_[s], nn = (ring_first_[s + 1] - r0) / 2;
+    double h;
+    if (p.local_h) {
+      double a = 0;
+      int k = 0;
+      for (std::size_t j = vq_first_[static_cast<std::size_t>(v)]; j < vq_first_[static_cast<std::size_t>(v) + 1]; ++j)
+        if (s_.quads[vq_[j]].patch == patch) { a += qarea[vq_[j]]; ++k; }
+      h = std::sqrt(a / k);
+    } else {
+      h = std::sqrt(parea[static_cast<std::size_t>(patch)] / static_cast<double>(pcount[static_cast<std::size_t>(patch)]));
+    }
+    if (!(h > 0)) continue;
+    auto nb = [&](std::size_t j) -> const P& { return s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + j]])]; };
+    auto opp = [&](std::size_t j) -> const P& { return s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + nn + j]])]; };
+    P grad{};
+    double J = 0;
+    std::vector<double> dets(nn);
+    for (std::size_t j = 0; j < nn; ++j) {
+      dets[j] = dot(cross(nb(j) - x, nb((j + 1) % nn) - x), n);
+      J += dets[j];
+    }
+    J /= static_cast<double>(nn);
+    const double lambda2 = p.lambda2 / (h * h);
+    double ell = 0;
+    for (std::size_t j = 0; j < nn; ++j) {
+      const P e = x - nb(j), g = x - opp(j);
+      const double le = norm(e), lg = norm(g);
+      ell += le;
+      if (le > 0) grad = grad + ((le - h) / le) * e;
+      if (lg > 0) grad = grad + (p.lambda1 * (lg - sqrt2 * h) / lg) * g;
+      grad = grad + (lambda2 * (dets[j] - J)) * cross(nb(j) - nb((j + 1) % nn), n);
+    }
+    ells[i] = ell / static_cast<double>(nn);
+    const P tangential = grad - dot(grad, n) * n;  // Eq. (18): both tangent directions
+    d[i] = (-p.time_step) * tangential;
+  }
+  for (std::size_t i = 0; i < surface_slots_.size(); ++i)
+    if (ells[i] > 0) move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves);
+}
+
+void Surface_fairer::regularize_iteration(const Regularization_parameters& p) {
+  if (p.curves) curve_regularization(p);
+  if (p.patches) patch_regularization(p);
+  ++report_.regularization_iterations;
+}
+
+void Surface_fairer::record_history() {
+  report_.area_history.push_back(surface_area(s_));
+  double v = 0;
+  for (const auto& kv : enclosed_volumes(s_)) v += kv.second;
+  report_.volume_history.push_back(v);
+}
+
+void Surface_fairer::restore() {
+  s_.points = start_points_;
+  if (hex_) hex_->points = start_hex_points_;
+}
+
+void Surface_fairer::finish() {
+  double m = 0;
+  for (std::size_t v = 0; v < s_.points.size() && v < start_points_.size(); ++v)
+    m = std::max(m, norm(s_.points[v] - start_points_[v]));
+  report_.max_displacement = m;
+}
+
+} // namespace internal
+} // namespace hexflow
