@@ -48,6 +48,15 @@ struct Motion_parameters {
   /// (the signed trilinear volumes of a material sum to the volume its
   /// boundary quads enclose). Default: 0.004 (0.4 %, inside the 0.5 % target).
   double volume_tolerance = 0.004;
+  /// Every move keeps each edge at the moved vertex at least this fraction
+  /// of the vertex's local edge length l_v before the move (or no shorter
+  /// than it was): the scaled Jacobian alone does not see an edge collapse,
+  /// the condition number does. Default: 0.1.
+  double min_edge_fraction = 0.1;
+  /// A sliding move keeps the smallest scaled corner Jacobian of the boundary
+  /// quads at the vertex (quality.h's quad metric, normals within the patch)
+  /// at least min(this, its value before the move). Default: 0.2.
+  double min_quad_scaled_jacobian = 0.2;
 };
 
 /// Local untangling, Eq. (19): each vertex v one of whose dependent corners
@@ -71,6 +80,14 @@ struct Untangle_parameters {
   /// A rejected LP move (the exact scaled Jacobians did not improve) is halved
   /// up to this many times. Default: 4.
   int halvings = 4;
+  /// Before the LP sweeps: this many plain Laplacian passes (each interior
+  /// vertex to the mean of its edge neighbours) over the interior vertices
+  /// within `laplacian_rings` hex rings of an inverted or flat corner, kept
+  /// only when the mesh then has fewer inverted or flat corners (smooth
+  /// first, then untangle locally). 0: none. Default: 10.
+  int laplacian_passes = 10;
+  /// Default: 2.
+  int laplacian_rings = 2;
   /// A move is accepted when the smallest scaled Jacobian of the dependent
   /// corners rises by more than this and no dependent corner becomes
   /// inverted. Default: 1e-9.

@@ -244,6 +244,28 @@ Point_3d Boundary_projector::surface_normal(Index v, const std::vector<Point_3d>
   return normalized(n);
 }
 
+double Boundary_projector::quad_min(Index v, const std::vector<Point_3d>& points) const {
+  double m = std::numeric_limits<double>::infinity();
+  for (std::size_t k = vq_offset_[v]; k < vq_offset_[v + 1]; ++k) {
+    const Boundary_quad& q = boundary_.quads[vq_[k]];
+    for (int j = 0; j < 4; ++j) {
+      const Index w = q.vertices[j];
+      Point_3d n{{0, 0, 0}};
+      for (std::size_t i = vq_offset_[w]; i < vq_offset_[w + 1]; ++i) {
+        const Boundary_quad& o = boundary_.quads[vq_[i]];
+        if (o.patch != q.patch) continue;
+        n += cross(points[o.vertices[2]] - points[o.vertices[0]], points[o.vertices[3]] - points[o.vertices[1]]);
+      }
+      const Point_3d a = points[q.vertices[(j + 1) % 4]] - points[w];
+      const Point_3d b = points[q.vertices[(j + 3) % 4]] - points[w];
+      const double la = norm(a), lb = norm(b), ln = norm(n);
+      const double sj = la > 0 && lb > 0 && ln > 0 ? dot(cross(a, b), n) / (la * lb * ln) : -1.0;
+      m = std::min(m, sj);
+    }
+  }
+  return m;
+}
+
 Point_3d Boundary_projector::curve_tangent(Index v, const std::vector<Point_3d>& points) const {
   const Curve& c = boundary_.curves[boundary_.vertex_curve[v]];
   const auto& vs = c.vertices;

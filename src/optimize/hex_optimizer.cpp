@@ -125,6 +125,10 @@ std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_d
   }
   if (!(motion.volume_tolerance >= 0) || !std::isfinite(motion.volume_tolerance))
     return "volume_tolerance must be a finite number >= 0";
+  if (!(motion.min_edge_fraction >= 0 && motion.min_edge_fraction < 1))
+    return "min_edge_fraction must be in [0, 1)";
+  if (!(motion.min_quad_scaled_jacobian >= -1 && motion.min_quad_scaled_jacobian <= 1))
+    return "min_quad_scaled_jacobian must be in [-1, 1]";
   return std::string();
 }
 
@@ -257,7 +261,36 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
   star(v, scratch_corners_);
   scratch_sj_.resize(scratch_corners_.size());
   const Point_3d old = mesh_.points[v];
+  // edges at v before the move
+  scratch_length_.clear();
+  double l_old = 0;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Hex& hex = mesh_.hexes[vh_[i] / 8];
+    for (int j = 0; j < 3; ++j) {
+      scratch_length_.push_back(distance(old, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]));
+      l_old += scratch_length_.back();
+    }
+  }
+  if (!scratch_length_.empty()) l_old /= static_cast<double>(scratch_length_.size());
+  const double shortest = motion_.min_edge_fraction * l_old;
+  {
+    std::size_t e = 0;
+    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+      const Hex& hex = mesh_.hexes[vh_[i] / 8];
+      for (int j = 0; j < 3; ++j, ++e) {
+        const double len = distance(p, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]);
+        if (len < std::min(scratch_length_[e], shortest)) return false;
+      }
+    }
+  }
+  double quad_before = 0;
+  const bool sliding = mobility_[v] == on_surface || mobility_[v] == on_curve;
+  if (sliding) quad_before = projector_->quad_min(v, mesh_.points);
   mesh_.points[v] = p;
+  if (sliding && !(projector_->quad_min(v, mesh_.points) >= std::min(quad_before, motion_.min_quad_scaled_jacobian))) {
+    mesh_.points[v] = old;
+    return false;
+  }
   bool valid = true;
   after.min = infinity;
   after.deficit = 0;
@@ -424,6 +457,7 @@ void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_swe
                               double min_improvement, Optimization_report& r) {
   const std::size_t n = mesh_.points.size();
   std::vector<char> mark(n);
+  std::vector<std::pair<double, Index>> order;
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     std::fill(mark.begin(), mark.end(), 0);
     bool any = false;
@@ -436,15 +470,147 @@ void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_swe
       any = true;
     }
     if (!any) break;
+    // worst neighbourhoods first (ties in index order)
+    order.clear();
+    for (std::size_t v = 0; v < n; ++v)
+      if (mark[v] && mobility_[v] != immobile) order.emplace_back(star_min(static_cast<Index>(v)), static_cast<Index>(v));
+    std::sort(order.begin(), order.end());
     std::size_t accepted = 0;
-    for (std::size_t v = 0; v < n; ++v) {
-      if (!mark[v] || mobility_[v] == immobile) continue;
-      if (!(star_min(static_cast<Index>(v)) < threshold)) continue;
-      accepted += lp_move(static_cast<Index>(v), trust_region, halvings, min_improvement, r);
+    for (const auto& entry : order) {
+      const Index v = entry.second;
+      if (!(star_min(v) < threshold)) continue;
+      if (lp_move(v, trust_region, halvings, min_improvement, r)) ++accepted;
+      else if (deficit_move(v, threshold, trust_region, halvings, r)) ++accepted;
     }
     ++r.sweeps;
     if (accepted == 0) break;
   }
+}
+
+bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings, Optimization_report& r) {
+  std::array<Point_3d, 3> b;
+  const int d = basis(v, b);
+  if (d == 0) return false;
+  thread_local std::vector<Index> corners;
+  star(v, corners);
+  Point_3d g{{0, 0, 0}};
+  double old_min = infinity, old_deficit = 0;
+  for (Index hk : corners) {
+    old_min = std::min(old_min, sj_[hk]);
+    if (!(sj_[hk] < tau)) continue;
+    old_deficit += tau - sj_[hk];
+    const Hex& hex = mesh_.hexes[hk / 8];
+    const int k = static_cast<int>(hk % 8);
+    int at = 0;
+    while (hex[at] != v) ++at;
+    g += scaled_jacobian_gradient(frame(mesh_.points, hex, k), k, at);
+  }
+  Point_3d gt{{0, 0, 0}};
+  for (int j = 0; j < d; ++j) gt += dot(g, b[j]) * b[j];
+  const Point_3d dir = normalized(gt);
+  const double l = local_edge_length(v);
+  if (norm(dir) == 0 || !finite(dir) || !(l > 0)) return false;
+  const Point_3d x0 = mesh_.points[v];
+  ++r.vertices_visited;
+  bool volume_refused = false;
+  double s = step * l;
+  for (int i = 0; i <= halvings; ++i, s *= 0.5) {
+    int foot = -1;
+    const Point_3d p = constrain(v, x0 + s * dir, foot);
+    if (!finite(p)) continue;
+    Star_state after;
+    if (!evaluate_at(v, p, tau, after)) continue;
+    if (!(after.deficit < old_deficit - 1e-12) || !(after.min >= old_min)) continue;
+    if (!volume_allows(v, p, scratch_delta_)) {
+      volume_refused = true;
+      continue;
+    }
+    keep(v, p, foot);
+    ++r.moves_accepted;
+    ++r.gradient_moves;
+    if (i > 0) ++r.moves_shortened;
+    if (mobility_[v] != free_3d) ++r.boundary_moves;
+    return true;
+  }
+  if (volume_refused) ++r.moves_refused_volume;
+  else ++r.moves_refused;
+  return false;
+}
+
+bool Hex_optimizer::laplacian_presmoothing(int passes, int rings, Optimization_report& r) {
+  const std::size_t n = mesh_.points.size(), nh = mesh_.hexes.size();
+  auto score = [&](std::size_t& bad, double& mn) {
+    bad = 0;
+    mn = infinity;
+    for (double sj : sj_) {
+      bad += !(sj > 0);
+      mn = std::min(mn, sj);
+    }
+  };
+  std::size_t bad0;
+  double min0;
+  score(bad0, min0);
+  if (bad0 == 0 || passes <= 0) return false;
+  // the region: hexes with a bad corner, grown by `rings` rings through shared vertices
+  std::vector<char> in_hex(nh, 0), in_vertex(n, 0);
+  for (std::size_t h = 0; h < nh; ++h)
+    for (int k = 0; k < 8; ++k)
+      if (!(sj_[8 * h + k] > 0)) in_hex[h] = 1;
+  for (int ring = 0; ring <= rings; ++ring) {
+    for (std::size_t h = 0; h < nh; ++h)
+      if (in_hex[h])
+        for (Index v : mesh_.hexes[h]) in_vertex[v] = 1;
+    if (ring == rings) break;
+    for (std::size_t v = 0; v < n; ++v)
+      if (in_vertex[v])
+        for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) in_hex[vh_[i] / 8] = 1;
+  }
+  std::vector<Index> moving;
+  for (std::size_t v = 0; v < n; ++v)
+    if (in_vertex[v] && mobility_[v] == free_3d) moving.push_back(static_cast<Index>(v));
+  if (moving.empty()) return false;
+  std::vector<Point_3d> saved(moving.size()), next(moving.size());
+  for (std::size_t i = 0; i < moving.size(); ++i) saved[i] = mesh_.points[moving[i]];
+  std::vector<Index> nb;
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t i = 0; i < moving.size(); ++i) {
+      const Index v = moving[i];
+      nb.clear();
+      for (std::size_t j = vh_offset_[v]; j < vh_offset_[v + 1]; ++j) {
+        const Hex& hex = mesh_.hexes[vh_[j] / 8];
+        for (int e = 0; e < 3; ++e) nb.push_back(hex[corner_neighbors[vh_[j] % 8][e]]);
+      }
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      Point_3d c{{0, 0, 0}};
+      for (Index w : nb) c += mesh_.points[w];
+      next[i] = (1.0 / static_cast<double>(nb.size())) * c;
+    }
+    for (std::size_t i = 0; i < moving.size(); ++i) mesh_.points[moving[i]] = next[i];
+  }
+  std::vector<double> saved_sj;
+  std::vector<Index> touched;
+  for (std::size_t h = 0; h < nh; ++h)
+    if (in_hex[h]) touched.push_back(static_cast<Index>(h));
+  for (Index h : touched)
+    for (int k = 0; k < 8; ++k) {
+      saved_sj.push_back(sj_[8 * h + k]);
+      sj_[8 * h + k] = corner_sj(mesh_.points, mesh_.hexes[h], k);
+    }
+  std::size_t bad1;
+  double min1;
+  score(bad1, min1);
+  ++r.sweeps;
+  if (bad1 < bad0 || (bad1 == bad0 && min1 > min0)) {
+    r.moves_accepted += moving.size();
+    return true;
+  }
+  for (std::size_t i = 0; i < moving.size(); ++i) mesh_.points[moving[i]] = saved[i];
+  std::size_t j = 0;
+  for (Index h : touched)
+    for (int k = 0; k < 8; ++k) sj_[8 * h + k] = saved_sj[j++];
+  r.moves_refused += moving.size();
+  return false;
 }
 
 // ---------------------------------------------------------------------------

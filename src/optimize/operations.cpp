@@ -25,6 +25,8 @@ std::string check(const Untangle_parameters& p) {
   if (p.max_sweeps < 0) return "untangle: max_sweeps must be >= 0";
   if (p.halvings < 0 || p.halvings > 60) return "untangle: halvings must be in [0, 60]";
   if (!finite_in(p.min_improvement, 0, 1)) return "untangle: min_improvement must be in [0, 1]";
+  if (p.laplacian_passes < 0 || p.laplacian_rings < 0 || p.laplacian_rings > 100)
+    return "untangle: laplacian_passes and laplacian_rings must be >= 0";
   return std::string();
 }
 
@@ -77,6 +79,7 @@ Optimization_report untangle(Hex_mesh_data& mesh, const Boundary_data& boundary,
   r.stage = "untangle";
   r.before = internal::summarize_corners(mesh, p.threshold);
   internal::Hex_optimizer opt(mesh, boundary, p.motion);
+  opt.laplacian_presmoothing(p.laplacian_passes, p.laplacian_rings, r);
   opt.lp_sweeps(p.threshold, p.trust_region, p.max_sweeps, p.halvings, p.min_improvement, r);
   settle(r, mesh, opt);
   opt.finish_report(r);

@@ -50,6 +50,12 @@ public:
   /// next vertex on the curve (zero if they coincide).
   Point_3d curve_tangent(Index v, const std::vector<Point_3d>& points) const;
 
+  /// Smallest scaled corner Jacobian det(a/|a|, b/|b|, n_j) (quality.h) of
+  /// the boundary quads at `v`, each n_j the normalised sum of the area
+  /// vectors of the quads of the same patch at that corner, at `points`
+  /// (+infinity when v is on no boundary quad; -1 for a degenerate corner).
+  double quad_min(Index v, const std::vector<Point_3d>& points) const;
+
 private:
   double quad_distance2(int q, const Point_3d& p, Point_3d& foot) const;
 

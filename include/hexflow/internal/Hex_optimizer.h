@@ -47,6 +47,11 @@ public:
   /// Eq. (19) sweeps over the vertices whose star has a corner below `threshold`.
   void lp_sweeps(double threshold, double trust_region, int max_sweeps, int halvings, double min_improvement,
                  Optimization_report& report);
+  /// Plain Laplacian passes (Jacobi, edge neighbours) on the interior
+  /// vertices within `rings` hex rings of an inverted or flat corner; kept
+  /// only when the mesh then has fewer such corners (or as many and a higher
+  /// minimum), else undone. Returns true when kept.
+  bool laplacian_presmoothing(int passes, int rings, Optimization_report& report);
   /// Eq. (20)-(22) on the interior vertices.
   void global_flow(const Global_optimization_parameters& p, Optimization_report& report);
   /// Sec. 4.6.3: gradient moves for the corners below each threshold, then LP sweeps.
@@ -84,6 +89,8 @@ private:
   /// p for interior vertices, its projection onto the reference interface otherwise.
   Point_3d constrain(Index v, const Point_3d& p, int& foot) const;
   bool lp_move(Index v, double trust_region, int halvings, double min_improvement, Optimization_report& r);
+  /// Along the gradient of the deficit of v's star (its corners below tau).
+  bool deficit_move(Index v, double tau, double step, int halvings, Optimization_report& r);
   bool gradient_move(Index v, Index corner, double tau, double step, int halvings, Optimization_report& r);
   double material_h(Index v) const;
   Point_3d energy_gradient(Index v, double lambda, double& weight) const;
@@ -105,6 +112,7 @@ private:
   std::vector<Index> scratch_corners_;
   std::vector<double> scratch_sj_;
   std::vector<double> scratch_delta_;
+  std::vector<double> scratch_length_;
 };
 
 } // namespace internal
