@@ -61,6 +61,7 @@ TEST_CASE("untangle: one inverted interior vertex of a 3x3x3 grid is untangled b
 
   Untangle_parameters p;
   p.motion.boundary = Boundary_motion::fixed;
+  p.laplacian_passes = 0;  // the LP alone
   const Optimization_report r = untangle(m, b, p);
   CHECK(r.status == Status::success);
   CHECK(r.before.negative > 0);
@@ -84,4 +85,63 @@ TEST_CASE("untangle: a vertex is moved only when its neighbourhood improves", "[
   CHECK(r.status == Status::success);
   CHECK(r.moves_accepted == 0);
   CHECK(m.points == before);
+}
+
+TEST_CASE("untangle: Laplacian pre-smoothing of the tangled region, kept only when it helps", "[optimize][untangle]") {
+  Hex_mesh_data m = unit_grid(4);
+  const Boundary_data b = boundary_of(m);
+  const Index v = vertex_at(m, 1, 1, 1);
+  const Index far = vertex_at(m, 3, 3, 3);  // interior, more than 2 rings from v's hexes? no: check it moves less
+  REQUIRE(b.vertex_class[far] == Vertex_class::interior);
+  m.points[v] = {{2.4, 2.3, 2.2}};
+  Untangle_parameters p;
+  p.motion.boundary = Boundary_motion::fixed;
+  p.max_sweeps = 0;  // pre-smoothing only
+  p.laplacian_rings = 0;
+  const Optimization_report r = untangle(m, b, p);
+  CHECK(r.status == Status::success);
+  CHECK(non_positive_corners(m) == 0);
+  // vertices outside the region (hexes with an inverted corner) did not move
+  CHECK(m.points[far] == Point_3d{{3, 3, 3}});
+}
+
+TEST_CASE("untangle: sliding skin vertices untangle corners that fixed ones cannot", "[optimize][untangle]") {
+  // A skin vertex in the middle of the bottom face pushed across its neighbour, in the face's plane.
+  Hex_mesh_data m = unit_grid(3);
+  const Boundary_data b = boundary_of(m);
+  const Index v = vertex_at(m, 1, 1, 0);
+  REQUIRE(b.vertex_class[v] == Vertex_class::surface);
+  m.points[v] = {{2.3, 2.2, 0}};
+  REQUIRE(non_positive_corners(m) > 0);
+  Hex_mesh_data fixed = m;
+  Untangle_parameters p;
+  p.motion.boundary = Boundary_motion::fixed;
+  const Optimization_report rf = untangle(fixed, b, p);
+  CHECK(rf.status == Status::target_not_reached);
+  CHECK(fixed.points[v] == m.points[v]);
+
+  p.motion.boundary = Boundary_motion::slide;
+  const Optimization_report rs = untangle(m, b, p);
+  CHECK(rs.status == Status::success);
+  CHECK(non_positive_corners(m) == 0);
+  CHECK(rs.boundary_moves > 0);
+  CHECK(m.points[v][2] == 0.0);  // still exactly in the plane z = 0
+}
+
+TEST_CASE("untangle: a curve vertex slides along its box edge, exactly on it", "[optimize][untangle][slide]") {
+  Hex_mesh_data m = unit_grid(3);
+  const Boundary_data b = boundary_of(m);
+  const Index v = vertex_at(m, 1, 0, 0);
+  REQUIRE(b.vertex_class[v] == Vertex_class::curve);
+  m.points[v] = {{2.5, 0, 0}};  // past its neighbour on the edge
+  REQUIRE(non_positive_corners(m) > 0);
+  Untangle_parameters p;
+  p.laplacian_passes = 0;
+  const Optimization_report r = untangle(m, b, p);
+  CHECK(r.status == Status::success);
+  CHECK(non_positive_corners(m) == 0);
+  CHECK(m.points[v][1] == 0.0);
+  CHECK(m.points[v][2] == 0.0);
+  CHECK(m.points[v][0] > 0.0);
+  CHECK(m.points[v][0] < 2.0);
 }

@@ -1,0 +1,361 @@
+// The global flow (Eq. 20-22), the threshold pass (Sec. 4.6.3) and the three
+// in a row: guarantees on generated meshes.
+
+#include "helpers.h"
+
+#include <hexflow/generators.h>
+#include <hexflow/improve_jacobians.h>
+#include <hexflow/internal/Boundary_projector.h>
+#include <hexflow/optimize_hex_mesh.h>
+#include <hexflow/optimize_interior.h>
+#include <hexflow/quality.h>
+#include <hexflow/untangle.h>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <map>
+
+using namespace hexflow;
+using namespace hexflow_test;
+
+namespace {
+
+Hex_mesh_data unit_grid(Index n) {
+  return make_grid(n, n, n, [](const Point_3d&, Index, Index, Index) { return 0; });
+}
+
+// A 6^3 grid whose interior vertices moved by up to 0.6 edge lengths: inverted corners.
+struct Perturbed_grid {
+  Hex_mesh_data mesh;
+  Boundary_data boundary;
+  Perturbed_grid(Index n = 6, double a = 0.6, std::uint64_t seed = 7) : mesh(unit_grid(n)) {
+    boundary = boundary_of(mesh);
+    perturb_interior(mesh, boundary, a, seed);
+  }
+};
+
+std::map<int, double> volumes(const Hex_mesh_data& m) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < m.hexes.size(); ++h) v[m.materials[h]] += hex_volume(hex_points(m, static_cast<Index>(h)));
+  return v;
+}
+
+} // namespace
+
+TEST_CASE("optimize_hex_mesh: a perturbed grid (interior only) reaches no inverted corner and min SJ >= 0.2",
+          "[optimize]") {
+  Perturbed_grid g;
+  REQUIRE(non_positive_corners(g.mesh) > 0);
+  Hex_optimization_parameters p;
+  p.motion.boundary = Boundary_motion::fixed;
+  const Hex_optimization_report r = optimize_hex_mesh(g.mesh, g.boundary, p);
+  CHECK(r.status == Status::success);
+  CHECK(r.corners_before.negative > 0);
+  CHECK(r.corners_after.negative == 0);
+  CHECK(non_positive_corners(g.mesh) == 0);
+  CHECK(min_scaled_jacobian(g.mesh) >= 0.2);
+  CHECK(r.after.hex.negative == 0);      // the statistics say the same
+  CHECK(r.after.hex.min >= 0.2);
+  CHECK(r.before.hex.negative == r.corners_before.negative);
+  REQUIRE(r.stages.size() >= 3);
+  CHECK(r.stages.front().stage == "untangle");
+  CHECK(r.stages.back().stage == "improve_jacobians");
+}
+
+TEST_CASE("optimize_hex_mesh: with a fixed boundary no boundary vertex moves (bit-identical)", "[optimize]") {
+  Perturbed_grid g;
+  const std::vector<Point_3d> before = g.mesh.points;
+  Hex_optimization_parameters p;
+  p.motion.boundary = Boundary_motion::fixed;
+  optimize_hex_mesh(g.mesh, g.boundary, p);
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < before.size(); ++v) {
+    if (g.boundary.vertex_class[v] != Vertex_class::interior) CHECK(g.mesh.points[v] == before[v]);
+    else moved += g.mesh.points[v] != before[v];
+  }
+  CHECK(moved > 0);
+}
+
+TEST_CASE("optimize_hex_mesh: sliding vertices stay exactly on the box planes and edges, fixed ones never move",
+          "[optimize][slide]") {
+  const Index n = 5;
+  Hex_mesh_data m = unit_grid(n);
+  const Boundary_data b = boundary_of(m);
+  perturb_vertices(m, 0.55, 11);  // box sides stay in their planes
+  REQUIRE(non_positive_corners(m) > 0);
+  const std::vector<Point_3d> before = m.points;
+  const Hex_optimization_report r = optimize_hex_mesh(m, b);
+  CHECK(r.corners_after.negative == 0);
+  CHECK(r.corners_after.min_scaled_jacobian > 0);
+  std::size_t surface_moved = 0, curve_moved = 0;
+  auto plane_value = [&](int side) { return side % 2 == 0 ? 0.0 : static_cast<double>(n); };
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    const Point_3d& x = m.points[v];
+    switch (b.vertex_class[v]) {
+      case Vertex_class::fixed: CHECK(x == before[v]); break;
+      case Vertex_class::surface: {
+        const int side = b.patches[b.vertex_patch[v]].box_side;
+        REQUIRE(side >= 0);
+        CHECK(x[side / 2] == plane_value(side));
+        surface_moved += x != before[v];
+        break;
+      }
+      case Vertex_class::curve: {
+        const Curve& c = b.curves[b.vertex_curve[v]];
+        REQUIRE(c.patches.size() == 2);
+        for (int p : c.patches) {
+          const int side = b.patches[p].box_side;
+          CHECK(x[side / 2] == plane_value(side));
+        }
+        curve_moved += x != before[v];
+        break;
+      }
+      case Vertex_class::interior: break;
+    }
+    for (int a = 0; a < 3; ++a) {  // inside the box
+      CHECK(x[a] >= 0.0);
+      CHECK(x[a] <= static_cast<double>(n));
+    }
+  }
+  CHECK(surface_moved > 0);
+  CAPTURE(curve_moved);
+  // planar box sides: the volume is exactly kept (up to rounding)
+  CHECK(std::fabs(volumes(m)[0] - 125.0) < 1e-9);
+}
+
+TEST_CASE("optimize_interior: never makes a valid corner invalid, moves interior vertices only", "[optimize][global]") {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    Perturbed_grid g(6, 0.6, seed);
+    const std::vector<Hex_corners> c0 = hex_corner_metrics(g.mesh);
+    const std::vector<Point_3d> before = g.mesh.points;
+    const Optimization_report r = optimize_interior(g.mesh, g.boundary);
+    CHECK(r.status == Status::success);
+    CHECK(r.moves_accepted > 0);
+    CHECK(r.energy_after < r.energy_before);
+    const std::vector<Hex_corners> c1 = hex_corner_metrics(g.mesh);
+    std::size_t created = 0;
+    for (std::size_t h = 0; h < c0.size(); ++h)
+      for (int k = 0; k < 8; ++k) created += c0[h].jacobian[k] > 0 && !(c1[h].jacobian[k] > 0);
+    CHECK(created == 0);
+    CHECK(r.after.non_positive <= r.before.non_positive);
+    for (std::size_t v = 0; v < before.size(); ++v)
+      if (g.boundary.vertex_class[v] != Vertex_class::interior) CHECK(g.mesh.points[v] == before[v]);
+  }
+}
+
+TEST_CASE("optimize_interior: on a valid mesh the floor holds and the mean quality rises", "[optimize][global]") {
+  Perturbed_grid g(6, 0.3, 5);
+  REQUIRE(non_positive_corners(g.mesh) == 0);
+  const double min0 = min_scaled_jacobian(g.mesh);
+  Global_optimization_parameters p;
+  const Optimization_report r = optimize_interior(g.mesh, g.boundary, p);
+  CHECK(r.status == Status::success);
+  CHECK(min_scaled_jacobian(g.mesh) >= std::min(p.floor, min0));
+  CHECK(r.after.mean_scaled_jacobian > r.before.mean_scaled_jacobian);
+  CHECK(non_positive_corners(g.mesh) == 0);
+}
+
+TEST_CASE("improve_jacobians: raises every corner of a valid perturbed grid to the target", "[optimize][threshold]") {
+  Perturbed_grid g(6, 0.35, 6);  // valid, min SJ 0.065
+  REQUIRE(non_positive_corners(g.mesh) == 0);
+  REQUIRE(min_scaled_jacobian(g.mesh) < 0.2);
+  Threshold_parameters t;
+  t.motion.boundary = Boundary_motion::fixed;
+  const Optimization_report r = improve_jacobians(g.mesh, g.boundary, t);
+  CHECK(r.status == Status::success);
+  CHECK(min_scaled_jacobian(g.mesh) >= 0.2);
+  CHECK(r.thresholds.size() == 4);
+  CHECK(r.thresholds.back() == 0.2);
+  CHECK(r.gradient_moves > 0);
+}
+
+TEST_CASE("optimize_hex_mesh: per-material volumes of a perturbed Voronoi polycrystal stay within 0.5 %",
+          "[optimize][slide][volume]") {
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 4);
+  const Boundary_data b = boundary_of(m);
+  perturb_vertices(m, 0.4, 21);  // interfaces too: the reference interface is the perturbed one
+  perturb_interior(m, b, 0.3, 22);
+  const std::vector<Point_3d> input = m.points;
+  const std::map<int, double> v0 = volumes(m);
+  const Hex_optimization_report r = optimize_hex_mesh(m, b);
+  REQUIRE(r.status != Status::invalid_input);
+  CHECK(r.corners_after.non_positive <= r.corners_before.non_positive);
+  CHECK(r.corners_after.negative == 0);
+  const std::map<int, double> v1 = volumes(m);
+  REQUIRE(v0.size() == 6);
+  std::size_t boundary_moved = 0;
+  for (const auto& e : v0) CHECK(std::fabs(v1.at(e.first) - e.second) <= 0.005 * e.second);
+  CHECK(r.max_relative_volume_change <= 0.005);
+  REQUIRE(r.volumes.size() == 6);
+  // every sliding vertex is on the input interface
+  internal::Boundary_projector proj(b, input);
+  double worst = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    const Vertex_class c = b.vertex_class[v];
+    if (c == Vertex_class::fixed) CHECK(m.points[v] == input[v]);
+    if (c != Vertex_class::surface && c != Vertex_class::curve) continue;
+    boundary_moved += m.points[v] != input[v];
+    int foot = -1;
+    const Point_3d f = c == Vertex_class::surface ? proj.project_surface(static_cast<Index>(v), m.points[v], foot)
+                                                  : proj.project_curve(static_cast<Index>(v), m.points[v], foot);
+    worst = std::max(worst, std::hypot(f[0] - m.points[v][0], f[1] - m.points[v][1], f[2] - m.points[v][2]));
+  }
+  CHECK(boundary_moved > 0);
+  CHECK(worst < 1e-9);
+}
+
+TEST_CASE("optimize_hex_mesh: an unreachable target gives target_not_reached and keeps the best mesh",
+          "[optimize][status]") {
+  Perturbed_grid g;
+  perturb_vertices(g.mesh, 0.3, 5);  // the skin too (in its planes), and it stays fixed
+  Hex_optimization_parameters p;
+  p.target = 0.97;
+  p.motion.boundary = Boundary_motion::fixed;
+  const Hex_optimization_report r = optimize_hex_mesh(g.mesh, g.boundary, p);
+  CHECK(r.status == Status::target_not_reached);
+  CHECK_FALSE(r.message.empty());
+  CHECK(r.corners_after.non_positive == 0);
+  CHECK(r.corners_after.min_scaled_jacobian > r.corners_before.min_scaled_jacobian);
+  CHECK(non_positive_corners(g.mesh) == 0);
+
+  // Every vertex fixed: nothing can move, the inverted corner stays, the mesh is untouched.
+  Hex_mesh_data one = unit_grid(1);
+  const Boundary_data b1 = boundary_of(one);
+  one.points[6] = {{0.2, 0.3, 0.1}};  // corner 6 pushed through the hex
+  REQUIRE(non_positive_corners(one) > 0);
+  const std::vector<Point_3d> before = one.points;
+  const Hex_optimization_report r1 = optimize_hex_mesh(one, b1);
+  CHECK(r1.status == Status::target_not_reached);
+  CHECK(one.points == before);
+  CHECK(r1.corners_after.negative == r1.corners_before.negative);
+}
+
+TEST_CASE("optimization: bad input gives invalid_input and leaves the mesh untouched", "[optimize][input]") {
+  const Perturbed_grid g;
+  auto expect_refused = [](Hex_mesh_data m, const Boundary_data& b, const Hex_optimization_parameters& p) {
+    const Hex_mesh_data copy = m;
+    const Hex_optimization_report r = optimize_hex_mesh(m, b, p);
+    CHECK(r.status == Status::invalid_input);
+    CHECK_FALSE(r.message.empty());
+    CHECK(m.points == copy.points);
+    CHECK(m.hexes == copy.hexes);
+    Untangle_parameters u;
+    u.motion = p.motion;
+    CHECK(untangle(m, b, u).status == Status::invalid_input);
+    Threshold_parameters t;
+    t.motion = p.motion;
+    CHECK(improve_jacobians(m, b, t).status == Status::invalid_input);
+    CHECK(m.points == copy.points);
+  };
+  const Hex_optimization_parameters defaults;
+  {
+    Hex_mesh_data m = g.mesh;
+    m.points[3][1] = std::numeric_limits<double>::quiet_NaN();
+    const Hex_mesh_data copy = m;
+    Hex_optimization_parameters p;
+    const Hex_optimization_report r = optimize_hex_mesh(m, g.boundary, p);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(r.message.find("vertex 3") != std::string::npos);
+    CHECK(std::isnan(m.points[3][1]));
+    CHECK(optimize_interior(m, g.boundary).status == Status::invalid_input);
+  }
+  {
+    Hex_mesh_data m = g.mesh;
+    m.materials.pop_back();
+    expect_refused(m, g.boundary, defaults);
+  }
+  {
+    Hex_mesh_data m = g.mesh;
+    m.hexes[4][2] = static_cast<Index>(m.points.size());
+    expect_refused(m, g.boundary, defaults);
+    m.hexes[4][2] = -1;
+    expect_refused(m, g.boundary, defaults);
+    m.hexes[4][2] = m.hexes[4][3];
+    expect_refused(m, g.boundary, defaults);
+  }
+  {
+    Boundary_data b = g.boundary;
+    b.vertex_class.pop_back();
+    expect_refused(g.mesh, b, defaults);
+    b = g.boundary;
+    b.quads[0].patch = 1000;
+    expect_refused(g.mesh, b, defaults);
+    b = g.boundary;
+    for (std::size_t v = 0; v < b.vertex_class.size(); ++v)
+      if (b.vertex_class[v] == Vertex_class::curve) {
+        b.vertex_curve[v] = -1;
+        break;
+      }
+    expect_refused(g.mesh, b, defaults);
+  }
+  {
+    Hex_optimization_parameters p;
+    std::vector<Point_3d> wrong(3);
+    p.motion.reference_points = &wrong;
+    expect_refused(g.mesh, g.boundary, p);
+    p = Hex_optimization_parameters();
+    p.motion.volume_tolerance = -1;
+    expect_refused(g.mesh, g.boundary, p);
+    p = Hex_optimization_parameters();
+    p.local.trust_region = 0;
+    Hex_mesh_data m = g.mesh;
+    CHECK(optimize_hex_mesh(m, g.boundary, p).status == Status::invalid_input);
+    p = Hex_optimization_parameters();
+    p.global.time_step = std::numeric_limits<double>::infinity();
+    CHECK(optimize_hex_mesh(m, g.boundary, p).status == Status::invalid_input);
+    p = Hex_optimization_parameters();
+    p.threshold_pass.levels = 0;
+    CHECK(optimize_hex_mesh(m, g.boundary, p).status == Status::invalid_input);
+    CHECK(m.points == g.mesh.points);
+  }
+}
+
+TEST_CASE("optimize_hex_mesh: two runs are bit-identical", "[optimize][determinism]") {
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 2);
+  const Boundary_data b = boundary_of(m);
+  perturb_vertices(m, 0.35, 3);
+  perturb_interior(m, b, 0.3, 4);
+  Hex_mesh_data a = m, c = m;
+  const Hex_optimization_report ra = optimize_hex_mesh(a, b);
+  const Hex_optimization_report rc = optimize_hex_mesh(c, b);
+  CHECK(a.points == c.points);
+  REQUIRE(ra.stages.size() == rc.stages.size());
+  for (std::size_t i = 0; i < ra.stages.size(); ++i) {
+    CHECK(ra.stages[i].moves_accepted == rc.stages[i].moves_accepted);
+    CHECK(ra.stages[i].lps_solved == rc.stages[i].lps_solved);
+  }
+  CHECK(a.points != m.points);
+}
+
+TEST_CASE("optimize_hex_mesh: a mesh scaled by 2^10 or 2^-10 is optimised to the same mesh scaled",
+          "[optimize][scale]") {
+  Perturbed_grid g(5, 0.55, 13);
+  Hex_mesh_data ref = g.mesh;
+  optimize_hex_mesh(ref, g.boundary);
+  for (double s : {1024.0, 1.0 / 1024.0}) {
+    Hex_mesh_data m = g.mesh;
+    for (auto& x : m.points)
+      for (double& c : x) c *= s;
+    const Hex_optimization_report r = optimize_hex_mesh(m, g.boundary);
+    CHECK(r.corners_after.non_positive == 0);
+    double worst = 0;
+    for (std::size_t v = 0; v < m.points.size(); ++v)
+      for (int a = 0; a < 3; ++a) worst = std::max(worst, std::fabs(m.points[v][a] / s - ref.points[v][a]));
+    CHECK(worst < 1e-6);
+  }
+}
+
+TEST_CASE("report: JSON of a stage and of the whole optimisation", "[optimize][report]") {
+  Perturbed_grid g(4, 0.5, 3);
+  const Hex_optimization_report r = optimize_hex_mesh(g.mesh, g.boundary);
+  const std::string j = to_json(r);
+  for (const char* key : {"\"status\"", "\"stages\"", "\"untangle\"", "\"optimize_interior\"", "\"improve_jacobians\"",
+                          "\"lps_solved\"", "\"moves_refused\"", "\"volumes\"", "\"statistics_before\"",
+                          "\"statistics_after\"", "\"negative_corners\"", "\"corners_after\""})
+    CHECK(j.find(key) != std::string::npos);
+  CHECK(j.find("@statistics") == std::string::npos);
+  const std::string s = to_json(r.stages.front());
+  CHECK(s.find("\"seconds\"") != std::string::npos);
+}
