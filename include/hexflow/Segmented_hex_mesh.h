@@ -16,8 +16,10 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Linear_cell_complex_for_combinatorial_map.h>
 
+#include <algorithm>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace hexflow {
@@ -56,6 +58,22 @@ namespace internal { struct Mesh_access; }
 /// their flat-array order so that snapshots and output are deterministic.
 class Segmented_hex_mesh {
 public:
+  Segmented_hex_mesh() = default;
+  // Not copyable or movable by value: CGAL 5.5's LCC "move" constructor
+  // copies (Linear_cell_complex_base(Self&&) passes an lvalue to its base),
+  // which would leave the stored dart handles pointing into the old map.
+  // Use swap().
+  Segmented_hex_mesh(const Segmented_hex_mesh&) = delete;
+  Segmented_hex_mesh& operator=(const Segmented_hex_mesh&) = delete;
+
+  /// Exchanges two meshes; every handle stays valid (it now belongs to the other object).
+  void swap(Segmented_hex_mesh& other) {
+    lcc_.swap(other.lcc_);
+    hexes_.swap(other.hexes_);
+    vertices_.swap(other.vertices_);
+    pinch_copies_.swap(other.pinch_copies_);
+  }
+
   Lcc& lcc() { return lcc_; }
   const Lcc& lcc() const { return lcc_; }
 
@@ -84,16 +102,26 @@ public:
   }
   /// Moves vertex `v` (numerical stages write their results back with this).
   void set_point(Index v, const Point_3d& p) {
-    vertices_[static_cast<std::size_t>(v)]->point() = Kernel::Point_3(p[0], p[1], p[2]);
+    const Kernel::Point_3 q(p[0], p[1], p[2]);
+    vertices_[static_cast<std::size_t>(v)]->point() = q;
+    if (pinch_copies_.empty()) return;
+    auto it = std::lower_bound(pinch_copies_.begin(), pinch_copies_.end(), v,
+                               [](const std::pair<Index, Vertex_handle>& a, Index b) { return a.first < b; });
+    for (; it != pinch_copies_.end() && it->first == v; ++it) it->second->point() = q;
   }
+  /// Vertices where hexes touch without a shared face are several 0-cells
+  /// of the map (one per face-connected group of hexes around them); the
+  /// extra vertex attributes, sorted by vertex id.
+  const std::vector<std::pair<Index, Vertex_handle>>& pinch_copies() const { return pinch_copies_; }
 
-  void clear() { lcc_.clear(); hexes_.clear(); vertices_.clear(); }
+  void clear() { lcc_.clear(); hexes_.clear(); vertices_.clear(); pinch_copies_.clear(); }
 
 private:
   friend struct internal::Mesh_access;  // the builder and the editing operations
   Lcc lcc_;
   std::vector<Dart_handle> hexes_;
   std::vector<Vertex_handle> vertices_;
+  std::vector<std::pair<Index, Vertex_handle>> pinch_copies_;
 };
 
 /// Options of `build_segmented_hex_mesh()`.
@@ -116,6 +144,7 @@ struct Build_report {
   std::size_t reoriented_hexes = 0;
   std::size_t interior_faces = 0;    ///< faces shared by two hexes (3-sewn)
   std::size_t free_faces = 0;        ///< faces on the outer skin (3-free)
+  std::size_t non_manifold_vertices = 0;  ///< vertices where hexes touch without a shared face
   double seconds = 0;
   bool ok() const { return status == Status::success; }
 };

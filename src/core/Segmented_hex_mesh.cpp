@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <set>
+#include <unordered_map>
 #include <sstream>
 
 namespace hexflow {
@@ -331,13 +332,59 @@ Build_report build_segmented_hex_mesh(const Hex_mesh_data& data, Segmented_hex_m
       lcc.info_of_attribute<0>(vh) = static_cast<Index>(v);
       verts.push_back(vh);
     }
-    hexes.reserve(d.hexes.size());
-    for (std::size_t h = 0; h < d.hexes.size(); ++h) {
+    // Around a vertex, the hexes connected through shared faces containing it
+    // form one 0-cell of the map. Where hexes touch at a vertex without such
+    // faces (a non-manifold vertex, e.g. two diagonal voxels), each group
+    // needs a vertex attribute of its own (same point, same id), or the map
+    // is invalid.
+    const std::size_t nh = d.hexes.size();
+    internal::Dsu_array corners(8 * nh);
+    for (std::size_t f = 0; f < partner.size(); ++f) {
+      const std::int64_t g = partner[f];
+      if (g < 0 || static_cast<std::size_t>(g) < f) continue;
+      const std::size_t ha = f / 6, hb = static_cast<std::size_t>(g) / 6;
+      for (int k = 0; k < 4; ++k) {
+        const int ca = internal::hex_faces[f % 6][k];
+        const Index v = d.hexes[ha][ca];
+        int cb = 0;
+        while (d.hexes[hb][cb] != v) ++cb;
+        corners.unite(8 * ha + static_cast<std::size_t>(ca), 8 * hb + static_cast<std::size_t>(cb));
+      }
+    }
+    std::vector<std::int64_t> first_root(d.points.size(), -1);
+    std::unordered_map<std::int64_t, Vertex_handle> extra;
+    auto& pinches = internal::Mesh_access::pinch_copies(mesh);
+    hexes.reserve(nh);
+    for (std::size_t h = 0; h < nh; ++h) {
       std::array<Vertex_handle, 8> vh;
-      for (int c = 0; c < 8; ++c) vh[c] = verts[static_cast<std::size_t>(d.hexes[h][c])];
+      for (int c = 0; c < 8; ++c) {
+        const std::size_t v = static_cast<std::size_t>(d.hexes[h][c]);
+        const std::int64_t r = corners.find(static_cast<std::int64_t>(8 * h + static_cast<std::size_t>(c)));
+        if (first_root[v] < 0) first_root[v] = r;
+        if (first_root[v] == r) { vh[c] = verts[v]; continue; }
+        auto it = extra.find(r);
+        if (it == extra.end()) {
+          Vertex_handle copy = lcc.create_vertex_attribute(verts[v]->point());
+          lcc.info_of_attribute<0>(copy) = static_cast<Index>(v);
+          it = extra.emplace(r, copy).first;
+          pinches.emplace_back(static_cast<Index>(v), copy);
+        }
+        vh[c] = it->second;
+      }
       Dart_handle d1 = internal::make_hex(lcc, vh);
       lcc.set_attribute<3>(d1, lcc.create_attribute<3>(Volume_info{d.materials[h], static_cast<Index>(h)}));
       hexes.push_back(d1);
+    }
+    std::sort(pinches.begin(), pinches.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    {
+      std::vector<Index> ids;
+      for (const auto& p : pinches) ids.push_back(p.first);
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      report.non_manifold_vertices = ids.size();
+      if (!ids.empty())
+        report.warnings.push_back(std::to_string(ids.size()) +
+                                  " non-manifold vertices (hexes touching there without a shared face), e.g. vertex " +
+                                  std::to_string(ids.front()));
     }
     // 3-sew each pair of shared faces. The beta1 cycles of faces run against
     // (or along) the VTK outward order; the dart u->v of one hex is glued to

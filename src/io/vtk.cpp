@@ -413,6 +413,11 @@ void Vtk_reader::read_points(Hex_mesh_data& mesh) {
           return std::string(axis[k]) + " coordinate of point " + std::to_string(i) + " (POINTS " +
                  std::to_string(n) + ")";
         });
+    // Points declared `float` are single precision, whatever digits the text
+    // carries: read them as VTK (and meshio) do, so measurements agree.
+    if (t == Vtk_type::float32)
+      for (Point_3d& x : mesh.points)
+        for (double& c : x) c = static_cast<double>(static_cast<float>(c));
   }
   skip_metadata();
 }

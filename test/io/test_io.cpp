@@ -831,3 +831,19 @@ TEST_CASE("write: write_vtk_cells checks every array size first") {
   CHECK(r.message.find("offsets has 2 entries for 2 cells") != std::string::npos);
   CHECK(read_file(path) == "old content\n");
 }
+
+TEST_CASE("vtk: POINTS declared float are read in single precision", "[io]") {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / "hexflow_test_float_points.vtk";
+  {
+    std::ofstream o(p);
+    o << "# vtk DataFile Version 2.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 8 float\n"
+         "0.1 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1.3\n"
+         "CELLS 1 9\n8 0 1 2 3 4 5 6 7\nCELL_TYPES 1\n12\n";
+  }
+  hexflow::Hex_mesh_data m;
+  REQUIRE(hexflow::read_hex_mesh(p.string(), m).ok());
+  CHECK(m.points[0][0] == static_cast<double>(0.1f));
+  CHECK(m.points[0][0] != 0.1);
+  CHECK(m.points[7][2] == static_cast<double>(1.3f));
+  std::filesystem::remove(p);
+}

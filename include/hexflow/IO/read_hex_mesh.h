@@ -46,6 +46,7 @@ struct IO_report {
 ///   and 11 (voxel), reordered into a hexahedron. Materials from a CELL_DATA
 ///   SCALARS or FIELD array (see `IO_options::material_array`); a real array
 ///   must hold integers. METADATA blocks and every other array are skipped.
+///   POINTS declared `float` are rounded to single precision, as VTK reads them.
 /// - `.mesh`: MEDIT (Hexahedra, ref = material); a file starting with
 ///   "MFEM mesh v1.x" is read as MFEM (attribute = material, geometry 5 = hex;
 ///   curved (`nodes`) and non-conforming meshes are refused).

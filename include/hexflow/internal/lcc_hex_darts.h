@@ -20,6 +20,27 @@ namespace internal {
 struct Mesh_access {
   static std::vector<Dart_handle>& hexes(Segmented_hex_mesh& m) { return m.hexes_; }
   static std::vector<Vertex_handle>& vertices(Segmented_hex_mesh& m) { return m.vertices_; }
+  static std::vector<std::pair<Index, Vertex_handle>>& pinch_copies(Segmented_hex_mesh& m) { return m.pinch_copies_; }
+};
+
+/// Union-find over 0..n-1 with path halving (union by smaller root).
+class Dsu_array {
+public:
+  explicit Dsu_array(std::size_t n) : p_(n) { for (std::size_t i = 0; i < n; ++i) p_[i] = static_cast<std::int64_t>(i); }
+  std::int64_t find(std::int64_t i) {
+    while (p_[static_cast<std::size_t>(i)] != i) {
+      p_[static_cast<std::size_t>(i)] = p_[static_cast<std::size_t>(p_[static_cast<std::size_t>(i)])];
+      i = p_[static_cast<std::size_t>(i)];
+    }
+    return i;
+  }
+  void unite(std::size_t a, std::size_t b) {
+    std::int64_t x = find(static_cast<std::int64_t>(a)), y = find(static_cast<std::int64_t>(b));
+    if (x != y) p_[static_cast<std::size_t>(std::max(x, y))] = std::min(x, y);
+  }
+
+private:
+  std::vector<std::int64_t> p_;
 };
 
 /// The 24 darts of the hexahedron of dart `d1`.

@@ -1,0 +1,109 @@
+#ifndef HEXFLOW_PILLOW_H
+#define HEXFLOW_PILLOW_H
+
+/// \file pillow.h
+/// Pillowing of segmented hex meshes (paper Sec. 4.1, Algorithm 1): one layer
+/// of hexes is inserted inside each selected material component along its
+/// boundary, so that no hex keeps two or more faces on one boundary patch.
+/// The common boundary between components is not changed.
+
+#include <hexflow/Boundary_data.h>
+#include <hexflow/Status.h>
+#include <hexflow/boundary_decomposition.h>
+
+#include <string>
+#include <vector>
+
+namespace hexflow {
+
+class Segmented_hex_mesh;
+
+/// Which material components `pillow()` works on.
+enum class Pillow_selection {
+  with_doublets,  ///< components containing a hex with two or more faces on one patch (default)
+  all,            ///< every component
+  materials       ///< the components of the materials listed in `Pillow_parameters::materials`
+};
+
+/// Parameters of `pillow()`; every default is written here.
+struct Pillow_parameters {
+  /// Components to pillow. Default: `Pillow_selection::with_doublets`.
+  Pillow_selection selection = Pillow_selection::with_doublets;
+  /// With `Pillow_selection::materials`: the materials whose components are pillowed.
+  std::vector<int> materials;
+  /// Inward offset of the pillowed layer, as a fraction of the mean length of
+  /// the shrink-set hex edges at each vertex. Default: 0.25. Must be in (0, 0.5].
+  double offset = 0.25;
+  /// At a *saddle* of the layer — a vertex whose layer quads face opposite
+  /// ways, as on every voxel staircase of a diagonal interface — no single
+  /// copy can make all new hexes there valid while the faces are planar
+  /// (their corners at the vertex need the copy on both sides); the later
+  /// surface fairing removes the conflict. false (default): pillow there
+  /// anyway with the best direction (maximising the smallest dot product with
+  /// the quads' inward normals): no doublet is left, and the few flat or
+  /// inverted corners are counted in `new_nonpositive_corners` for the
+  /// untangling stages. true: leave the hexes of such clusters out of the
+  /// shrink set, so that every new hex is valid, at the price of keeping
+  /// doublets there.
+  bool exclude_saddles = false;
+  /// Only count doublets and the layer that would be inserted; the mesh is
+  /// not changed. Default: false.
+  bool dry_run = false;
+  /// How the boundary is decomposed into patches (before and after). Default: the defaults.
+  Decomposition_options decomposition;
+};
+
+/// What `pillow()` did.
+struct Pillow_report {
+  Status status = Status::success;
+  std::string message;
+  std::size_t hex_doublets_before = 0;   ///< hexes with 2+ faces on one patch
+  std::size_t hex_doublets_after = 0;
+  std::size_t quad_doublets_before = 0;  ///< boundary quads with 2+ edges on curves (unchanged by hex pillowing)
+  std::size_t quad_doublets_after = 0;
+  std::size_t components = 0;            ///< material components of the mesh
+  std::size_t components_pillowed = 0;
+  std::size_t excluded_hexes = 0;        ///< left out of the shrink set (around non-manifold layer edges)
+  std::size_t outer_layer_quads = 0;     ///< quads of the outer layer = hexes inserted
+  std::size_t new_vertices = 0;
+  std::size_t new_hexes = 0;
+  std::size_t offset_reductions = 0;     ///< vertices whose offset was shortened to keep new hexes valid
+  double min_scaled_jacobian_new_hexes = 1;  ///< worst corner of the inserted hexes
+  std::size_t new_nonpositive_corners = 0;   ///< corners of inserted hexes with Jacobian <= 0 (saddles)
+  double max_volume_change = 0;          ///< largest relative change of a material's volume
+  double seconds = 0;
+  bool ok() const { return status == Status::success; }
+};
+
+/// Pillows `mesh` and updates `boundary` (its decomposition, recomputed with
+/// `parameters.decomposition`).
+///
+/// For each selected component (a face-connected set of hexes of one
+/// material), Algorithm 1 of the paper:
+/// 1. the shrink set is the whole component, minus the hexes around edges
+///    where the shrink set's boundary is non-manifold (more than two of its
+///    quads meet; Fig. 4c), repeated until there are none; the outer layer is
+///    the shrink set's boundary: all its faces on the component boundary (the
+///    interfaces and the outer skin), and its faces towards excluded hexes;
+/// 2. every outer-layer vertex gets a copy moved inward (towards the centres
+///    of its shrink-set hexes) by `offset` local edge lengths — one copy for
+///    each face-connected cluster of shrink-set hexes around it, so that
+///    components touching themselves at a vertex stay conforming; the
+///    shrink-set hexes are reconnected to the copies and the gap is filled
+///    with one new hex per outer-layer quad, of the component's material
+///    (saddle vertices: see `Pillow_parameters::exclude_saddles`);
+/// 3. the map is rebuilt from the new connectivity and validated, and the
+///    boundary decomposed again. An offset that would make a new hex corner
+///    non-positive is halved at that vertex (up to 6 times).
+/// The outer layer's own vertices do not move, so the interfaces, the skin
+/// and every material's volume are unchanged (up to rounding).
+///
+/// Refused with `invalid_input`, the mesh untouched: an invalid map, a volume
+/// that is not a hexahedron, two 3-free faces with the same vertices
+/// (non-conforming), bad parameters.
+Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary,
+                     const Pillow_parameters& parameters = Pillow_parameters());
+
+} // namespace hexflow
+
+#endif

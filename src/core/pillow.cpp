@@ -1,0 +1,560 @@
+// Pillowing of segmented hex meshes (Algorithm 1 of the paper).
+//
+// Done by computing the new connectivity and rebuilding the LCC: the
+// combinatorial map supplies the face adjacency (3-sewing) and the boundary
+// decomposition; the new hexes, the reconnected shrink-set hexes and the
+// copied vertices are computed on flat arrays; the map is then rebuilt by
+// `build_segmented_hex_mesh`, which re-validates conformity. CGAL 5.5 has no
+// hex-preserving insertion operation (its `insert_cell_*` turn neighbouring
+// hexes into 7-faced volumes), and a rebuild is linear and proves the result
+// valid by construction of the checks it already has.
+
+#include <hexflow/Segmented_hex_mesh.h>
+#include <hexflow/doublets.h>
+#include <hexflow/internal/hex_ordering.h>
+#include <hexflow/internal/lcc_hex_darts.h>
+#include <hexflow/pillow.h>
+#include <hexflow/quality.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+namespace hexflow {
+namespace internal {
+
+namespace {
+
+struct Dsu {
+  std::vector<int> p;
+  explicit Dsu(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  int find(int i) { while (p[i] != i) { p[i] = p[p[i]]; i = p[i]; } return i; }
+  void unite(int a, int b) { a = find(a); b = find(b); if (a != b) p[std::max(a, b)] = std::min(a, b); }
+};
+
+std::uint64_t edge_key(Index a, Index b, std::uint64_t n) {
+  if (a > b) std::swap(a, b);
+  return static_cast<std::uint64_t>(a) * n + static_cast<std::uint64_t>(b);
+}
+
+} // namespace
+
+/// The machinery of `pillow()`.
+class Hex_pillower {
+public:
+  Hex_pillower(const Segmented_hex_mesh& mesh, const Pillow_parameters& p) : mesh_(mesh), par_(p) {}
+
+  /// Checks the map; fills the arrays and the face adjacency.
+  void prepare() {
+    const Lcc& lcc = mesh_.lcc();
+    for (std::size_t h = 0; h < mesh_.number_of_hexes(); ++h)
+      if (!lcc.is_volume_combinatorial_hexahedron(mesh_.hex_dart(static_cast<Index>(h))))
+        throw Input_error("hex " + std::to_string(h) + ": the volume is not a combinatorial hexahedron");
+    data_ = to_hex_mesh_data(mesh_);
+    const std::size_t nh = data_.hexes.size();
+    nbr_.assign(nh, {{-1, -1, -1, -1, -1, -1}});
+    const auto& t = lcc_hex_tables();
+    // Face adjacency from the map: the dart of VTK face f of hex h runs along
+    // the face's own beta1 cycle, hence the edge (f[1] -> f[0]) when cycles run inward.
+    std::unordered_map<std::uint64_t, Index> free_faces;
+    for (std::size_t h = 0; h < nh; ++h) {
+      Dart_const_handle d1 = mesh_.hex_dart(static_cast<Index>(h));
+      if (!lcc.is_volume_combinatorial_hexahedron(d1))
+        throw Input_error("hex " + std::to_string(h) + ": the volume is not a combinatorial hexahedron");
+      const auto darts = hex_darts(lcc, d1);
+      const Index id = mesh_.hex_id(d1);
+      for (int f = 0; f < 6; ++f) {
+        const auto& fc = hex_faces[f];
+        const int k = t.faces_inward ? t.dart_of_edge[fc[1]][fc[0]] : t.dart_of_edge[fc[0]][fc[1]];
+        Dart_const_handle d = darts[k];
+        if (!lcc.is_free<3>(d)) {
+          nbr_[static_cast<std::size_t>(id)][f] = mesh_.hex_id(lcc.beta<3>(d));
+          continue;
+        }
+        // Conformity: a 3-free face must not coincide with another one.
+        std::array<Index, 4> key;
+        for (int c = 0; c < 4; ++c) key[c] = data_.hexes[static_cast<std::size_t>(id)][fc[c]];
+        std::sort(key.begin(), key.end());
+        std::uint64_t hsh = 1469598103934665603ULL;
+        for (Index v : key) hsh = (hsh ^ static_cast<std::uint64_t>(v)) * 1099511628211ULL;
+        auto [it, inserted] = free_faces.emplace(hsh, 6 * id + f);
+        if (!inserted) {
+          const Index g = it->second;
+          std::array<Index, 4> other;
+          for (int c = 0; c < 4; ++c) other[c] = data_.hexes[static_cast<std::size_t>(g / 6)][hex_faces[g % 6][c]];
+          std::sort(other.begin(), other.end());
+          if (other == key)
+            throw Input_error("hexes " + std::to_string(g / 6) + " and " + std::to_string(id) +
+                              " have a face with the same vertices that is not shared (not 3-sewn): the mesh is "
+                              "non-conforming");
+        }
+      }
+    }
+    if (!lcc.is_valid()) throw Input_error("the combinatorial map is not valid");
+    // vertex -> hexes (CSR)
+    vstart_.assign(data_.points.size() + 1, 0);
+    for (const Hex& hx : data_.hexes) for (Index v : hx) ++vstart_[static_cast<std::size_t>(v) + 1];
+    for (std::size_t v = 0; v < data_.points.size(); ++v) vstart_[v + 1] += vstart_[v];
+    vhex_.resize(static_cast<std::size_t>(vstart_.back()));
+    {
+      std::vector<int> fill(vstart_.begin(), vstart_.end() - 1);
+      for (std::size_t h = 0; h < nh; ++h)
+        for (Index v : data_.hexes[h]) vhex_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<Index>(h);
+    }
+    // Components: hexes of one material connected through shared faces.
+    Dsu dsu(nh);
+    for (std::size_t h = 0; h < nh; ++h)
+      for (Index g : nbr_[h])
+        if (g >= 0 && data_.materials[static_cast<std::size_t>(g)] == data_.materials[h]) dsu.unite(static_cast<int>(h), static_cast<int>(g));
+    component_.assign(nh, -1);
+    std::vector<int> id_of_root(nh, -1);
+    for (std::size_t h = 0; h < nh; ++h) {
+      const int r = dsu.find(static_cast<int>(h));
+      if (id_of_root[static_cast<std::size_t>(r)] < 0) id_of_root[static_cast<std::size_t>(r)] = components_++;
+      component_[h] = id_of_root[static_cast<std::size_t>(r)];
+    }
+  }
+
+  std::size_t components() const { return static_cast<std::size_t>(components_); }
+
+  /// The components to pillow.
+  std::vector<char> select(const Doublet_counts& doublets) const {
+    std::vector<char> sel(components(), 0);
+    if (par_.selection == Pillow_selection::all) {
+      std::fill(sel.begin(), sel.end(), 1);
+    } else if (par_.selection == Pillow_selection::with_doublets) {
+      for (Index h : doublets.doublet_hexes) sel[static_cast<std::size_t>(component_[static_cast<std::size_t>(h)])] = 1;
+    } else {
+      for (std::size_t h = 0; h < data_.hexes.size(); ++h)
+        if (std::find(par_.materials.begin(), par_.materials.end(), data_.materials[h]) != par_.materials.end())
+          sel[static_cast<std::size_t>(component_[h])] = 1;
+    }
+    return sel;
+  }
+
+  /// Shrink set: hexes of selected components, minus those around edges where
+  /// more than two outer-layer quads meet. Returns the outer layer as
+  /// (hex, local face) pairs.
+  std::vector<std::pair<Index, int>> shrink_set(const std::vector<char>& selected, Pillow_report& report) {
+    const std::size_t nh = data_.hexes.size();
+    in_s_.assign(nh, 0);
+    for (std::size_t h = 0; h < nh; ++h)
+      in_s_[h] = selected[static_cast<std::size_t>(component_[h])] && !(h < forced_out_.size() && forced_out_[h]);
+    const std::uint64_t nv = data_.points.size() + 1;
+    std::vector<std::pair<Index, int>> layer;
+    for (int round = 0;; ++round) {
+      layer.clear();
+      for (std::size_t h = 0; h < nh; ++h) {
+        if (!in_s_[h]) continue;
+        for (int f = 0; f < 6; ++f) {
+          const Index g = nbr_[h][f];
+          // Faces towards another component are on both components' layers.
+          if (g < 0 || !in_s_[static_cast<std::size_t>(g)] ||
+              component_[static_cast<std::size_t>(g)] != component_[h])
+            layer.emplace_back(static_cast<Index>(h), f);
+        }
+      }
+      // Edges of the layer with more than two layer quads (per component).
+      std::unordered_map<std::uint64_t, int> count;
+      count.reserve(layer.size() * 3);
+      auto layer_edges = [&](const std::pair<Index, int>& q, auto&& fn) {
+        const Hex& hx = data_.hexes[static_cast<std::size_t>(q.first)];
+        const auto& fc = hex_faces[q.second];
+        for (int k = 0; k < 4; ++k) fn(hx[fc[k]], hx[fc[(k + 1) % 4]]);
+      };
+      const std::uint64_t nc = static_cast<std::uint64_t>(components_) + 1;
+      for (const auto& q : layer)
+        layer_edges(q, [&](Index a, Index b) {
+          ++count[edge_key(a, b, nv) * nc + static_cast<std::uint64_t>(component_[static_cast<std::size_t>(q.first)])];
+        });
+      std::vector<std::uint64_t> candidates;
+      for (const auto& [k, c] : count) if (c > 2) candidates.push_back(k);
+      std::sort(candidates.begin(), candidates.end());
+      // Such an edge is harmless when the copies of its two end vertices
+      // already separate its sheets: group its layer quads by the clusters of
+      // their hexes at both ends; each group must hold exactly two quads.
+      std::unordered_map<std::uint64_t, std::vector<std::size_t>> quads_at;
+      if (!candidates.empty())
+        for (std::size_t i = 0; i < layer.size(); ++i)
+          layer_edges(layer[i], [&](Index a, Index b) {
+            const std::uint64_t k = edge_key(a, b, nv) * nc +
+                                    static_cast<std::uint64_t>(component_[static_cast<std::size_t>(layer[i].first)]);
+            if (std::binary_search(candidates.begin(), candidates.end(), k)) quads_at[k].push_back(i);
+          });
+      std::vector<std::uint64_t> bad;
+      for (std::uint64_t k : candidates) {
+        const std::vector<std::size_t>& qs = quads_at[k];
+        const std::uint64_t ek = k / nc;
+        const Index a = static_cast<Index>(ek / nv), b = static_cast<Index>(ek % nv);
+        std::map<std::pair<int, int>, int> groups;
+        for (std::size_t i : qs) {
+          const Index h = layer[i].first;
+          ++groups[{cluster_of(a, h), cluster_of(b, h)}];
+        }
+        bool split = true;
+        for (const auto& [g, c] : groups) split = split && c == 2;
+        if (!split) bad.push_back(k);
+      }
+      if (bad.empty()) break;
+      std::sort(bad.begin(), bad.end());
+      // Exclude every hex of the component around each such edge.
+      std::size_t removed = 0;
+      for (std::size_t h = 0; h < nh; ++h) {
+        if (!in_s_[h]) continue;
+        const Hex& hx = data_.hexes[h];
+        for (const auto& e : hex_edges) {
+          const std::uint64_t k = edge_key(hx[e[0]], hx[e[1]], nv) * nc + static_cast<std::uint64_t>(component_[h]);
+          if (std::binary_search(bad.begin(), bad.end(), k)) { in_s_[h] = 0; ++removed; break; }
+        }
+      }
+      report.excluded_hexes += removed;
+      if (removed == 0 || round > 64) throw Input_error("pillowing: the shrink set could not be made manifold");
+    }
+    return layer;
+  }
+
+  /// Builds the pillowed arrays.
+  /// The pillowed arrays; empty, with `unplaceable` filled, when some copy has
+  /// no direction that enters every one of its layer quads' hexes (a saddle of
+  /// the layer): those clusters must leave the shrink set first.
+  Hex_mesh_data build(const std::vector<std::pair<Index, int>>& layer, Pillow_report& report,
+                      std::vector<Index>& unplaceable) {
+    unplaceable.clear();
+    const std::size_t nh = data_.hexes.size();
+    // Layer vertices and, per (vertex, shrink-set hex), the cluster of
+    // shrink-set hexes around the vertex connected through shrink-set faces.
+    std::vector<char> on_layer(data_.points.size(), 0);
+    for (const auto& q : layer)
+      for (int c : hex_faces[q.second]) on_layer[static_cast<std::size_t>(data_.hexes[static_cast<std::size_t>(q.first)][c])] = 1;
+    // vertex -> shrink-set hexes (CSR)
+    std::vector<int> start(data_.points.size() + 1, 0);
+    for (std::size_t h = 0; h < nh; ++h)
+      if (in_s_[h])
+        for (Index v : data_.hexes[h]) if (on_layer[static_cast<std::size_t>(v)]) ++start[static_cast<std::size_t>(v) + 1];
+    for (std::size_t v = 0; v < data_.points.size(); ++v) start[v + 1] += start[v];
+    std::vector<Index> around(static_cast<std::size_t>(start.back()));
+    {
+      std::vector<int> fill(start.begin(), start.end() - 1);
+      for (std::size_t h = 0; h < nh; ++h)
+        if (in_s_[h])
+          for (Index v : data_.hexes[h])
+            if (on_layer[static_cast<std::size_t>(v)]) around[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<Index>(h);
+    }
+    // copy_of[(hex, corner)] for shrink-set hexes: the new vertex replacing the corner.
+    std::vector<std::array<Index, 8>> copy_of(nh);
+    for (auto& a : copy_of) a.fill(-1);
+    Hex_mesh_data out;
+    out.points = data_.points;
+    out.materials = data_.materials;
+    out.hexes = data_.hexes;
+    struct Copy { Index original; std::vector<Index> hexes; };
+    std::vector<Copy> copies;
+    for (std::size_t v = 0; v < data_.points.size(); ++v) {
+      if (!on_layer[v]) continue;
+      const int b = start[v], e = start[v + 1];
+      const int n = e - b;
+      if (n == 0) continue;  // a layer vertex of excluded hexes only: keeps its place
+      Dsu cl(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) {
+        const Index h = around[static_cast<std::size_t>(b + i)];
+        for (int f = 0; f < 6; ++f) {
+          const Index g = nbr_[static_cast<std::size_t>(h)][f];
+          if (g < 0 || !in_s_[static_cast<std::size_t>(g)]) continue;
+          if (component_[static_cast<std::size_t>(g)] != component_[static_cast<std::size_t>(h)]) continue;
+          bool has_v = false;
+          for (int c : hex_faces[f]) has_v = has_v || data_.hexes[static_cast<std::size_t>(h)][c] == static_cast<Index>(v);
+          if (!has_v) continue;
+          for (int j = 0; j < n; ++j) if (around[static_cast<std::size_t>(b + j)] == g) cl.unite(i, j);
+        }
+      }
+      std::vector<Index> new_id(static_cast<std::size_t>(n), -1);
+      for (int i = 0; i < n; ++i) {
+        const int r = cl.find(i);
+        if (new_id[static_cast<std::size_t>(r)] < 0) {
+          new_id[static_cast<std::size_t>(r)] = static_cast<Index>(out.points.size());
+          out.points.push_back(data_.points[v]);
+          copies.push_back({static_cast<Index>(v), {}});
+        }
+        const Index nid = new_id[static_cast<std::size_t>(r)];
+        const Index h = around[static_cast<std::size_t>(b + i)];
+        copies[static_cast<std::size_t>(nid) - data_.points.size()].hexes.push_back(h);
+        for (int c = 0; c < 8; ++c)
+          if (data_.hexes[static_cast<std::size_t>(h)][c] == static_cast<Index>(v)) copy_of[static_cast<std::size_t>(h)][c] = nid;
+      }
+    }
+    // Directions: against the outward normals of the copy's layer quads
+    // (the inward normal of the layer); where they cancel, towards the
+    // centres of the copy's hexes. Length: `offset` mean edge lengths.
+    std::vector<std::vector<Point_3d>> normals(copies.size());
+    for (const auto& q : layer) {
+      const std::size_t h = static_cast<std::size_t>(q.first);
+      const auto& fc = hex_faces[q.second];
+      const Point_3d& x0 = data_.points[static_cast<std::size_t>(data_.hexes[h][fc[0]])];
+      const Point_3d& x1 = data_.points[static_cast<std::size_t>(data_.hexes[h][fc[1]])];
+      const Point_3d& x2 = data_.points[static_cast<std::size_t>(data_.hexes[h][fc[2]])];
+      const Point_3d& x3 = data_.points[static_cast<std::size_t>(data_.hexes[h][fc[3]])];
+      const double a[3] = {x2[0] - x0[0], x2[1] - x0[1], x2[2] - x0[2]};
+      const double b[3] = {x3[0] - x1[0], x3[1] - x1[1], x3[2] - x1[2]};
+      Point_3d n{{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+      const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (l == 0) continue;
+      for (double& c : n) c = -c / l;  // inward
+      for (int k = 0; k < 4; ++k)
+        normals[static_cast<std::size_t>(copy_of[h][fc[k]]) - data_.points.size()].push_back(n);
+    }
+    std::vector<double> step(copies.size());
+    std::vector<Point_3d> dir(copies.size());
+    for (std::size_t i = 0; i < copies.size(); ++i) {
+      const Point_3d& x = data_.points[static_cast<std::size_t>(copies[i].original)];
+      Point_3d d{{0, 0, 0}};
+      double len = 0;
+      int edges = 0;
+      for (Index h : copies[i].hexes) {
+        const Hex& hx = data_.hexes[static_cast<std::size_t>(h)];
+        Point_3d c{{0, 0, 0}};
+        for (Index v : hx) for (int k = 0; k < 3; ++k) c[k] += data_.points[static_cast<std::size_t>(v)][k] / 8;
+        for (int k = 0; k < 3; ++k) d[k] += c[k] - x[k];
+        for (const auto& e : hex_edges) {
+          const Index a = hx[e[0]], bb = hx[e[1]];
+          if (a != copies[i].original && bb != copies[i].original) continue;
+          const Point_3d& p = data_.points[static_cast<std::size_t>(a)];
+          const Point_3d& q = data_.points[static_cast<std::size_t>(bb)];
+          len += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+          ++edges;
+        }
+      }
+      // The direction that best enters every layer quad of the copy:
+      // maximise the smallest dot product with their inward normals over a
+      // few candidates (their sum, each normal, each pair's sum, the centre).
+      const std::vector<Point_3d>& ns = normals[i];
+      std::vector<Point_3d> cand;
+      auto add = [&](Point_3d c) {
+        const double l = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        if (l > 1e-12) { for (double& x : c) x /= l; cand.push_back(c); }
+      };
+      Point_3d sum{{0, 0, 0}};
+      for (const Point_3d& n : ns) for (int k = 0; k < 3; ++k) sum[k] += n[k];
+      add(sum);
+      add(d);
+      for (std::size_t a = 0; a < ns.size(); ++a) {
+        add(ns[a]);
+        for (std::size_t b = a + 1; b < ns.size(); ++b) add({{ns[a][0] + ns[b][0], ns[a][1] + ns[b][1], ns[a][2] + ns[b][2]}});
+      }
+      double best = -2;
+      for (const Point_3d& c : cand) {
+        double worst = 2;
+        for (const Point_3d& n : ns) worst = std::min(worst, c[0] * n[0] + c[1] * n[1] + c[2] * n[2]);
+        if (worst > best) { best = worst; dir[i] = c; }
+      }
+      if (par_.exclude_saddles && (ns.empty() || best < 0.2))  // about 12 degrees: no safe direction
+        unplaceable.insert(unplaceable.end(), copies[i].hexes.begin(), copies[i].hexes.end());
+      step[i] = par_.offset * (edges > 0 ? len / edges : 0);
+    }
+    auto place = [&](std::size_t i) {
+      const Point_3d& x = data_.points[static_cast<std::size_t>(copies[i].original)];
+      for (int k = 0; k < 3; ++k) out.points[data_.points.size() + i][k] = x[k] + step[i] * dir[i][k];
+    };
+    if (!unplaceable.empty()) {
+      std::sort(unplaceable.begin(), unplaceable.end());
+      unplaceable.erase(std::unique(unplaceable.begin(), unplaceable.end()), unplaceable.end());
+      return Hex_mesh_data();
+    }
+    for (std::size_t i = 0; i < copies.size(); ++i) place(i);
+    // Reconnect the shrink-set hexes, then one new hex per layer quad:
+    // bottom = the copies (inner), top = the layer quad (outer).
+    for (std::size_t h = 0; h < nh; ++h)
+      if (in_s_[h])
+        for (int c = 0; c < 8; ++c)
+          if (copy_of[h][c] >= 0) out.hexes[h][c] = copy_of[h][c];
+    const std::size_t first_new = out.hexes.size();
+    for (const auto& q : layer) {
+      const std::size_t h = static_cast<std::size_t>(q.first);
+      const auto& fc = hex_faces[q.second];
+      Hex nh8;
+      for (int k = 0; k < 4; ++k) {
+        nh8[k] = copy_of[h][fc[k]];
+        nh8[4 + k] = data_.hexes[h][fc[k]];
+      }
+      // The layer quad is oriented out of h: VTK's bottom face is listed with
+      // its normal pointing into the hex, i.e. towards the outer layer.
+      out.hexes.push_back(nh8);
+      out.materials.push_back(data_.materials[h]);
+    }
+    // Keep the inserted and the reconnected hexes valid: halve the offset at
+    // the copies of any hex whose corners lose their sign.
+    std::vector<Index> check;
+    for (std::size_t h = 0; h < nh; ++h) if (in_s_[h]) check.push_back(static_cast<Index>(h));
+    for (std::size_t h = first_new; h < out.hexes.size(); ++h) check.push_back(static_cast<Index>(h));
+    std::vector<char> was_valid(out.hexes.size(), 1);
+    for (std::size_t h = 0; h < nh; ++h) {
+      const Hex_corners m = hex_corner_metrics(hex_points(data_, static_cast<Index>(h)));
+      was_valid[h] = *std::min_element(m.jacobian.begin(), m.jacobian.end()) > 0;
+    }
+    std::vector<char> reduced(copies.size(), 0);
+    for (int round = 0; round < 6; ++round) {
+      bool changed = false;
+      for (Index h : check) {
+        const std::size_t hu = static_cast<std::size_t>(h);
+        // New hexes inherit the validity of the hex they were cut from.
+        const bool must = hu < nh ? was_valid[hu] : was_valid[static_cast<std::size_t>(layer[hu - first_new].first)];
+        if (!must) continue;
+        const Hex_corners m = hex_corner_metrics(hex_points(out, h));
+        if (*std::min_element(m.jacobian.begin(), m.jacobian.end()) > 0) continue;
+        for (Index v : out.hexes[hu])
+          if (v >= static_cast<Index>(data_.points.size())) {
+            const std::size_t i = static_cast<std::size_t>(v) - data_.points.size();
+            step[i] *= 0.5;
+            place(i);
+            reduced[i] = 1;
+            changed = true;
+          }
+      }
+      if (!changed) break;
+    }
+    report.offset_reductions = static_cast<std::size_t>(std::count(reduced.begin(), reduced.end(), 1));
+    report.outer_layer_quads = layer.size();
+    report.new_hexes = out.hexes.size() - first_new;
+    report.new_vertices = copies.size();
+    double worst = 1;
+    for (std::size_t h = first_new; h < out.hexes.size(); ++h) {
+      const Hex_corners m = hex_corner_metrics(hex_points(out, static_cast<Index>(h)));
+      worst = std::min(worst, *std::min_element(m.scaled_jacobian.begin(), m.scaled_jacobian.end()));
+      for (double j : m.jacobian) report.new_nonpositive_corners += j <= 0;
+    }
+    report.min_scaled_jacobian_new_hexes = worst;
+    return out;
+  }
+
+  const Hex_mesh_data& data() const { return data_; }
+
+  /// Leaves `hexes` out of the shrink set from now on.
+  void force_out(const std::vector<Index>& hexes) {
+    forced_out_.resize(data_.hexes.size(), 0);
+    for (Index h : hexes) forced_out_[static_cast<std::size_t>(h)] = 1;
+  }
+
+private:
+  /// Label of the cluster of shrink-set hex `h` around vertex `v`: the
+  /// smallest hex id among the shrink-set hexes of its component that are
+  /// connected to it around v through shrink-set faces containing v.
+  int cluster_of(Index v, Index h) const {
+    std::vector<Index> seen{h}, stack{h};
+    while (!stack.empty()) {
+      const Index x = stack.back();
+      stack.pop_back();
+      for (int f = 0; f < 6; ++f) {
+        const Index g = nbr_[static_cast<std::size_t>(x)][f];
+        if (g < 0 || !in_s_[static_cast<std::size_t>(g)] ||
+            component_[static_cast<std::size_t>(g)] != component_[static_cast<std::size_t>(h)])
+          continue;
+        bool has_v = false;
+        for (int c : hex_faces[f]) has_v = has_v || data_.hexes[static_cast<std::size_t>(x)][c] == v;
+        if (!has_v || std::find(seen.begin(), seen.end(), g) != seen.end()) continue;
+        seen.push_back(g);
+        stack.push_back(g);
+      }
+    }
+    return static_cast<int>(*std::min_element(seen.begin(), seen.end()));
+  }
+
+  const Segmented_hex_mesh& mesh_;
+  Pillow_parameters par_;
+  Hex_mesh_data data_;
+  std::vector<std::array<Index, 6>> nbr_;  ///< neighbour hex across each VTK face, -1 on the skin
+  std::vector<int> component_;
+  int components_ = 0;
+  std::vector<char> in_s_;
+  std::vector<int> vstart_;
+  std::vector<Index> vhex_;
+  std::vector<char> forced_out_;
+};
+
+namespace {
+
+std::map<int, double> volumes(const Hex_mesh_data& d) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
+  return v;
+}
+
+} // namespace
+} // namespace internal
+
+Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pillow_parameters& par) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Pillow_report report;
+  auto finish = [&]() {
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+  };
+  if (!(par.offset > 0 && par.offset <= 0.5)) {
+    report.status = Status::invalid_input;
+    report.message = "pillow: offset must be in (0, 0.5], got " + std::to_string(par.offset);
+    return finish();
+  }
+  try {
+    internal::Hex_pillower p(mesh, par);
+    p.prepare();
+    Boundary_data before;
+    const Decomposition_report dr = decompose_boundary(mesh, before, par.decomposition);
+    if (!dr.ok()) throw Input_error(dr.message);
+    const Doublet_counts d0 = count_doublets(mesh.number_of_hexes(), before);
+    report.hex_doublets_before = d0.hexes_with_two_faces_on_one_patch;
+    report.quad_doublets_before = d0.quads_with_two_curve_edges;
+    report.components = p.components();
+    const std::vector<char> selected = p.select(d0);
+    report.components_pillowed = static_cast<std::size_t>(std::count(selected.begin(), selected.end(), 1));
+    std::vector<std::pair<Index, int>> layer = p.shrink_set(selected, report);
+    report.outer_layer_quads = layer.size();
+    if (par.dry_run || layer.empty()) {
+      report.hex_doublets_after = report.hex_doublets_before;
+      report.quad_doublets_after = report.quad_doublets_before;
+      if (!par.dry_run) boundary = std::move(before);
+      return finish();
+    }
+    Hex_mesh_data pillowed;
+    for (int round = 0;; ++round) {
+      std::vector<Index> unplaceable;
+      pillowed = p.build(layer, report, unplaceable);
+      if (unplaceable.empty()) break;
+      if (round == 16) throw Input_error("pillowing: the layer could not be placed around saddle vertices");
+      report.excluded_hexes += unplaceable.size();
+      p.force_out(unplaceable);
+      layer = p.shrink_set(selected, report);
+      if (layer.empty()) break;
+    }
+    if (layer.empty()) {
+      report.hex_doublets_after = report.hex_doublets_before;
+      report.quad_doublets_after = report.quad_doublets_before;
+      boundary = std::move(before);
+      return finish();
+    }
+    const std::map<int, double> v0 = internal::volumes(p.data()), v1 = internal::volumes(pillowed);
+    for (const auto& [m, v] : v0)
+      report.max_volume_change = std::max(report.max_volume_change, std::abs(v1.at(m) - v) / std::max(std::abs(v), 1e-300));
+    Segmented_hex_mesh rebuilt;
+    const Build_report br = build_segmented_hex_mesh(pillowed, rebuilt);
+    if (!br.ok()) {
+      report.status = Status::solver_failed;
+      report.message = "pillow: the pillowed mesh is not valid (" + br.message + "); the mesh is unchanged";
+      return finish();
+    }
+    Boundary_data after;
+    const Decomposition_report da = decompose_boundary(rebuilt, after, par.decomposition);
+    if (!da.ok()) throw Input_error(da.message);
+    const Doublet_counts d1 = count_doublets(rebuilt.number_of_hexes(), after);
+    report.hex_doublets_after = d1.hexes_with_two_faces_on_one_patch;
+    report.quad_doublets_after = d1.quads_with_two_curve_edges;
+    mesh.swap(rebuilt);
+    boundary = std::move(after);
+  } catch (const Input_error& e) {
+    report.status = Status::invalid_input;
+    report.message = e.what();
+  }
+  return finish();
+}
+
+} // namespace hexflow

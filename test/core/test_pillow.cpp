@@ -1,0 +1,246 @@
+#include <catch2/catch.hpp>
+
+#include <hexflow/Segmented_hex_mesh.h>
+#include <hexflow/boundary_decomposition.h>
+#include <hexflow/doublets.h>
+#include <hexflow/generators.h>
+#include <hexflow/internal/lcc_hex_darts.h>
+#include <hexflow/pillow.h>
+#include <hexflow/quality.h>
+
+#include <map>
+
+using namespace hexflow;
+
+namespace {
+
+struct Pillowed {
+  Segmented_hex_mesh mesh;
+  Boundary_data boundary;
+  Pillow_report report;
+  Decomposition_report before;
+  std::map<int, double> volume_before;
+};
+
+std::map<int, double> volumes(const Hex_mesh_data& d) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
+  return v;
+}
+
+std::unique_ptr<Pillowed> run(const Hex_mesh_data& data, Pillow_parameters p = {}) {
+  auto r = std::make_unique<Pillowed>();
+  REQUIRE(build_segmented_hex_mesh(data, r->mesh).ok());
+  r->before = decompose_boundary(r->mesh, r->boundary, p.decomposition);
+  r->volume_before = volumes(data);
+  r->report = pillow(r->mesh, r->boundary, p);
+  return r;
+}
+
+/// What every pillowed mesh must satisfy.
+void check_valid(const Pillowed& r) {
+  REQUIRE(r.report.ok());
+  CHECK(r.mesh.lcc().is_valid());
+  const Hex_mesh_data d = to_hex_mesh_data(r.mesh);
+  // The map rebuilt from its own arrays: conforming, every cell a hex.
+  Segmented_hex_mesh again;
+  CHECK(build_segmented_hex_mesh(d, again).ok());
+  CHECK(r.report.new_hexes == r.report.outer_layer_quads);
+  // Materials and their volumes are kept.
+  const auto v = volumes(d);
+  REQUIRE(v.size() == r.volume_before.size());
+  for (const auto& [m, vol] : r.volume_before) CHECK(v.at(m) == Approx(vol).epsilon(1e-12));
+  // The decomposition handed back is the mesh's.
+  Boundary_data fresh;
+  REQUIRE(decompose_boundary(r.mesh, fresh).ok());
+  CHECK(fresh.vertex_class == r.boundary.vertex_class);
+  CHECK(fresh.patches.size() == r.boundary.patches.size());
+}
+
+double min_jacobian(const Hex_mesh_data& d, std::size_t from) {
+  double m = 1e300;
+  for (std::size_t h = from; h < d.hexes.size(); ++h)
+    for (double j : hex_corner_metrics(hex_points(d, static_cast<Index>(h))).jacobian) m = std::min(m, j);
+  return m;
+}
+
+} // namespace
+
+TEST_CASE("pillow: a single cube component (Fig. 3): every hex keeps at most one boundary face", "[core][pillow]") {
+  Pillow_parameters p;
+  p.selection = Pillow_selection::all;
+  auto r = run(make_grid(3, 3, 3, [](const Point_3d&, Index, Index, Index) { return 0; }), p);
+  check_valid(*r);
+  CHECK(r->report.outer_layer_quads == 54);
+  CHECK(r->report.new_hexes == 54);
+  CHECK(r->report.new_vertices == 56);
+  CHECK(r->mesh.number_of_hexes() == 27 + 54);
+  CHECK(r->mesh.number_of_vertices() == 64 + 56);
+  CHECK(count_doublets(r->mesh.number_of_hexes(), r->boundary).hexes_with_two_boundary_faces == 0);
+  CHECK(r->report.min_scaled_jacobian_new_hexes > 0.5);
+  CHECK(r->report.offset_reductions == 0);
+  // The boundary itself is unchanged: 54 quads, 6 patches, 12 curves, 8 fixed.
+  CHECK(r->boundary.quads.size() == 54);
+  CHECK(r->boundary.patches.size() == 6);
+  CHECK(r->boundary.curves.size() == 12);
+}
+
+TEST_CASE("pillow: staircase sphere in a box: no doublet left, new hexes valid", "[core][pillow]") {
+  auto r = run(make_nested_spheres(12, {4.3}));
+  REQUIRE(r->report.hex_doublets_before > 0);
+  check_valid(*r);
+  CHECK(r->report.hex_doublets_after == 0);
+  CHECK(count_doublets(r->mesh.number_of_hexes(), r->boundary).hexes_with_two_faces_on_one_patch == 0);
+  // Only the components with doublets: the ball and the matrix around it.
+  CHECK(r->report.components == 2);
+  CHECK(r->report.components_pillowed == 2);
+  const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
+  CHECK(min_jacobian(d, d.hexes.size() - r->report.new_hexes) > 0);
+  CHECK(r->report.min_scaled_jacobian_new_hexes > 0);
+  CHECK(r->report.new_nonpositive_corners == 0);
+  CHECK(r->boundary.patches.size() == static_cast<std::size_t>(r->before.patches));
+  CHECK(r->boundary.curves.size() == static_cast<std::size_t>(r->before.curves));
+}
+
+TEST_CASE("pillow: Voronoi polycrystal: no doublet left", "[core][pillow]") {
+  const Hex_mesh_data poly = make_voronoi_polycrystal(12, 8, 5);
+  auto r = run(poly);
+  REQUIRE(r->report.hex_doublets_before > 0);
+  check_valid(*r);
+  CHECK(r->report.hex_doublets_after == 0);
+  CHECK(r->report.excluded_hexes == 0);
+  // Staircase saddles: a few new corners cannot be positive with planar
+  // faces; they are counted, and are flat or barely inverted.
+  const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
+  std::size_t nonpositive = 0;
+  for (std::size_t h = d.hexes.size() - r->report.new_hexes; h < d.hexes.size(); ++h)
+    for (double j : hex_corner_metrics(hex_points(d, static_cast<Index>(h))).jacobian) nonpositive += j <= 0;
+  CHECK(nonpositive == r->report.new_nonpositive_corners);
+  CHECK(nonpositive < r->report.new_hexes * 8 / 50);
+
+  SECTION("excluding the saddles keeps every new hex valid") {
+    Pillow_parameters p;
+    p.exclude_saddles = true;
+    auto s = run(poly, p);
+    check_valid(*s);
+    CHECK(s->report.new_nonpositive_corners == 0);
+    CHECK(s->report.min_scaled_jacobian_new_hexes > 0.1);
+    const Hex_mesh_data ds = to_hex_mesh_data(s->mesh);
+    CHECK(min_jacobian(ds, ds.hexes.size() - s->report.new_hexes) > 0);
+    CHECK(s->report.hex_doublets_after < s->report.hex_doublets_before / 2);
+  }
+}
+
+TEST_CASE("pillow: the Fig. 1 cube and a four-material junction stay conforming", "[core][pillow]") {
+  Pillow_parameters all;
+  all.selection = Pillow_selection::all;
+  auto cube = run(make_eight_material_cube(4), all);
+  check_valid(*cube);
+  CHECK(cube->report.components_pillowed == 8);
+  CHECK(cube->boundary.patches.size() == 36);
+  CHECK(cube->boundary.curves.size() == 54);
+  CHECK(cube->boundary.count(Vertex_class::fixed) == 27);
+  // Each octant (2^3 hexes) gets its 24 boundary quads as a layer.
+  CHECK(cube->report.new_hexes == 8 * 24);
+
+  auto junction = run(make_grid(4, 4, 3, [](const Point_3d& c, Index, Index, Index) {
+    return int(c[0] > 2) + 2 * int(c[1] > 2);
+  }), all);
+  check_valid(*junction);
+  CHECK(junction->boundary.curves.size() == 33);
+}
+
+TEST_CASE("pillow: a component touching itself along an edge stays conforming", "[core][pillow]") {
+  Pillow_parameters all;
+  all.selection = Pillow_selection::all;
+  SECTION("the copies of the edge's ends separate the two sheets: nothing to exclude") {
+    // 2x2x2: material 1 at two diagonal cells of the bottom layer; around the
+    // bottom end of the centre edge the two material-0 hexes do not touch.
+    auto r = run(make_grid(2, 2, 2, [](const Point_3d&, Index i, Index j, Index k) {
+      return (k == 0 && i != j) ? 1 : 0;
+    }), all);
+    check_valid(*r);
+    CHECK(r->report.excluded_hexes == 0);
+  }
+  SECTION("both ends join the sheets: the hexes around the edge leave the shrink set (Fig. 4c)") {
+    // 2x2x3: the diagonal pair in the middle layer; material 0 closes around
+    // both ends of the centre edge through the layers below and above.
+    auto r = run(make_grid(2, 2, 3, [](const Point_3d&, Index i, Index j, Index k) {
+      return (k == 1 && i != j) ? 1 : 0;
+    }), all);
+    check_valid(*r);
+    CHECK(r->report.excluded_hexes == 2);
+  }
+}
+
+TEST_CASE("pillow: two components of one material touching at a vertex get separate copies", "[core][pillow]") {
+  Pillow_parameters all;
+  all.selection = Pillow_selection::all;
+  auto r = run(make_grid(2, 2, 2, [](const Point_3d&, Index i, Index j, Index k) {
+    return (i == j && j == k) ? 0 : 1;
+  }), all);
+  check_valid(*r);
+  // The centre vertex is copied once for each of the two material-0 hexes
+  // and once for the material-1 component.
+  CHECK(r->report.components == 3);
+}
+
+TEST_CASE("pillow: dry run counts and changes nothing", "[core][pillow]") {
+  Pillow_parameters dry;
+  dry.dry_run = true;
+  const Hex_mesh_data sphere = make_nested_spheres(10, {3.6});
+  auto r = run(sphere, dry);
+  REQUIRE(r->report.ok());
+  CHECK(r->report.hex_doublets_before > 0);
+  CHECK(r->report.outer_layer_quads > 0);
+  CHECK(r->report.new_hexes == 0);
+  CHECK(to_hex_mesh_data(r->mesh).hexes == sphere.hexes);
+}
+
+TEST_CASE("pillow: bad input is refused, the mesh untouched", "[core][pillow]") {
+  SECTION("a non-conforming mesh: two hexes with a common face that is not sewn") {
+    Segmented_hex_mesh mesh;
+    REQUIRE(build_segmented_hex_mesh(make_grid(1, 1, 1, [](const Point_3d&, Index, Index, Index) { return 0; }), mesh).ok());
+    // A second hex on the same top face, made by hand and left unsewn.
+    Lcc& lcc = mesh.lcc();
+    auto& verts = internal::Mesh_access::vertices(mesh);
+    std::array<Vertex_handle, 8> v;
+    for (int c = 0; c < 4; ++c) v[c] = verts[static_cast<std::size_t>(4 + c)];
+    for (int c = 0; c < 4; ++c) {
+      Point_3d p = mesh.point(4 + c);
+      Vertex_handle vh = lcc.create_vertex_attribute(Kernel::Point_3(p[0], p[1], p[2] + 1));
+      lcc.info_of_attribute<0>(vh) = static_cast<Index>(verts.size());
+      verts.push_back(vh);
+      v[4 + c] = vh;
+    }
+    Dart_handle d = internal::make_hex(lcc, v);
+    lcc.set_attribute<3>(d, lcc.create_attribute<3>(Volume_info{0, 1}));
+    internal::Mesh_access::hexes(mesh).push_back(d);
+    Boundary_data b;
+    Pillow_parameters all;
+    all.selection = Pillow_selection::all;
+    const Pillow_report r = pillow(mesh, b, all);
+    CHECK(r.status == Status::invalid_input);
+    CHECK_THAT(r.message, Catch::Contains("non-conforming") && Catch::Contains("hexes 0 and 1"));
+    CHECK(mesh.number_of_hexes() == 2);
+  }
+  SECTION("an offset out of range") {
+    Segmented_hex_mesh mesh;
+    REQUIRE(build_segmented_hex_mesh(make_eight_material_cube(2), mesh).ok());
+    Boundary_data b;
+    Pillow_parameters p;
+    p.offset = 0;
+    CHECK(pillow(mesh, b, p).status == Status::invalid_input);
+    p.offset = 0.8;
+    CHECK(pillow(mesh, b, p).status == Status::invalid_input);
+    CHECK(mesh.number_of_hexes() == 8);
+  }
+}
+
+TEST_CASE("pillow: deterministic", "[core][pillow]") {
+  const Hex_mesh_data m = make_voronoi_polycrystal(8, 5, 2);
+  auto a = run(m), b = run(m);
+  const Hex_mesh_data da = to_hex_mesh_data(a->mesh), db = to_hex_mesh_data(b->mesh);
+  CHECK(da.hexes == db.hexes);
+  CHECK(da.points == db.points);
+}
