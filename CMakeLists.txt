@@ -56,6 +56,7 @@ endfunction()
 
 hexflow_module(hexflow_io io)
 hexflow_module(hexflow_mesh mesh)
+hexflow_link(hexflow_mesh hexflow_quality)
 hexflow_module(hexflow_quality quality)
 hexflow_link(hexflow_quality hexflow_io CGAL::CGAL)
 hexflow_module(hexflow_fairing fairing)
