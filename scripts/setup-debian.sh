@@ -2,7 +2,7 @@
 # Installs what hexflow needs on Debian 12 (bookworm), only what is missing.
 # Run as root, or as a user with sudo.
 set -eu
-pkgs="g++ make cmake libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libboost-dev libglpk-dev catch2 libtbb-dev zlib1g-dev"
+pkgs="g++ make cmake libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libboost-dev libglpk-dev catch2 libtbb-dev zlib1g-dev libexodusii-dev"
 missing=""
 for p in $pkgs; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
