@@ -56,7 +56,7 @@ endfunction()
 
 find_package(ZLIB REQUIRED)
 find_path(EXODUSII_INCLUDE_DIR exodusII.h PATH_SUFFIXES exodusii)
-find_library(EXODUSII_LIBRARY exodusII)
+find_library(EXODUSII_LIBRARY NAMES exoIIv2c exodus exodusII)
 find_library(NETCDF_LIBRARY netcdf)
 
 hexflow_module(hexflow_io io)

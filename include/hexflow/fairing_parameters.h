@@ -71,8 +71,10 @@ struct Geometry_parameters {
   /// A fit is rank deficient when a pivot of its (scaled) system is below
   /// this fraction of the largest one; it is then redone over the 2-ring, and
   /// if still deficient with the basis {1, u, v} (normal only, zero
-  /// curvature). Default: 1e-6.
-  double rank_tolerance = 1e-6;
+  /// curvature). A border vertex of a plane grid, whose six points lie on two
+  /// lines, must fail this test even when the grid is slightly curved.
+  /// Default: 1e-3.
+  double rank_tolerance = 1e-3;
 };
 
 /// Guards on every vertex move of the fairing operations.

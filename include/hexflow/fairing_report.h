@@ -16,8 +16,8 @@ namespace hexflow {
 struct Fairing_report {
   /// success; invalid_input (the surface or the attached hex mesh was
   /// refused, nothing moved: `message` says why); solver_failed (a step
-  /// produced a non-finite position: every point was restored to where the
-  /// operation started).
+  /// diverged: a non-finite move, or one longer than 10 local edge lengths;
+  /// every point was restored to where the operation started).
   Status status = Status::success;
   std::string message;
   std::string operation;           ///< "fair_curves", "regularize_boundary", ...

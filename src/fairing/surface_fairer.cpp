@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace hexflow {
 namespace internal {
@@ -266,6 +267,10 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
   }
   const double len = norm(d);
   if (len == 0) return true;
+  if (ell > 0 && len > 10 * ell) {  // no stable step moves a vertex that far: divergence
+    failed_ = true;
+    return false;
+  }
   const double cap = mp.max_move_fraction * ell;
   if (cap > 0 && len > cap) {
     d = (cap / len) * d;
@@ -354,9 +359,11 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
   const double c = p.time_step > 0 ? p.time_step : default_time_step(f);
   const std::size_t ns = slot_vertex_.size();
 
-  // Geometry of the slots needed: the surface vertices; for the fourth-order
-  // flows also every other slot of their patches (H at the ring of each
-  // surface vertex).
+  // Geometry of the surface vertices (the fits), then for the fourth-order
+  // flows H at the curve and fixed vertices of their rings: the mean H of
+  // their surface neighbours in the patch (dH/dnu = 0 across the border:
+  // keeps a constant H, e.g. a sphere cap, constant; one-sided fits there
+  // were measured to feed an undamped oscillation on a noisy plane).
   std::vector<char> need(ns, 0);
   for (std::size_t s : surface_slots_) {
     need[s] = 1;
@@ -378,16 +385,14 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
     W.assign(w_first[ns], 0.0);
   }
   Slot_geometry g;
-  for (std::size_t s = 0; s < ns; ++s) {
-    if (!need[s]) continue;
-    const bool is_surface = s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] == Vertex_class::surface;
-    fit_slot(s, p.geometry, fourth && is_surface, g);
+  for (std::size_t s : surface_slots_) {
+    fit_slot(s, p.geometry, fourth, g);
     H[s] = g.fit.H;
     K[s] = g.fit.K;
     N[s] = to_point(g.fit.normal);
     Hv[s] = to_point(g.fit.mean_curvature_vector);
     bad[s] = g.fit.kind == Fit_kind::planar || g.fit.kind == Fit_kind::failed;
-    if (fourth && is_surface) {
+    if (fourth) {
       if (g.fit.kind == Fit_kind::second_ring) {
         wide[s] = g.wide_ring;
         wide_w[s] = scratch_w_;
@@ -396,15 +401,18 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
       }
     }
   }
-  // Border slots without a curvature (planar fallback): the mean H of their
-  // fitted ring neighbours in the patch.
   if (fourth)
     for (std::size_t s = 0; s < ns; ++s)
-      if (need[s] && bad[s] && s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] != Vertex_class::surface) {
+      if (need[s] && s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] != Vertex_class::surface) {
         double sum = 0;
         int n = 0;
-        for (std::size_t k = ring_first_[s]; k < ring_first_[s + 1]; ++k)
-          if (need[ring_[k]] && !bad[ring_[k]]) { sum += H[ring_[k]]; ++n; }
+        for (std::size_t k = ring_first_[s]; k < ring_first_[s + 1]; ++k) {
+          const std::size_t t = ring_[k];
+          if (s_.vertex_class[static_cast<std::size_t>(slot_vertex_[t])] == Vertex_class::surface && !bad[t]) {
+            sum += H[t];
+            ++n;
+          }
+        }
         H[s] = n ? sum / n : 0;
       }
 

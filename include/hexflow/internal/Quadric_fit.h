@@ -52,7 +52,7 @@ public:
   /// the quadric, with 3 the plane {1, u, v}. Returns false when the system
   /// is rank deficient (`result.rank` < basis). On success with the quadric,
   /// `wD` and `wB` (each of size m, or null) receive the weights w^D and
-  /// w^B in physical units (1 / length^2).
+  /// w^B in physical units (1 / length^2 and 1 / length^3).
   bool fit(const Point_3d* const* p, int m, const Vec3& n0, double ell, int basis,
            const Geometry_parameters& gp, Quadric_fit_result& result, double* wD, double* wB) {
     result = Quadric_fit_result();
@@ -187,9 +187,11 @@ private:
     // (B^+)^T = Q1 R^-T P^T; with the normal equations: w = B M^-1 g. When
     // interpolating, the vertex's own weight is minus the sum of the others
     // (the Laplacian of a constant vanishes).
-    const double s2 = inv * inv;
+    // Physical units: w^D ~ 1/length^2 (g^D is dimensionless in its second
+    // derivative terms), w^B ~ 1/length^3 (b carries one more 1/length).
     for (int which = 0; which < 2; ++which) {
       double* out = which == 0 ? wD : wB;
+      const double s2 = which == 0 ? inv * inv : inv * inv * inv;
       if (!out) continue;
       Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> gvec(cols);
       for (int j = 0; j < cols; ++j) gvec[j] = which == 0 ? gD[j + skip] : gB[j + skip];
