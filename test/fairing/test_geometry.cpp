@@ -1,0 +1,151 @@
+// Discrete geometry of Sec. 4.4 on analytic surfaces meshed with quads.
+
+#include <catch2/catch.hpp>
+
+#include <hexflow/discrete_geometry.h>
+#include <hexflow/surface_generators.h>
+
+#include <cmath>
+
+using namespace hexflow;
+
+namespace {
+
+double dot(const Point_3d& a, const Point_3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+/// Largest relative errors of H and K (against 1/r, 1/r^2) and of the normal
+/// (1 - cos of its angle with the radial direction) over the surface vertices.
+struct Sphere_errors {
+  double H = 0, K = 0, normal = 0, weight_sum = 0;
+  std::size_t vertices = 0;
+};
+
+Sphere_errors sphere_errors(int n, double r, const Point_3d& c, const Geometry_parameters& gp) {
+  const Quad_surface s = make_cube_sphere(n, r, c);
+  Sphere_errors e;
+  for (const Vertex_geometry& g : compute_discrete_geometry(s, gp)) {
+    REQUIRE(g.kind == Fit_kind::first_ring);
+    e.H = std::max(e.H, std::fabs(g.mean_curvature * r - 1));
+    e.K = std::max(e.K, std::fabs(g.gaussian_curvature * r * r - 1));
+    const Point_3d& p = s.points[static_cast<std::size_t>(g.vertex)];
+    const Point_3d radial{{(p[0] - c[0]) / r, (p[1] - c[1]) / r, (p[2] - c[2]) / r}};
+    e.normal = std::max(e.normal, 1 - dot(radial, g.normal));
+    double sum = 0, scale = 0;
+    for (double w : g.laplace_weights) { sum += w; scale += std::fabs(w); }
+    e.weight_sum = std::max(e.weight_sum, std::fabs(sum) / scale);
+    ++e.vertices;
+  }
+  return e;
+}
+
+} // namespace
+
+TEST_CASE("discrete_geometry: a plane has H = K = 0 and a normal to the plane", "[fairing][geometry]") {
+  // A tilted plane z = 0.3 x - 0.2 y on a 10 x 10 grid.
+  const Quad_surface s = make_height_field(10, 10, 0.3, [](double x, double y) { return 0.3 * x - 0.2 * y; });
+  const auto geometry = compute_discrete_geometry(s);
+  REQUIRE(geometry.size() == 81);  // the 9 x 9 inner vertices
+  const double l = std::sqrt(0.3 * 0.3 + 0.2 * 0.2 + 1);
+  const Point_3d n{{-0.3 / l, 0.2 / l, 1 / l}};
+  for (const Vertex_geometry& g : geometry) {
+    CHECK(g.kind == Fit_kind::first_ring);
+    CHECK(g.rank == 6);
+    CHECK(std::fabs(g.mean_curvature) < 1e-12);
+    CHECK(std::fabs(g.gaussian_curvature) < 1e-12);
+    CHECK(dot(g.normal, n) == Approx(1).epsilon(1e-12));
+    CHECK(g.ring.size() == 9);
+    CHECK(g.area == Approx(0.09 * l));
+  }
+}
+
+TEST_CASE("discrete_geometry: a sphere of radius r has H = 1/r, K = 1/r^2 within 2 %", "[fairing][geometry]") {
+  // Equiangular cube sphere, 16 x 16 quads per face (1538 vertices, 8 of
+  // valence 3): measured errors 0.43 % (H) and 0.87 % (K).
+  for (double r : {1.0, 2.5, 1e3}) {
+    CAPTURE(r);
+    const Sphere_errors e = sphere_errors(16, r, {{0.5 * r, -3.0, 7.0}}, Geometry_parameters());
+    CHECK(e.vertices == 1538);
+    CHECK(e.H < 0.005);
+    CHECK(e.K < 0.01);
+    CHECK(e.normal < 1e-8);
+    CHECK(e.weight_sum < 1e-12);  // the Laplacian of a constant vanishes
+  }
+}
+
+TEST_CASE("discrete_geometry: the errors on a sphere are of second order", "[fairing][geometry]") {
+  const Sphere_errors coarse = sphere_errors(8, 1, {{0, 0, 0}}, Geometry_parameters());
+  const Sphere_errors fine = sphere_errors(16, 1, {{0, 0, 0}}, Geometry_parameters());
+  CHECK(coarse.H / fine.H == Approx(4).epsilon(0.1));
+  CHECK(coarse.K / fine.K == Approx(4).epsilon(0.1));
+}
+
+TEST_CASE("discrete_geometry: the paper's plain least squares and the normal equations agree", "[fairing][geometry]") {
+  Geometry_parameters plain;
+  plain.interpolate_vertex = false;
+  const Sphere_errors a = sphere_errors(16, 1, {{0, 0, 0}}, plain);
+  CHECK(a.H < 0.01);   // measured 0.56 %
+  CHECK(a.K < 0.02);   // measured 1.1 %
+  Geometry_parameters normal_equations;
+  normal_equations.fit_method = Quadric_fit_method::normal_equations;
+  const Sphere_errors b = sphere_errors(16, 1, {{0, 0, 0}}, normal_equations);
+  const Sphere_errors c = sphere_errors(16, 1, {{0, 0, 0}}, Geometry_parameters());
+  CHECK(b.H == Approx(c.H).epsilon(1e-4));
+  CHECK(b.K == Approx(c.K).epsilon(1e-4));
+}
+
+TEST_CASE("discrete_geometry: a cylinder of radius r has H = 1/(2r), K = 0", "[fairing][geometry]") {
+  const double r = 1.5;
+  const Quad_surface s = make_cylinder(64, 20, r, 3.0);
+  const auto geometry = compute_discrete_geometry(s);
+  REQUIRE(geometry.size() == 64 * 19);  // the two border loops are curves
+  for (const Vertex_geometry& g : geometry) {
+    CHECK(std::fabs(2 * r * g.mean_curvature - 1) < 0.005);  // measured 0.24 %
+    CHECK(std::fabs(g.gaussian_curvature) < 1e-10);
+    CHECK(std::fabs(g.normal[2]) < 1e-12);
+  }
+}
+
+TEST_CASE("discrete_geometry: the weights are the Laplace-Beltrami and Giaquinta-Hildebrandt operators", "[fairing][geometry]") {
+  // On a sphere of radius r, Laplace-Beltrami(z) = -2 z / r^2 and
+  // 1/2 sum w^D x = H, 1/2 sum w^B x = K n.
+  const double r = 2;
+  const Quad_surface s = make_cube_sphere(16, r);
+  double worst_lap = 0, worst_h = 0, worst_k = 0;
+  for (const Vertex_geometry& g : compute_discrete_geometry(s)) {
+    double lap = 0;
+    Point_3d h{}, k{};
+    for (std::size_t j = 0; j < g.ring.size(); ++j) {
+      const Point_3d& x = s.points[static_cast<std::size_t>(g.ring[j])];
+      lap += g.laplace_weights[j] * x[2];
+      for (int c = 0; c < 3; ++c) {
+        h[c] += 0.5 * g.laplace_weights[j] * x[c];
+        k[c] += 0.5 * g.gh_weights[j] * x[c];
+      }
+    }
+    const double z = s.points[static_cast<std::size_t>(g.vertex)][2];
+    worst_lap = std::max(worst_lap, std::fabs(lap + 2 * z / (r * r)) * r);
+    for (int c = 0; c < 3; ++c) {
+      worst_h = std::max(worst_h, std::fabs(h[c] - g.mean_curvature_vector[c]) * r);
+      worst_k = std::max(worst_k, std::fabs(k[c] - g.gaussian_curvature * g.normal[c]) * r * r);
+    }
+  }
+  CHECK(worst_lap < 0.01);
+  CHECK(worst_h < 1e-9);
+  CHECK(worst_k < 1e-3);
+}
+
+TEST_CASE("discrete_geometry: a rank-deficient ring falls back to the 2-ring", "[fairing][geometry]") {
+  // A border vertex of a plane grid sees two quads: its six points lie on two
+  // lines, so no quadric is determined by them (rank 5 of 6).
+  const Quad_surface s = make_height_field(6, 6, 1.0, [](double x, double y) { return 0.05 * (x * x + y * y); });
+  const Index border = 3;  // (3, 0): a curve vertex
+  REQUIRE(s.vertex_class[border] == Vertex_class::curve);
+  const Vertex_geometry g = vertex_geometry(s, border, 0);
+  CHECK(g.kind == Fit_kind::second_ring);
+  CHECK(g.rank == 6);
+  CHECK(g.ring.size() == 15);  // the 5 x 3 grid points x = 1..5, y = 0..2
+  // z = 0.05 (x^2 + y^2) at distance 3 from its apex: H = 0.0918, here from
+  // a one-sided fit.
+  CHECK(g.mean_curvature < 0);  // the paraboloid opens towards +z, the quads face +z
+  CHECK(-g.mean_curvature == Approx(0.0918).epsilon(0.15));
+}

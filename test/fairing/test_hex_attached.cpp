@@ -1,0 +1,159 @@
+// The fairing stages on the boundary of real segmented hex meshes (built in
+// the LCC and decomposed), with and without the hex mesh attached. The only
+// test file of the module that includes the LCC.
+
+#include <catch2/catch.hpp>
+
+#include <hexflow/Segmented_hex_mesh.h>
+#include <hexflow/boundary_decomposition.h>
+#include <hexflow/generators.h>
+#include <hexflow/improve_surface.h>
+#include <hexflow/quality.h>
+#include <hexflow/smooth_surface_patches.h>
+#include <hexflow/statistics.h>
+#include <hexflow/surface_generators.h>
+
+#include <cmath>
+
+using namespace hexflow;
+
+namespace {
+
+struct Decomposed {
+  Hex_mesh_data data;
+  Boundary_data boundary;
+  Quad_surface surface;
+};
+
+Decomposed decompose(Hex_mesh_data data, bool box_sides = true) {
+  Decomposed d;
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(data, mesh).ok());
+  d.data = to_hex_mesh_data(mesh);
+  Decomposition_options o;
+  o.split_box_sides = box_sides;
+  REQUIRE(decompose_boundary(mesh, d.boundary, o).ok());
+  REQUIRE(make_quad_surface(d.data, d.boundary, d.surface).ok());
+  return d;
+}
+
+} // namespace
+
+TEST_CASE("make_quad_surface: a staircase ball's boundary equals the one made from voxels", "[fairing][hex]") {
+  // (Without box sides: the ball's extreme faces would be patches of their own.)
+  const Decomposed d = decompose(make_nested_spheres(14, {5.5}, true), false);
+  const Quad_surface voxels = make_voxel_ball_surface(14, 5.5);
+  CHECK(d.surface.quads.size() == voxels.quads.size());
+  CHECK(d.surface.count(Vertex_class::surface) == voxels.count(Vertex_class::surface));
+  CHECK(d.surface.curves.empty());
+  const Surface_statistics a = compute_surface_statistics(d.surface), b = compute_surface_statistics(voxels);
+  CHECK(a.area == b.area);
+  CHECK(a.volume == Approx(b.volume).epsilon(1e-14));
+  CHECK(a.jacobian.fine_bins.counts == b.jacobian.fine_bins.counts);
+  // The enclosed volume is the sum of the hex volumes.
+  CHECK(a.volume == Approx(compute_statistics(d.data, d.boundary).volume).epsilon(1e-13));
+}
+
+TEST_CASE("make_quad_surface: per-material volumes of the Fig. 1 cube", "[fairing][hex]") {
+  Hex_mesh_data cube = make_eight_material_cube(6);
+  perturb_vertices(cube, 0.3, 5);
+  const Decomposed d = decompose(cube);
+  const Surface_statistics s = compute_surface_statistics(d.surface);
+  const Mesh_statistics m = compute_statistics(d.data, d.boundary);
+  CHECK(s.closed);
+  REQUIRE(s.volume_by_material.size() == 8);
+  for (const auto& kv : s.volume_by_material) {
+    CAPTURE(kv.first);
+    CHECK(kv.second == Approx(m.volume_by_material.at(kv.first)).epsilon(1e-12));
+  }
+  CHECK(s.volume == Approx(216).epsilon(1e-12));
+}
+
+TEST_CASE("improve_surface: fixed vertices never move; attached hexes do not invert", "[fairing][hex]") {
+  Hex_mesh_data cube = make_eight_material_cube(8);
+  perturb_vertices(cube, 0.3, 2);
+  Decomposed d = decompose(cube);
+  const Quad_surface start = d.surface;
+  const std::vector<Hex_corners> corners_before = hex_corner_metrics(d.data);
+
+  Improve_surface_parameters p;
+  p.steps = 40;
+  p.regularize_every = 20;
+  p.initial_regularization_iterations = 20;
+  const Fairing_report r = improve_surface(d.surface, d.data, p);
+  REQUIRE(r.ok());
+  CHECK(r.curve_steps == 40);
+
+  std::size_t moved_curve = 0, moved_surface = 0;
+  for (std::size_t v = 0; v < start.points.size(); ++v) {
+    const Vertex_class c = start.vertex_class[v];
+    if (c == Vertex_class::fixed || c == Vertex_class::interior) {
+      CHECK(d.surface.points[v] == start.points[v]);
+    }
+    moved_curve += c == Vertex_class::curve && d.surface.points[v] != start.points[v];
+    moved_surface += c == Vertex_class::surface && d.surface.points[v] != start.points[v];
+    CHECK(d.data.points[v] == d.surface.points[v]);  // written to the hex mesh too
+  }
+  CHECK(moved_curve > 0.9 * static_cast<double>(start.count(Vertex_class::curve)));
+  CHECK(moved_surface > 0.9 * static_cast<double>(start.count(Vertex_class::surface)));
+
+  // No positive corner became non-positive.
+  const std::vector<Hex_corners> corners_after = hex_corner_metrics(d.data);
+  std::size_t inverted = 0;
+  for (std::size_t h = 0; h < corners_after.size(); ++h)
+    for (int c = 0; c < 8; ++c)
+      inverted += corners_before[h].jacobian[c] > 0 && !(corners_after[h].jacobian[c] > 0);
+  CHECK(inverted == 0);
+  CHECK(r.moves > 0);
+  CHECK(r.after.jacobian.min > r.before.jacobian.min);
+
+  // Without the hex mesh the same run moves the same vertices, unguarded.
+  Quad_surface free = start;
+  const Fairing_report rf = improve_surface(free, p);
+  REQUIRE(rf.ok());
+  CHECK(rf.refused_moves == 0);
+  CHECK(rf.shortened_moves == 0);
+  for (std::size_t v = 0; v < start.points.size(); ++v)
+    if (start.vertex_class[v] == Vertex_class::fixed) CHECK(free.points[v] == start.points[v]);
+}
+
+namespace {
+std::size_t newly_inverted(const std::vector<Hex_corners>& before, const Hex_mesh_data& mesh) {
+  const std::vector<Hex_corners> after = hex_corner_metrics(mesh);
+  std::size_t n = 0;
+  for (std::size_t h = 0; h < after.size(); ++h)
+    for (int c = 0; c < 8; ++c) n += before[h].jacobian[c] > 0 && !(after[h].jacobian[c] > 0);
+  return n;
+}
+} // namespace
+
+TEST_CASE("smooth_surface_patches: moves that would invert an attached hex are shortened or refused", "[fairing][hex]") {
+  // A staircase ball of radius 4.5 under MCF for 60 steps: it would shrink
+  // by more than a cell and crush its outer hexes.
+  const Hex_mesh_data ball = make_nested_spheres(12, {4.5}, true);
+  Surface_smoothing_parameters p;
+  p.flow = Surface_flow::mcf;
+  p.steps = 60;
+  Decomposed guarded = decompose(ball, false);
+  const std::vector<Hex_corners> before = hex_corner_metrics(guarded.data);
+  const Fairing_report r = smooth_surface_patches(guarded.surface, guarded.data, p);
+  REQUIRE(r.ok());
+  CHECK(newly_inverted(before, guarded.data) == 0);
+  CHECK(r.shortened_moves > 0);
+  CHECK(r.refused_moves > 0);
+  // Unguarded, the same steps invert corners.
+  Decomposed unguarded = decompose(ball, false);
+  const Fairing_report ru = smooth_surface_patches(unguarded.surface, p);
+  INFO(ru.message);
+  REQUIRE(ru.ok());
+  unguarded.data.points = unguarded.surface.points;
+  CHECK(newly_inverted(before, unguarded.data) > 0);
+}
+
+TEST_CASE("improve_surface: the attached hex mesh must match the surface", "[fairing][hex]") {
+  Decomposed d = decompose(make_eight_material_cube(4));
+  d.data.points[static_cast<std::size_t>(d.surface.quads[0].vertices[0])][0] += 0.1;
+  const Fairing_report r = improve_surface(d.surface, d.data);
+  CHECK(r.status == Status::invalid_input);
+  CHECK(r.message.find("disagree") != std::string::npos);
+}
