@@ -98,9 +98,11 @@ struct Pillow_report {
 /// The outer layer's own vertices do not move, so the interfaces, the skin
 /// and every material's volume are unchanged (up to rounding).
 ///
-/// Refused with `invalid_input`, the mesh untouched: an invalid map, a volume
-/// that is not a hexahedron, two 3-free faces with the same vertices
-/// (non-conforming), bad parameters.
+/// Refused with `invalid_input`, the mesh untouched: a volume that is not a
+/// combinatorial hexahedron, two 3-free faces with the same vertices
+/// (non-conforming), bad parameters. (`Lcc::is_valid()` is not called: it
+/// costs seconds on large meshes; the maps built by hexflow are valid, and
+/// the tests check it.)
 Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary,
                      const Pillow_parameters& parameters = Pillow_parameters());
 

@@ -93,7 +93,6 @@ public:
         }
       }
     }
-    if (!lcc.is_valid()) throw Input_error("the combinatorial map is not valid");
     // vertex -> hexes (CSR)
     vstart_.assign(data_.points.size() + 1, 0);
     for (const Hex& hx : data_.hexes) for (Index v : hx) ++vstart_[static_cast<std::size_t>(v) + 1];
@@ -339,6 +338,12 @@ public:
       for (const Point_3d& n : ns) for (int k = 0; k < 3; ++k) sum[k] += n[k];
       add(sum);
       add(d);
+      // The 26 lattice directions: on voxel staircases (axis-aligned normals)
+      // they contain the best direction.
+      for (int x = -1; x <= 1; ++x)
+        for (int y = -1; y <= 1; ++y)
+          for (int z = -1; z <= 1; ++z)
+            if (x || y || z) add({{double(x), double(y), double(z)}});
       for (std::size_t a = 0; a < ns.size(); ++a) {
         add(ns[a]);
         for (std::size_t b = a + 1; b < ns.size(); ++b) add({{ns[a][0] + ns[b][0], ns[a][1] + ns[b][1], ns[a][2] + ns[b][2]}});

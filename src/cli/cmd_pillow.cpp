@@ -1,0 +1,103 @@
+// hexflow pillow IN -o OUT: remove doublets by pillowing (Algorithm 1).
+
+#include "cli.h"
+
+#include <hexflow/IO/write_hex_mesh.h>
+#include <hexflow/internal/json_writer.h>
+#include <hexflow/pillow.h>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace hexflow {
+namespace cli {
+namespace {
+
+std::vector<int> parse_list(const std::string& s) {
+  std::vector<int> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0') throw Usage_error("--materials expects a comma-separated list of integers");
+    out.push_back(static_cast<int>(v));
+  }
+  return out;
+}
+
+int run_pillow(int argc, char** argv) {
+  std::vector<std::string> valued = load_valued_options();
+  for (const char* o : {"-o", "--offset", "--materials", "--report"}) valued.push_back(o);
+  std::vector<std::string> flags = load_flag_options();
+  for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--binary"}) flags.push_back(o);
+  Arguments args(argc, argv, 2, valued, flags);
+  if (args.positional().size() > 1) throw Usage_error("pillow takes one mesh file");
+  if (!args.has("-o") && !args.has("--dry-run")) throw Usage_error("pillow needs an output file: -o OUT");
+  Pillow_parameters p;
+  p.offset = args.number("--offset", p.offset);
+  if (!(p.offset > 0 && p.offset <= 0.5)) throw Usage_error("--offset must be in (0, 0.5]");
+  if (args.has("--all")) p.selection = Pillow_selection::all;
+  if (args.has("--materials")) { p.selection = Pillow_selection::materials; p.materials = parse_list(args.value("--materials")); }
+  p.dry_run = args.has("--dry-run");
+  p.exclude_saddles = args.has("--exclude-saddles");
+  p.decomposition.split_box_sides = !args.has("--no-box-sides");
+  p.decomposition.feature_angle = args.number("--feature-angle", 0);
+
+  std::unique_ptr<Loaded_mesh> m = args.positional().empty()
+                                       ? load_arrays(embedded_default(), embedded_default_name(), args)
+                                       : load_mesh(args.positional()[0], args);
+  for (const auto& w : m->warnings) std::cerr << "warning: " << w << "\n";
+  const Pillow_report r = pillow(m->mesh, m->boundary, p);
+  if (!r.ok()) throw Bad_input(m->name + ": " + r.message);
+  std::cout << m->name << "\n"
+            << "hexes with 2+ faces on one patch: " << r.hex_doublets_before << " -> " << r.hex_doublets_after << "\n"
+            << "components pillowed: " << r.components_pillowed << " of " << r.components
+            << ", outer-layer quads: " << r.outer_layer_quads << ", excluded hexes: " << r.excluded_hexes << "\n";
+  if (!p.dry_run) {
+    std::cout << "new hexes: " << r.new_hexes << ", new vertices: " << r.new_vertices
+              << ", worst new corner (scaled Jacobian): " << r.min_scaled_jacobian_new_hexes
+              << ", flat or inverted new corners: " << r.new_nonpositive_corners << "\n"
+              << "largest material volume change: " << r.max_volume_change << ", time: " << r.seconds << " s\n";
+    IO_options io;
+    io.binary = args.has("--binary");
+    if (args.has("--material-array")) io.material_array = args.value("--material-array");
+    const IO_report w = write_hex_mesh(args.value("-o"), to_hex_mesh_data(m->mesh), io);
+    if (!w.ok()) throw Bad_input(w.message);
+    std::cout << "-> " << args.value("-o") << "\n";
+  }
+  if (args.has("--report")) {
+    internal::Json_writer j;
+    j.begin_object();
+    j.member("input", m->name);
+    j.member("status", to_string(r.status));
+    j.member("hex_doublets_before", r.hex_doublets_before);
+    j.member("hex_doublets_after", r.hex_doublets_after);
+    j.member("quad_doublets", r.quad_doublets_after);
+    j.member("components", r.components);
+    j.member("components_pillowed", r.components_pillowed);
+    j.member("outer_layer_quads", r.outer_layer_quads);
+    j.member("excluded_hexes", r.excluded_hexes);
+    j.member("new_hexes", r.new_hexes);
+    j.member("new_vertices", r.new_vertices);
+    j.member("min_scaled_jacobian_new_hexes", r.min_scaled_jacobian_new_hexes);
+    j.member("new_nonpositive_corners", r.new_nonpositive_corners);
+    j.member("max_volume_change", r.max_volume_change);
+    j.member("seconds", r.seconds);
+    j.end_object();
+    std::ofstream out(args.value("--report"));
+    out << j.str() << "\n";
+    if (!out) throw Bad_input("cannot write " + args.value("--report"));
+  }
+  return exit_ok;
+}
+
+const Register registered({"pillow", run_pillow,
+    "  pillow [MESH] -o OUT              insert a layer inside the components with doublets (hexes with 2+\n"
+    "                                   faces on one patch; Algorithm 1): [--all | --materials 1,2]\n"
+    "                                   [--offset 0.25] [--exclude-saddles] [--dry-run] [--report r.json]\n",
+    30});
+
+} // namespace
+} // namespace cli
+} // namespace hexflow
