@@ -66,9 +66,21 @@ inline Frame frame(const std::vector<Point_3d>& x, const Hex& hex, int k) {
   return f;
 }
 
+// The scaled Jacobian of corner k, equal to hex_corner_metric's: computed
+// with the same formula in floating point when the determinant is far enough
+// from zero for its sign to be certain (a static filter: |det| > 1e-13 m^3,
+// m the largest edge coordinate, well above the 5.1e-15 m^3 rounding bound of
+// CGAL's own filter), by hex_corner_metric (exact sign) otherwise.
 inline double corner_sj(const std::vector<Point_3d>& x, const Hex& hex, int k) {
   const auto& n = corner_neighbors[k];
-  return hex_corner_metric(x[hex[k]], x[hex[n[0]]], x[hex[n[1]]], x[hex[n[2]]]).scaled_jacobian;
+  const Point_3d& xi = x[hex[k]];
+  const Point_3d e1 = x[hex[n[0]]] - xi, e2 = x[hex[n[1]]] - xi, e3 = x[hex[n[2]]] - xi;
+  double m = 0;
+  for (int a = 0; a < 3; ++a) m = std::max({m, std::fabs(e1[a]), std::fabs(e2[a]), std::fabs(e3[a])});
+  const double det = dot(e1, cross(e2, e3));
+  if (std::fabs(det) > 1e-13 * m * m * m)
+    return det / (std::sqrt(dot(e1, e1)) * std::sqrt(dot(e2, e2)) * std::sqrt(dot(e3, e3)));
+  return hex_corner_metric(xi, x[hex[n[0]]], x[hex[n[1]]], x[hex[n[2]]]).scaled_jacobian;
 }
 
 // Gradient of the Jacobian of corner k with respect to the point of corner
@@ -689,7 +701,9 @@ double Hex_optimizer::vertex_energy(Index v, double lambda0) const {
   const double h = material_h(v);
   const double lambda = h > 0 ? lambda0 / (h * h * h * h) : 0;
   const Point_3d& x = mesh_.points[v];
-  std::vector<Index> edge, face;
+  thread_local std::vector<Index> edge, face;
+  edge.clear();
+  face.clear();
   double e1 = 0, jmean = 0;
   int nhex = 0;
   for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
