@@ -1,6 +1,7 @@
 // read_hex_mesh() and write_hex_mesh(): the format is chosen by extension;
 // the file is read whole into memory and handed to the format's reader.
 
+#include <hexflow/IO/internal/ecosystem.h>
 #include <hexflow/IO/internal/formats.h>
 #include <hexflow/IO/read_hex_mesh.h>
 #include <hexflow/IO/write_hex_mesh.h>
@@ -13,7 +14,7 @@
 namespace hexflow {
 namespace {
 
-enum class Format { unknown, vtk, mesh, msh };
+enum class Format { unknown, vtk, mesh, msh, inp, vtu, exodus };
 
 Format format_of(const std::string& filename, std::string& extension) {
   const std::size_t slash = filename.find_last_of("/\\");
@@ -24,6 +25,10 @@ Format format_of(const std::string& filename, std::string& extension) {
   if (internal::iequals(extension, ".vtk")) return Format::vtk;
   if (internal::iequals(extension, ".mesh")) return Format::mesh;
   if (internal::iequals(extension, ".msh")) return Format::msh;
+  if (internal::iequals(extension, ".inp")) return Format::inp;
+  if (internal::iequals(extension, ".vtu")) return Format::vtu;
+  if (internal::iequals(extension, ".e") || internal::iequals(extension, ".exo") || internal::iequals(extension, ".ex2"))
+    return Format::exodus;
   return Format::unknown;
 }
 
@@ -33,10 +38,13 @@ IO_report unknown_extension(const std::string& filename, const std::string& exte
   r.file = filename;
   r.message = filename + ": unknown file extension " +
               (extension.empty() ? std::string("(none)") : "'" + extension + "'") +
-              " (expected .vtk, .mesh or .msh)";
+              " (expected .vtk, .vtu, .mesh, .msh, .inp, .e or .exo)";
   return r;
 }
 
+} // namespace
+
+namespace internal {
 /// Reads the whole file; false (with `error` set) when it cannot be opened or read.
 bool read_whole_file(const std::string& filename, std::string& content, std::string& error) {
   errno = 0;
@@ -66,6 +74,10 @@ bool read_whole_file(const std::string& filename, std::string& content, std::str
   std::fclose(f);
   return ok;
 }
+} // namespace internal
+
+namespace {
+using internal::read_whole_file;
 
 /// A `.mesh` file is MFEM when its first token (after `#` comments) is "MFEM".
 bool is_mfem(const std::string& content) {
@@ -81,6 +93,19 @@ IO_report read_hex_mesh(const std::string& filename, Hex_mesh_data& mesh, const 
   const Format format = format_of(filename, extension);
   if (format == Format::unknown) return unknown_extension(filename, extension);
 
+  if (format == Format::exodus) {
+    IO_report r;
+    try {
+      r = internal::read_exodus(filename, mesh);
+    } catch (const std::bad_alloc&) {
+      mesh.clear();
+      r.status = Status::io_error;
+      r.file = filename;
+      r.message = filename + ": out of memory while reading";
+    }
+    if (r.ok() && mesh.hexes.empty()) r.warnings.push_back("no hexahedron in " + filename);
+    return r;
+  }
   IO_report report;
   report.file = filename;
   std::string content, error;
@@ -110,6 +135,13 @@ IO_report read_hex_mesh(const std::string& filename, Hex_mesh_data& mesh, const 
         internal::read_gmsh(tok, result, report.warnings);
         break;
       }
+      case Format::inp: {
+        internal::Tokenizer tok(filename, content);
+        internal::read_abaqus(tok, result, report.warnings);
+        break;
+      }
+      case Format::vtu: internal::read_vtu(filename, content, options, result, report.warnings); break;
+      case Format::exodus:
       case Format::unknown: break;
     }
     if (result.hexes.empty()) report.warnings.push_back("no hexahedron in " + filename);
@@ -152,11 +184,25 @@ IO_report write_hex_mesh(const std::string& filename, const Hex_mesh_data& mesh,
     r.message = filename + ": " + e.what();
     return r;
   }
+  if (format == Format::exodus) {
+    try {
+      return internal::write_exodus(filename, mesh);
+    } catch (const std::bad_alloc&) {
+      IO_report r;
+      r.status = Status::io_error;
+      r.file = filename;
+      r.message = filename + ": out of memory while writing";
+      return r;
+    }
+  }
   return internal::write_atomically(filename, [&](internal::Output& out) {
     switch (format) {
       case Format::vtk: internal::write_vtk(out, mesh, options); break;
       case Format::mesh: internal::write_medit(out, mesh); break;
       case Format::msh: internal::write_gmsh(out, mesh, options); break;
+      case Format::inp: internal::write_abaqus(out, mesh); break;
+      case Format::vtu: internal::write_vtu(out, mesh, options); break;
+      case Format::exodus:
       case Format::unknown: break;
     }
   });
