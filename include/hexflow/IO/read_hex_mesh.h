@@ -54,6 +54,19 @@ struct IO_report {
 ///   tag of the volume, else its elementary (entity) tag; a volume physical
 ///   group named "hexflow:material=M" (as `write_hex_mesh()` writes) gives
 ///   material M. Hexes are returned in increasing element-tag order.
+/// - `.inp`: Abaqus: *NODE, *ELEMENT of the C3D8 family (C3D8, C3D8R, ...;
+///   records may continue over lines); material from the element set of the
+///   *ELEMENT line or of *ELSET sets named `EB<m>` (`EBm<m>` for -m), as
+///   automesh and `write_hex_mesh()` write them; other set names are numbered
+///   1, 2, ... (with a warning). Other keywords are skipped.
+/// - `.vtu`: VTK XML UnstructuredGrid, one piece; DataArrays ascii, binary
+///   (base64, UInt32/UInt64 headers, zlib) or appended (raw, base64); cell
+///   types 12 and 11; materials as for `.vtk`.
+/// - `.e`, `.exo`, `.ex2`: Exodus II (when built with libexodusii; otherwise
+///   invalid_input "not built in"): HEX/HEX8 blocks, material = block id, or
+///   M for a block named "hexflow:material=M"; the element number map
+///   restores the written order.
+/// Segmentations (labelled images) are read by `read_segmentation()`.
 /// Lower-dimensional cells (points, lines, triangles, quads, and their
 /// higher-order kinds) are skipped with a warning; other volume cells
 /// (tetrahedra, prisms, pyramids, higher-order hexahedra) are an error.

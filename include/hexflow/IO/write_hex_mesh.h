@@ -3,7 +3,7 @@
 
 /// \file IO/write_hex_mesh.h
 /// Writing a segmented hex mesh; the format is chosen by the file extension
-/// (`.vtk`, `.mesh` (MEDIT), `.msh`), as in `read_hex_mesh()`.
+/// (`.vtk`, `.vtu`, `.mesh` (MEDIT), `.msh`, `.inp`, `.e`/`.exo`), as in `read_hex_mesh()`.
 
 #include <hexflow/IO/read_hex_mesh.h>
 
@@ -16,7 +16,12 @@ namespace hexflow {
 ///
 /// Formats: `.vtk` VTK legacy (version 4.2 layout; ASCII, or BINARY when
 /// `options.binary`); `.mesh` MEDIT (MeshVersionFormatted 2, vertex ref 0);
-/// `.msh` Gmsh MSH 4.1 (or 2.2 when `options.gmsh_version == 22`).
+/// `.msh` Gmsh MSH 4.1 (or 2.2 when `options.gmsh_version == 22`); `.inp`
+/// Abaqus (C3D8, one *ELEMENT block and element set `EB<m>` per material,
+/// `EBm<m>` for -m, element id = hex index + 1); `.vtu` VTK XML (ASCII, or
+/// appended raw when `options.binary`); `.e`/`.exo` Exodus II (one HEX8
+/// block per material, id m + s as for Gmsh, named "hexflow:material=m",
+/// element number map = hex index + 1; written to a temporary and renamed).
 ///
 /// Material ids are kept. VTK: CELL_DATA array `options.material_array`
 /// (int). MEDIT: hex ref. Gmsh: physical and elementary tag of the volume,
