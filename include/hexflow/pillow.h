@@ -44,7 +44,11 @@ struct Pillow_parameters {
   /// inverted corners are counted in `new_nonpositive_corners` for the
   /// untangling stages. true: leave the hexes of such clusters out of the
   /// shrink set, so that every new hex is valid, at the price of keeping
-  /// doublets there.
+  /// doublets there. In both cases a cluster whose best direction still
+  /// makes an angle of more than ~96 degrees with one of its quads' inward
+  /// normals (smallest dot product < -0.1: the layer wraps round the vertex,
+  /// as where two other regions touch diagonally) is left out: those corners
+  /// could never be repaired.
   bool exclude_saddles = false;
   /// Only count doublets and the layer that would be inserted; the mesh is
   /// not changed. Default: false.

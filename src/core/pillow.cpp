@@ -354,7 +354,13 @@ public:
         for (const Point_3d& n : ns) worst = std::min(worst, c[0] * n[0] + c[1] * n[1] + c[2] * n[2]);
         if (worst > best) { best = worst; dir[i] = c; }
       }
-      if (par_.exclude_saddles && (ns.empty() || best < 0.2))  // about 12 degrees: no safe direction
+      // Without a direction that at least nearly enters every layer quad
+      // (best < -0.1: the layer wraps round the vertex, e.g. two other
+      // regions touching there diagonally), the new hexes would stay inverted
+      // whatever the later stages do: such clusters leave the shrink set.
+      // With `exclude_saddles`, flat staircase saddles (best about 0) too.
+      const double needed = par_.exclude_saddles ? 0.2 : -0.1;
+      if (ns.empty() || best < needed)
         unplaceable.insert(unplaceable.end(), copies[i].hexes.begin(), copies[i].hexes.end());
       step[i] = par_.offset * (edges > 0 ? len / edges : 0);
     }
