@@ -47,6 +47,18 @@ Hex_mesh_data make_nested_spheres(Index n, const std::vector<double>& radii, boo
 /// them), so the domain box is kept.
 void perturb_vertices(Hex_mesh_data& mesh, double amplitude, std::uint64_t seed);
 
+/// Moves every interface vertex of a voxel polycrystal onto the true grain
+/// boundary of the Voronoi diagram of `seeds` (material g = seed g): a vertex
+/// between grains G = {g0, g1, ...} goes to the point nearest to it on all
+/// bisector planes of (g0, gi) (a plane, a triple line or a quadruple point),
+/// vertices on the bounding box staying on their box sides. Moves longer
+/// than `max_move` are skipped. Then `noise` (uniform in a ball, from `seed`)
+/// is added to the moved vertices. This makes inputs like the paper's octree
+/// meshes: bumpy interfaces and many inverted corners. Returns the number of
+/// vertices moved.
+std::size_t snap_to_voronoi_interfaces(Hex_mesh_data& mesh, const std::vector<Point_3d>& seeds, double noise,
+                                       std::uint64_t seed, double max_move = 1.0);
+
 /// The deterministic generator used above (splitmix64).
 class Random {
 public:

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <set>
 
 namespace hexflow {
 
@@ -102,6 +103,76 @@ void perturb_vertices(Hex_mesh_data& mesh, double amplitude, std::uint64_t seed)
       if (!on_side) p[i] += amplitude * d[i];
     }
   }
+}
+
+std::size_t snap_to_voronoi_interfaces(Hex_mesh_data& mesh, const std::vector<Point_3d>& seeds, double noise,
+                                       std::uint64_t seed, double max_move) {
+  if (mesh.points.empty()) return 0;
+  // Materials around each vertex.
+  std::vector<std::vector<int>> around(mesh.points.size());
+  for (std::size_t h = 0; h < mesh.hexes.size(); ++h)
+    for (Index v : mesh.hexes[h]) {
+      auto& a = around[static_cast<std::size_t>(v)];
+      if (std::find(a.begin(), a.end(), mesh.materials[h]) == a.end()) a.push_back(mesh.materials[h]);
+    }
+  Point_3d lo = mesh.points[0], hi = mesh.points[0];
+  for (const Point_3d& p : mesh.points)
+    for (int i = 0; i < 3; ++i) { lo[i] = std::min(lo[i], p[i]); hi[i] = std::max(hi[i], p[i]); }
+  const double tol = 1e-9 * std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300});
+  Random rng(seed);
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < mesh.points.size(); ++v) {
+    std::vector<int> g = around[v];
+    if (g.size() < 2) continue;
+    std::sort(g.begin(), g.end());
+    for (int m : g) if (m < 0 || static_cast<std::size_t>(m) >= seeds.size()) throw std::invalid_argument("snap_to_voronoi_interfaces: material without a seed");
+    // Constraints n_i . x = c_i: bisector planes and box sides.
+    std::vector<std::array<double, 4>> planes;
+    const Point_3d& s0 = seeds[static_cast<std::size_t>(g[0])];
+    for (std::size_t i = 1; i < g.size(); ++i) {
+      const Point_3d& si = seeds[static_cast<std::size_t>(g[i])];
+      const double n[3] = {si[0] - s0[0], si[1] - s0[1], si[2] - s0[2]};
+      const double c = 0.5 * (n[0] * (si[0] + s0[0]) + n[1] * (si[1] + s0[1]) + n[2] * (si[2] + s0[2]));
+      planes.push_back({{n[0], n[1], n[2], c}});
+    }
+    const Point_3d x0 = mesh.points[v];
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(x0[a] - lo[a]) < tol || std::abs(x0[a] - hi[a]) < tol) {
+        std::array<double, 4> p{{0, 0, 0, x0[a]}};
+        p[static_cast<std::size_t>(a)] = 1;
+        planes.push_back(p);
+      }
+    // Nearest point on the planes: x = x0 - N^T (N N^T)^+ (N x0 - c), with a
+    // small Gram-Schmidt so that dependent planes are dropped.
+    std::vector<std::array<double, 4>> basis;
+    for (auto p : planes) {
+      for (const auto& b : basis) {
+        const double d = p[0] * b[0] + p[1] * b[1] + p[2] * b[2];
+        for (int k = 0; k < 4; ++k) p[static_cast<std::size_t>(k)] -= d * b[static_cast<std::size_t>(k)];
+      }
+      const double l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+      if (l < 1e-9) continue;
+      for (double& c : p) c /= l;
+      basis.push_back(p);
+      if (basis.size() == 3) break;
+    }
+    Point_3d x = x0;
+    for (const auto& b : basis) {
+      const double r = b[0] * x[0] + b[1] * x[1] + b[2] * x[2] - b[3];
+      for (int k = 0; k < 3; ++k) x[static_cast<std::size_t>(k)] -= r * b[static_cast<std::size_t>(k)];
+    }
+    const double d = std::sqrt((x[0] - x0[0]) * (x[0] - x0[0]) + (x[1] - x0[1]) * (x[1] - x0[1]) + (x[2] - x0[2]) * (x[2] - x0[2]));
+    if (d > max_move) continue;
+    double e[3];
+    do { for (double& t : e) t = rng.uniform(-1, 1); } while (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > 1);
+    for (int k = 0; k < 3; ++k) {
+      const bool on_side = std::abs(x0[k] - lo[k]) < tol || std::abs(x0[k] - hi[k]) < tol;
+      x[static_cast<std::size_t>(k)] += on_side ? 0 : noise * e[k];
+    }
+    mesh.points[v] = x;
+    ++moved;
+  }
+  return moved;
 }
 
 } // namespace hexflow
