@@ -67,7 +67,11 @@ struct Motion_parameters {
 /// current positions (so the objective is the linearised scaled Jacobian)
 /// and r = `trust_region` l_v. The dependent corners of v are, in every hex at
 /// v, the corner at v and the three corners at its edge neighbours (det(e1,
-/// e2, e3) is affine in each of its four points). GLPK simplex.
+/// e2, e3) is affine in each of its four points). GLPK simplex. The move is
+/// checked on the exact scaled Jacobians (halved when refused); when the LP
+/// cannot raise the minimum, v steps along the gradient of its star's
+/// deficit sum_k max(0, threshold - SJ_k) instead (kept when the deficit
+/// falls and the minimum does not). Sweeps visit the worst stars first.
 struct Untangle_parameters {
   /// A vertex is relocated when the smallest scaled Jacobian of its dependent
   /// corners is below this. Default: 0.05 (inverted and nearly flat corners).

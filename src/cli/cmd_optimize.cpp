@@ -29,7 +29,7 @@ std::string row(const char* name, const Mesh_statistics& s) {
 
 int run_optimize(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
-  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance"}) valued.push_back(o);
+  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   for (const char* f : {"--no-untangle", "--no-optimize", "--no-threshold", "--fix-boundary"}) flags.push_back(f);
   Arguments args(argc, argv, 2, valued, flags);
@@ -45,6 +45,9 @@ int run_optimize(int argc, char** argv) {
   p.motion.min_quad_scaled_jacobian = args.number("--min-quad-sj", p.motion.min_quad_scaled_jacobian);
   p.motion.min_edge_fraction = args.number("--min-edge-fraction", p.motion.min_edge_fraction);
   p.motion.volume_tolerance = args.number("--volume-tolerance", p.motion.volume_tolerance);
+  const long passes = args.integer("--laplacian-passes", p.local.laplacian_passes);
+  if (passes < 0 || passes > 100000) throw Usage_error("--laplacian-passes must be >= 0");
+  p.local.laplacian_passes = static_cast<int>(passes);
 
   std::unique_ptr<Loaded_mesh> m = load_mesh(args.positional()[0], args);
   for (const auto& w : m->warnings) std::cerr << "warning: " << w << "\n";
@@ -81,7 +84,8 @@ const Register registered({"optimize", run_optimize,
     "                                   boundary vertices slide on their patch/curve [--fix-boundary]\n"
     "                                   [--target-sj 0.2] [--no-untangle] [--no-optimize] [--no-threshold]\n"
     "                                   [--report r.json] [--min-quad-sj 0.2] [--min-edge-fraction 0.1]\n"
-    "                                   [--volume-tolerance 0.004]; exit 3 when the target is missed\n"
+    "                                   [--volume-tolerance 0.004] [--laplacian-passes 10]; exit 3 when\n"
+    "                                   the target is missed\n"
     "                                   (the best mesh is still written)\n",
     40});
 

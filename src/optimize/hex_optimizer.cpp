@@ -644,17 +644,22 @@ void unique_sorted(std::vector<Index>& a) {
 }
 } // namespace
 
-Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight) const {
+Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight, double& energy) const {
   thread_local Neighbourhood nb;
+  thread_local std::vector<double> jac;
+  thread_local std::vector<Point_3d> sums;
   nb.edge.clear();
   nb.face.clear();
   nb.diagonal.clear();
+  jac.clear();
+  sums.clear();
+  weight = 0;
+  energy = 0;
   const Slot_table& t = tables();
   const double h = material_h(v);
   const double lambda = h > 0 ? lambda0 / (h * h * h * h) : 0;
   const Point_3d& x = mesh_.points[v];
   double jmean = 0;
-  int nhex = 0;
   for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
     const Index hc = vh_[i];
     const Hex& hex = mesh_.hexes[hc / 8];
@@ -664,21 +669,22 @@ Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight)
       nb.face.push_back(hex[t.face_diagonal[c][j]]);
     }
     nb.diagonal.push_back(hex[opposite_corner[c]]);
-    jmean += frame(mesh_.points, hex, c).jacobian;
-    ++nhex;
+    const Frame f = frame(mesh_.points, hex, c);
+    jac.push_back(f.jacobian);
+    sums.push_back(cross(f.e[1], f.e[2]) + cross(f.e[2], f.e[0]) + cross(f.e[0], f.e[1]));
+    jmean += f.jacobian;
   }
-  if (nhex == 0) {
-    weight = 0;
-    return {{0, 0, 0}};
-  }
-  jmean /= nhex;
+  if (jac.empty()) return {{0, 0, 0}};
+  jmean /= static_cast<double>(jac.size());
   unique_sorted(nb.edge);
   unique_sorted(nb.face);
   Point_3d g{{0, 0, 0}};
+  double e1 = 0;
   auto spring = [&](const std::vector<Index>& list, double rest) {
     for (Index w : list) {
       const Point_3d d = x - mesh_.points[w];
       const double len = norm(d);
+      e1 += (len - rest) * (len - rest);
       if (len > 0) g += ((len - rest) / len) * d;
     }
   };
@@ -686,79 +692,44 @@ Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight)
   spring(nb.face, std::sqrt(2.0) * h);
   spring(nb.diagonal, std::sqrt(3.0) * h);
   weight = static_cast<double>(nb.edge.size() + nb.face.size() + nb.diagonal.size());
-  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-    const Index hc = vh_[i];
-    const Frame f = frame(mesh_.points, mesh_.hexes[hc / 8], static_cast<int>(hc % 8));
-    const Point_3d s = cross(f.e[1], f.e[2]) + cross(f.e[2], f.e[0]) + cross(f.e[0], f.e[1]);
-    g += (-lambda * (f.jacobian - jmean)) * s;
-    weight += lambda * dot(s, s);
-  }
-  return g;
-}
-
-double Hex_optimizer::vertex_energy(Index v, double lambda0) const {
-  const Slot_table& t = tables();
-  const double h = material_h(v);
-  const double lambda = h > 0 ? lambda0 / (h * h * h * h) : 0;
-  const Point_3d& x = mesh_.points[v];
-  thread_local std::vector<Index> edge, face;
-  edge.clear();
-  face.clear();
-  double e1 = 0, jmean = 0;
-  int nhex = 0;
-  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-    const Index hc = vh_[i];
-    const Hex& hex = mesh_.hexes[hc / 8];
-    const int c = static_cast<int>(hc % 8);
-    for (int j = 0; j < 3; ++j) {
-      edge.push_back(hex[corner_neighbors[c][j]]);
-      face.push_back(hex[t.face_diagonal[c][j]]);
-    }
-    const double dd = distance(x, mesh_.points[hex[opposite_corner[c]]]) - std::sqrt(3.0) * h;
-    e1 += dd * dd;
-    jmean += frame(mesh_.points, hex, c).jacobian;
-    ++nhex;
-  }
-  if (nhex == 0) return 0;
-  jmean /= nhex;
-  unique_sorted(edge);
-  unique_sorted(face);
-  for (Index w : edge) {
-    const double dd = distance(x, mesh_.points[w]) - h;
-    e1 += dd * dd;
-  }
-  for (Index w : face) {
-    const double dd = distance(x, mesh_.points[w]) - std::sqrt(2.0) * h;
-    e1 += dd * dd;
-  }
   double e2 = 0;
-  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-    const Index hc = vh_[i];
-    const double dj = frame(mesh_.points, mesh_.hexes[hc / 8], static_cast<int>(hc % 8)).jacobian - jmean;
+  for (std::size_t i = 0; i < jac.size(); ++i) {
+    const double dj = jac[i] - jmean;
     e2 += dj * dj;
+    g += (-lambda * dj) * sums[i];
+    weight += lambda * dot(sums[i], sums[i]);
   }
-  return 0.5 * e1 + lambda * e2;
+  energy = 0.5 * e1 + lambda * e2;
+  return g;
 }
 
 double Hex_optimizer::energy(double lambda0) const {
   double e = 0;
   for (std::size_t v = 0; v < mesh_.points.size(); ++v)
-    if (mobility_[v] == free_3d) e += vertex_energy(static_cast<Index>(v), lambda0);
+    if (mobility_[v] == free_3d) {
+      double w, ev;
+      energy_gradient(static_cast<Index>(v), lambda0, w, ev);
+      e += ev;
+    }
   return e;
 }
 
 void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimization_report& r) {
   const std::size_t n = mesh_.points.size();
   std::vector<Point_3d> step(n, Point_3d{{0, 0, 0}});
-  double e = energy(p.lambda);
-  r.energy_before = e;
+  double previous = infinity;
   for (int it = 0; it < p.iterations; ++it) {
+    double e = 0;  // the energy at this iterate, summed while the gradients are formed
     for (std::size_t v = 0; v < n; ++v) {  // explicit Euler: every gradient at the same positions
       if (mobility_[v] != free_3d) continue;
-      double w = 0;
-      const Point_3d g = energy_gradient(static_cast<Index>(v), p.lambda, w);
+      double w = 0, ev = 0;
+      const Point_3d g = energy_gradient(static_cast<Index>(v), p.lambda, w, ev);
+      e += ev;
       step[v] = w > 0 ? (-p.time_step / w) * g : Point_3d{{0, 0, 0}};
     }
+    if (it == 0) r.energy_before = e;
+    if (it > 0 && !(previous - e > p.relative_tolerance * previous)) break;  // converged
+    previous = e;
     for (std::size_t v = 0; v < n; ++v) {
       if (mobility_[v] != free_3d || (step[v][0] == 0 && step[v][1] == 0 && step[v][2] == 0)) continue;
       const Index vi = static_cast<Index>(v);
@@ -781,12 +752,9 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
       if (!done) ++r.moves_refused;
     }
     ++r.sweeps;
-    const double e_new = energy(p.lambda);
-    const bool converged = !(e - e_new > p.relative_tolerance * e);
-    e = e_new;
-    if (converged) break;
   }
-  r.energy_after = e;
+  r.energy_after = energy(p.lambda);
+  if (p.iterations == 0) r.energy_before = r.energy_after;
 }
 
 // ---------------------------------------------------------------------------

@@ -93,8 +93,10 @@ private:
   bool deficit_move(Index v, double tau, double step, int halvings, Optimization_report& r);
   bool gradient_move(Index v, Index corner, double tau, double step, int halvings, Optimization_report& r);
   double material_h(Index v) const;
-  Point_3d energy_gradient(Index v, double lambda, double& weight) const;
-  double vertex_energy(Index v, double lambda) const;
+  /// Gradient of (20) with respect to x_v as the paper's variation, with
+  /// `weight` the trace of its Gauss-Newton Hessian and `energy` the terms
+  /// E1(x_v) / 2 + lambda E2(x_v).
+  Point_3d energy_gradient(Index v, double lambda, double& weight, double& energy) const;
 
   Hex_mesh_data& mesh_;
   const Boundary_data& boundary_;
