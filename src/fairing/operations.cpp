@@ -79,9 +79,14 @@ Fairing_report run(const char* name, Quad_surface& s, Hex_mesh_data* hex, const 
   r.seconds_statistics += since(ts);
   body(f, r);
   if (f.failed()) {
-    f.restore();
     r.status = Status::solver_failed;
-    r.message = std::string(name) + ": a step produced a non-finite position (time step too large?); "
+    f.restore();
+    const Index v = f.failed_vertex();
+    const std::size_t vi = static_cast<std::size_t>(v);
+    r.message = std::string(name) + ": step diverged at vertex " + std::to_string(v) + " (" +
+                to_string(s.vertex_class[vi]) + ", at " + std::to_string(s.points[vi][0]) + " " +
+                std::to_string(s.points[vi][1]) + " " + std::to_string(s.points[vi][2]) +
+                "): a non-finite move or one longer than 10 edge lengths (time step too large?); "
                 "every point was restored";
   }
   f.finish();

@@ -41,7 +41,7 @@ P quadratic_tangent(const P& xm, const P& x0, const P& xp) {
 
 struct Surface_fairer::Slot_geometry {
   Quadric_fit_result fit;
-  double area = 0;
+  double ell = 0;  // the local edge length l_i
   std::vector<std::size_t> wide_ring;  // the 2-ring (slot ids) of a second_ring fit
 };
 
@@ -263,12 +263,14 @@ bool Surface_fairer::hex_move_ok(Index v, const Point_3d& target) const {
 bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp) {
   if (!finite(d)) {
     failed_ = true;
+    if (failed_vertex_ < 0) failed_vertex_ = v;
     return false;
   }
   const double len = norm(d);
   if (len == 0) return true;
   if (ell > 0 && len > 10 * ell) {  // no stable step moves a vertex that far: divergence
     failed_ = true;
+    if (failed_vertex_ < 0) failed_vertex_ = v;
     return false;
   }
   const double cap = mp.max_move_fraction * ell;
@@ -297,22 +299,43 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
   return true;
 }
 
+void Surface_fairer::slot_frame(std::size_t s, Point_3d& normal, double& ell) const {
+  // One pass over the slot's quads: the area-weighted normal and the mean
+  // length of the edges at the vertex.
+  const Index v = slot_vertex_[s];
+  const int patch = slot_patch_[s];
+  const auto& x = s_.points;
+  P sum{};
+  double len = 0;
+  int n = 0;
+  for (std::size_t k = vq_first_[static_cast<std::size_t>(v)]; k < vq_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+    const Boundary_quad& q = s_.quads[vq_[k]];
+    if (q.patch != patch) continue;
+    const auto& qv = q.vertices;
+    sum = sum + cross(x[qv[2]] - x[qv[0]], x[qv[3]] - x[qv[1]]);
+    for (int j = 0; j < 4; ++j)
+      if (qv[j] == v) {
+        len += norm(x[qv[(j + 1) % 4]] - x[v]) + norm(x[qv[(j + 3) % 4]] - x[v]);
+        n += 2;
+      }
+  }
+  const double l = norm(sum);
+  normal = l > 0 ? (1.0 / l) * sum : P{};
+  ell = n > 0 ? len / n : 0;
+}
+
 void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out) {
   const Index v = slot_vertex_[s];
-  const int p = slot_patch_[s];
   out.wide_ring.clear();
-  const P n0p = area_normal(v, p);
+  P n0p;
+  double ell;
+  slot_frame(s, n0p, ell);
+  out.ell = ell;
   const Vec3 n0 = to_vec(n0p);
   const std::size_t r0 = ring_first_[s], r1 = ring_first_[s + 1];
   const int m = static_cast<int>(r1 - r0) + 1;
   gather_.assign(1, &s_.points[static_cast<std::size_t>(v)]);
-  double ell = 0;
-  for (std::size_t k = r0; k < r1; ++k) {
-    const P& x = s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
-    gather_.push_back(&x);
-    ell += norm(x - s_.points[static_cast<std::size_t>(v)]);
-  }
-  ell = m > 1 ? ell / (m - 1) : 0;
+  for (std::size_t k = r0; k < r1; ++k) gather_.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
   if (n0.squaredNorm() == 0 || !(ell > 0)) {
     out.fit = Quadric_fit_result();
     return;
@@ -385,8 +408,10 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
     W.assign(w_first[ns], 0.0);
   }
   Slot_geometry g;
+  std::vector<double> L(ns, 0);
   for (std::size_t s : surface_slots_) {
     fit_slot(s, p.geometry, fourth, g);
+    L[s] = g.ell;
     H[s] = g.fit.H;
     K[s] = g.fit.K;
     N[s] = to_point(g.fit.normal);
@@ -439,7 +464,7 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
   for (std::size_t i = 0; i < surface_slots_.size(); ++i) {
     const std::size_t s = surface_slots_[i];
     const Index v = slot_vertex_[s];
-    const double ell = local_length(v, slot_patch_[s]);
+    const double ell = L[s];
     ells[i] = ell;
     const double tau = fourth ? c * ell * ell * ell * ell : c * ell * ell;
     P vel{};

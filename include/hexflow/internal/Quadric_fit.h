@@ -8,9 +8,11 @@
 ///
 /// The system is solved in scaled coordinates (lengths divided by a local
 /// scale `ell`), so that its conditioning and its rank test do not depend on
-/// the size of the mesh; results are scaled back. Up to `max_fixed_rows`
-/// points the matrices live on the stack (no allocation per fit); larger
-/// rings (2-ring fallbacks at high valence) use dynamic matrices.
+/// the size of the mesh; results are scaled back. The least-squares solver is
+/// a small hand-written Householder QR with column pivoting (`Small_qr`) on
+/// reused buffers: at these sizes (7-40 rows, at most 6 columns) Eigen's
+/// dynamic-size ColPivHouseholderQR spent more time in its block machinery
+/// than in the arithmetic (measured 3.1 us per fit against 1.x here).
 
 #include <hexflow/Hex_mesh_data.h>
 #include <hexflow/discrete_geometry.h>
@@ -19,7 +21,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <Eigen/QR>
 
 #include <cmath>
 #include <vector>
@@ -43,10 +44,109 @@ struct Quadric_fit_result {
   double K = 0;                               ///< <K n, n>
 };
 
+/// Householder QR with column pivoting of a small dense matrix (rows x
+/// cols, cols <= 6), column-major in reused buffers: A P = Q R, the numerical
+/// rank (pivots above tol * the first one, as Eigen's threshold), the least
+/// squares solve x = P R^-1 Q^T b and the weights w = Q R^-T P^T g, i.e.
+/// (A^+)^T g.
+class Small_qr {
+public:
+  void resize(int rows, int cols) {
+    rows_ = rows;
+    cols_ = cols;
+    a_.resize(static_cast<std::size_t>(rows * cols));
+    v_.resize(static_cast<std::size_t>(rows * cols));
+  }
+  double& at(int i, int j) { return a_[static_cast<std::size_t>(j * rows_ + i)]; }
+  double at(int i, int j) const { return a_[static_cast<std::size_t>(j * rows_ + i)]; }
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+
+  /// Factorizes in place; returns the rank.
+  int compute(double tol) {
+    const int m = rows_, n = cols_;
+    double norms[6];
+    for (int j = 0; j < n; ++j) perm_[j] = j;
+    for (int k = 0; k < n; ++k) {
+      int best = k;  // pivot: the remaining column of largest norm below row k
+      for (int j = k; j < n; ++j) {
+        const double* col = &a_[static_cast<std::size_t>(j * m)];
+        double s = 0;
+        for (int i = k; i < m; ++i) s += col[i] * col[i];
+        norms[j] = s;
+        if (s > norms[best]) best = j;
+      }
+      if (best != k) {
+        std::swap(perm_[k], perm_[best]);
+        std::swap(norms[k], norms[best]);
+        for (int i = 0; i < m; ++i)
+          std::swap(a_[static_cast<std::size_t>(k * m + i)], a_[static_cast<std::size_t>(best * m + i)]);
+      }
+      double* col = &a_[static_cast<std::size_t>(k * m)];
+      double* v = &v_[static_cast<std::size_t>(k * m)];
+      const double norm = std::sqrt(norms[k]);
+      const double alpha = col[k] > 0 ? -norm : norm;
+      double vv = 0;
+      for (int i = k; i < m; ++i) {
+        v[i] = i == k ? col[i] - alpha : col[i];
+        vv += v[i] * v[i];
+      }
+      beta_[k] = vv > 0 ? 2.0 / vv : 0.0;
+      for (int j = k + 1; j < n; ++j) apply_reflector(k, &a_[static_cast<std::size_t>(j * m)]);
+      col[k] = alpha;
+      diag_[k] = alpha;
+    }
+    const double first = std::fabs(diag_[0]);
+    int rank = 0;
+    for (int k = 0; k < n; ++k) rank += first > 0 && std::fabs(diag_[k]) > tol * first;
+    return rank;
+  }
+
+  /// x (cols entries) = the least-squares solution of A x = b (b: rows entries).
+  void solve(const double* b, double* x) {
+    const int m = rows_, n = cols_;
+    tmp_.assign(b, b + m);
+    for (int k = 0; k < n; ++k) apply_reflector(k, tmp_.data());
+    double z[6];
+    for (int k = n - 1; k >= 0; --k) {
+      double s = tmp_[static_cast<std::size_t>(k)];
+      for (int j = k + 1; j < n; ++j) s -= r(k, j) * z[j];
+      z[k] = s / r(k, k);
+    }
+    for (int k = 0; k < n; ++k) x[perm_[k]] = z[k];
+  }
+
+  /// w (rows entries) = Q [R^-T P^T g; 0].
+  void weights(const double* g, double* w) const {
+    const int m = rows_, n = cols_;
+    double z[6];
+    for (int k = 0; k < n; ++k) {
+      double s = g[perm_[k]];
+      for (int j = 0; j < k; ++j) s -= r(j, k) * z[j];
+      z[k] = s / r(k, k);
+    }
+    for (int i = 0; i < m; ++i) w[i] = i < n ? z[i] : 0.0;
+    for (int k = n - 1; k >= 0; --k) apply_reflector(k, w);
+  }
+
+private:
+  double r(int i, int j) const { return a_[static_cast<std::size_t>(j * rows_ + i)]; }
+  void apply_reflector(int k, double* x) const {
+    const double* v = &v_[static_cast<std::size_t>(k * rows_)];
+    double d = 0;
+    for (int i = k; i < rows_; ++i) d += v[i] * x[i];
+    d *= beta_[k];
+    for (int i = k; i < rows_; ++i) x[i] -= d * v[i];
+  }
+
+  int rows_ = 0, cols_ = 0;
+  std::vector<double> a_, v_, tmp_;
+  int perm_[6] = {0, 1, 2, 3, 4, 5};
+  double beta_[6] = {0, 0, 0, 0, 0, 0}, diag_[6] = {0, 0, 0, 0, 0, 0};
+};
+
 class Quadric_fitter {
 public:
-  static constexpr int max_fixed_rows = 40;
-
   /// Fits `m` points `p[0..m)` (p[0] is the vertex) around `p[0]` with the
   /// normal guess `n0` (unit) and length scale `ell` > 0. With `basis` = 6
   /// the quadric, with 3 the plane {1, u, v}. Returns false when the system
@@ -54,74 +154,60 @@ public:
   /// `wD` and `wB` (each of size m, or null) receive the weights w^D and
   /// w^B in physical units (1 / length^2 and 1 / length^3).
   bool fit(const Point_3d* const* p, int m, const Vec3& n0, double ell, int basis,
-           const Geometry_parameters& gp, Quadric_fit_result& result, double* wD, double* wB) {
-    result = Quadric_fit_result();
+           const Geometry_parameters& gp, Quadric_fit_result& r, double* wD, double* wB) {
+    r = Quadric_fit_result();
     if (m < basis || !(ell > 0)) return false;
     // Tangent frame of the guess.
     Vec3 a = Vec3::Zero();
-    int k = 0;
+    int axis = 0;
     for (int i = 1; i < 3; ++i)
-      if (std::fabs(n0[i]) < std::fabs(n0[k])) k = i;
-    a[k] = 1;
+      if (std::fabs(n0[i]) < std::fabs(n0[axis])) axis = i;
+    a[axis] = 1;
     Vec3 e1 = a - a.dot(n0) * n0;
     e1.normalize();
     const Vec3 e2 = n0.cross(e1);
-    if (m <= max_fixed_rows)
-      return fit_impl(fixed_, p, m, n0, e1, e2, ell, basis, gp, result, wD, wB);
-    return fit_impl(dynamic_, p, m, n0, e1, e2, ell, basis, gp, result, wD, wB);
-  }
 
-private:
-  template <int MaxRows>
-  struct Work {
-    using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, MaxRows, 6>;
-    using Rhs = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, MaxRows, 3>;
-    using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, MaxRows, 1>;
-    Matrix B;
-    Rhs X;
-    Column w;
-    Eigen::ColPivHouseholderQR<Matrix> qr;
-  };
-
-  template <class W>
-  static bool fit_impl(W& work, const Point_3d* const* p, int m, const Vec3& n0, const Vec3& e1, const Vec3& e2,
-                       double ell, int basis, const Geometry_parameters& gp, Quadric_fit_result& r, double* wD,
-                       double* wB) {
     // Interpolating fit: the quadric passes through x_i, the constant term
     // is dropped and only the ring rows are fitted; else the paper's plain
     // least squares over all m points with the basis {1, u, v, ...}.
     const bool interp = gp.interpolate_vertex;
-    const int skip = interp ? 1 : 0;             // basis functions dropped (the constant)
-    const int cols = basis - skip;               // unknowns
-    const int row0 = interp ? 1 : 0;             // first fitted point
+    const int skip = interp ? 1 : 0;  // basis functions dropped (the constant)
+    const int cols = basis - skip;    // unknowns
+    const int row0 = interp ? 1 : 0;  // first fitted point
     const int rows = m - row0;
     if (rows < cols) return false;
-    auto& B = work.B;
-    auto& X = work.X;
-    B.resize(rows, cols);
-    X.resize(rows, 3);
+    qr_.resize(rows, cols);
+    X_.resize(3 * static_cast<std::size_t>(rows));
     const Vec3 x0 = to_vec(*p[0]);
     const double inv = 1.0 / ell;
     for (int k = row0; k < m; ++k) {
       const Vec3 d = (to_vec(*p[k]) - x0) * inv;
       const double u = d.dot(e1), v = d.dot(e2);
       const double all[6] = {1, u, v, 0.5 * u * u, u * v, 0.5 * v * v};
-      for (int j = 0; j < cols; ++j) B(k - row0, j) = all[j + skip];
-      X.row(k - row0) = d.transpose();
+      for (int j = 0; j < cols; ++j) qr_.at(k - row0, j) = all[j + skip];
+      for (int c = 0; c < 3; ++c) X_[static_cast<std::size_t>(c * rows + k - row0)] = d[c];
     }
 
-    // c.row(l) = coefficient of basis function l (c.row(0) = 0 when interpolating).
+    // c.row(l) = coefficient of basis function l (0 for the constant when interpolating).
     Eigen::Matrix<double, 6, 3> c = Eigen::Matrix<double, 6, 3>::Zero();
     const bool use_qr = gp.fit_method == Quadric_fit_method::qr;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> M(cols, cols);
     Eigen::LDLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> ldlt;
     if (use_qr) {
-      work.qr.setThreshold(gp.rank_tolerance);
-      work.qr.compute(B);
-      r.rank = static_cast<int>(work.qr.rank()) + skip;
+      r.rank = qr_.compute(gp.rank_tolerance) + skip;
       if (r.rank < basis) return false;
-      c.middleRows(skip, cols) = work.qr.solve(X);
+      double sol[6];
+      for (int k = 0; k < 3; ++k) {
+        qr_.solve(&X_[static_cast<std::size_t>(k * rows)], sol);
+        for (int j = 0; j < cols; ++j) c(j + skip, k) = sol[j];
+      }
     } else {
-      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> M = B.transpose() * B;
+      for (int i = 0; i < cols; ++i)
+        for (int j = 0; j <= i; ++j) {
+          double sum = 0;
+          for (int k = 0; k < rows; ++k) sum += qr_.at(k, i) * qr_.at(k, j);
+          M(i, j) = M(j, i) = sum;
+        }
       ldlt.compute(M);
       const auto D = ldlt.vectorD();
       const double dmax = D.cwiseAbs().maxCoeff();
@@ -129,7 +215,14 @@ private:
       for (int i = 0; i < cols; ++i) rank += D[i] > gp.rank_tolerance * gp.rank_tolerance * dmax;
       r.rank = rank + skip;
       if (r.rank < basis || ldlt.info() != Eigen::Success) return false;
-      c.middleRows(skip, cols) = ldlt.solve(B.transpose() * X);
+      Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 6, 3> BtX(cols, 3);
+      for (int i = 0; i < cols; ++i)
+        for (int k = 0; k < 3; ++k) {
+          double sum = 0;
+          for (int j = 0; j < rows; ++j) sum += qr_.at(j, i) * X_[static_cast<std::size_t>(k * rows + j)];
+          BtX(i, k) = sum;
+        }
+      c.middleRows(skip, cols) = ldlt.solve(BtX);
     }
 
     const Vec3 xu = c.row(1).transpose(), xv = c.row(2).transpose();
@@ -183,32 +276,33 @@ private:
     r.K = r.gauss_vector.dot(n);
     r.kind = Fit_kind::first_ring;
 
-    // Weights of the fitted rows: w = (B^+)^T g. With B P = Q R:
-    // (B^+)^T = Q1 R^-T P^T; with the normal equations: w = B M^-1 g. When
-    // interpolating, the vertex's own weight is minus the sum of the others
-    // (the Laplacian of a constant vanishes).
-    // Physical units: w^D ~ 1/length^2 (g^D is dimensionless in its second
-    // derivative terms), w^B ~ 1/length^3 (b carries one more 1/length).
+    // Weights of the fitted rows: w = (B^+)^T g (QR: Q R^-T P^T g; normal
+    // equations: B M^-1 g). Physical units: w^D ~ 1/length^2, w^B ~
+    // 1/length^3 (b carries one more 1/length). When interpolating, the
+    // vertex's own weight is minus the sum of the others (the Laplacian of a
+    // constant vanishes).
     for (int which = 0; which < 2; ++which) {
       double* out = which == 0 ? wD : wB;
-      const double s2 = which == 0 ? inv * inv : inv * inv * inv;
       if (!out) continue;
-      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> gvec(cols);
-      for (int j = 0; j < cols; ++j) gvec[j] = which == 0 ? gD[j + skip] : gB[j + skip];
-      auto& w = work.w;
+      const double scale = which == 0 ? inv * inv : inv * inv * inv;
+      double g[6];
+      for (int j = 0; j < cols; ++j) g[j] = which == 0 ? gD[j + skip] : gB[j + skip];
+      w_.assign(static_cast<std::size_t>(rows), 0.0);
       if (use_qr) {
-        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y = work.qr.colsPermutation().transpose() * gvec;
-        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> z =
-            work.qr.matrixQR().topLeftCorner(cols, cols).template triangularView<Eigen::Upper>().transpose().solve(y);
-        w.setZero(rows);
-        w.head(cols) = z;
-        w = work.qr.householderQ() * w;
+        qr_.weights(g, w_.data());
       } else {
-        w = B * ldlt.solve(gvec);
+        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> gv(cols);
+        for (int j = 0; j < cols; ++j) gv[j] = g[j];
+        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y = ldlt.solve(gv);
+        for (int k = 0; k < rows; ++k) {
+          double sum = 0;
+          for (int j = 0; j < cols; ++j) sum += qr_.at(k, j) * y[j];
+          w_[static_cast<std::size_t>(k)] = sum;
+        }
       }
       double sum = 0;
       for (int k = 0; k < rows; ++k) {
-        out[k + row0] = w[k] * s2;
+        out[k + row0] = w_[static_cast<std::size_t>(k)] * scale;
         sum += out[k + row0];
       }
       if (interp) out[0] = -sum;
@@ -216,8 +310,9 @@ private:
     return true;
   }
 
-  Work<max_fixed_rows> fixed_;
-  Work<Eigen::Dynamic> dynamic_;
+private:
+  Small_qr qr_;
+  std::vector<double> X_, w_;
 };
 
 } // namespace internal

@@ -44,6 +44,8 @@ public:
   void record_history();
   /// True when a step produced a non-finite position (then `restore()`).
   bool failed() const { return failed_; }
+  /// The first vertex whose move diverged (-1 if none).
+  Index failed_vertex() const { return failed_vertex_; }
   /// Puts every point (and the hex mesh's) back where `prepare()` found them.
   void restore();
   /// Sets max_displacement in the report.
@@ -61,6 +63,7 @@ private:
   /// The fit at slot s (patch-local ring, 2-ring fallback, planar fallback).
   void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out);
   Point_3d area_normal(Index v, int patch) const;
+  void slot_frame(std::size_t slot, Point_3d& normal, double& ell) const;
   Point_3d volume_gradient(Index v, int patch) const;
   void patch_regularization(const Regularization_parameters& p);
   void curve_regularization(const Regularization_parameters& p);
@@ -69,6 +72,7 @@ private:
   Hex_mesh_data* hex_;
   Fairing_report& report_;
   bool failed_ = false;
+  Index failed_vertex_ = -1;
   std::vector<Point_3d> start_points_, start_hex_points_;
 
   // vertex -> quads (all patches)
