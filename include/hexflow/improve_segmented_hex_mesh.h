@@ -1,0 +1,85 @@
+#ifndef HEXFLOW_IMPROVE_SEGMENTED_HEX_MESH_H
+#define HEXFLOW_IMPROVE_SEGMENTED_HEX_MESH_H
+
+/// \file improve_segmented_hex_mesh.h
+/// The whole method of the paper in one call: decompose, pillow, fair curves
+/// and surfaces, untangle, optimise, lift bad corners, measure. Each stage can
+/// be switched off; the report lists each stage's status, time and the
+/// statistics before and after it.
+
+#include <hexflow/boundary_decomposition.h>
+#include <hexflow/fairing_parameters.h>
+#include <hexflow/optimization_parameters.h>
+#include <hexflow/pillow.h>
+#include <hexflow/statistics.h>
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace hexflow {
+
+class Segmented_hex_mesh;
+
+/// Parameters of `improve_segmented_hex_mesh()`; every default is written
+/// here or in the stage's own parameter struct.
+struct Improve_parameters {
+  Decomposition_options decomposition;   ///< how the boundary is split (defaults)
+  bool pillow = true;                    ///< stage 1: pillowing (Algorithm 1). Default: on
+  Pillow_parameters pillowing;           ///< its parameters (components with doublets)
+  bool fair_curves = true;               ///< stage 2: curve diffusion + regularization. Default: on
+  bool fair_surfaces = true;             ///< stage 3: surface flow (SDF) + regularization. Default: on
+  Improve_surface_parameters fairing;    ///< their parameters (400 steps, regularize every 100)
+  bool untangle = true;                  ///< stage 4: local max-min LP. Default: on
+  bool optimize = true;                  ///< stage 5: global energy (20). Default: on
+  bool threshold = true;                 ///< stage 6: lift corners below the target. Default: on
+  Hex_optimization_parameters optimization;  ///< parameters of stages 4-6
+  /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
+  double target_scaled_jacobian = 0.2;
+  /// Called at the start of each stage with its name (for progress display). Default: none.
+  std::function<void(const std::string&)> on_stage;
+};
+
+/// One stage of the pipeline.
+struct Stage_report {
+  std::string name;
+  Status status = Status::success;
+  bool ran = false;
+  std::string message;
+  double seconds = 0;
+  double min_scaled_jacobian_after = 0;  ///< hex corners
+  std::size_t negative_corners_after = 0;
+  std::size_t hexes_after = 0;
+};
+
+/// What `improve_segmented_hex_mesh()` did.
+struct Improve_report {
+  Status status = Status::success;  ///< success, target_not_reached, invalid_input, solver_failed
+  std::string message;
+  std::vector<Stage_report> stages;
+  Mesh_statistics before, after;
+  /// Guarantees checked before the mesh is handed back.
+  bool same_materials = true, same_components = true, conforming = true;
+  bool no_more_negative_corners = true;
+  std::map<int, double> volume_change;     ///< relative, per material
+  double max_volume_change = 0;
+  double max_boundary_move = 0;            ///< in mean edge lengths of the input
+  double mean_boundary_move = 0;
+  double seconds = 0;
+  bool ok() const { return status == Status::success; }
+};
+
+/// Improves `mesh` in place. The guarantees (same materials, same number of
+/// connected components per material, conforming, never more negative
+/// corners than the input) are checked before the mesh is changed: if one
+/// fails, the mesh is left as it was and the status is `solver_failed`. If
+/// the quality target is not reached the status is `target_not_reached` and
+/// the best mesh found is kept. `boundary` receives the decomposition of the
+/// result.
+Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_data& boundary,
+                                          const Improve_parameters& parameters = Improve_parameters());
+
+} // namespace hexflow
+
+#endif

@@ -1,0 +1,287 @@
+// hexflow improve IN -o OUT, and hexflow demo [DIR]: the whole pipeline.
+
+#include "cli.h"
+
+#include <hexflow/IO/write_hex_mesh.h>
+#include <hexflow/generators.h>
+#include <hexflow/improve_segmented_hex_mesh.h>
+#include <hexflow/internal/json_writer.h>
+#include <hexflow/quality.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <unistd.h>
+
+namespace hexflow {
+namespace cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Stage names on stderr, with the time since the start, when stderr is a
+/// terminal and --quiet is not given.
+struct Progress {
+  bool on;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  explicit Progress(bool enabled) : on(enabled && ::isatty(2)) {}
+  void operator()(const std::string& stage) const {
+    if (!on) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "\r[%7.1f s] %-24s", s, stage.c_str());
+    std::fflush(stderr);
+  }
+  void done() const { if (on) std::fprintf(stderr, "\r%50s\r", ""); }
+};
+
+Surface_flow parse_flow(const std::string& s) {
+  if (s == "sdf") return Surface_flow::sdf;
+  if (s == "mcf") return Surface_flow::mcf;
+  if (s == "amcf") return Surface_flow::amcf;
+  if (s == "wf") return Surface_flow::wf;
+  throw Usage_error("--flow must be sdf, mcf, amcf or wf");
+}
+
+const std::vector<std::string>& improve_valued() {
+  static std::vector<std::string> v = [] {
+    std::vector<std::string> o = load_valued_options();
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--plot"}) o.push_back(x);
+    return o;
+  }();
+  return v;
+}
+const std::vector<std::string>& improve_flags() {
+  static std::vector<std::string> v = [] {
+    std::vector<std::string> o = load_flag_options();
+    for (const char* x : {"--no-pillow", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
+                          "--no-threshold", "--quiet", "--binary"})
+      o.push_back(x);
+    return o;
+  }();
+  return v;
+}
+
+Improve_parameters parameters_from(const Arguments& args) {
+  Improve_parameters p;
+  p.decomposition.split_box_sides = !args.has("--no-box-sides");
+  p.decomposition.feature_angle = args.number("--feature-angle", 0);
+  p.pillowing.decomposition = p.decomposition;
+  p.pillow = !args.has("--no-pillow");
+  p.fair_curves = !args.has("--no-fair-curves");
+  p.fair_surfaces = !args.has("--no-fair-surfaces");
+  p.untangle = !args.has("--no-untangle");
+  p.optimize = !args.has("--no-optimize");
+  p.threshold = !args.has("--no-threshold");
+  if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
+  p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
+  if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
+  p.target_scaled_jacobian = args.number("--target-sj", p.target_scaled_jacobian);
+  if (!(p.target_scaled_jacobian > -1 && p.target_scaled_jacobian < 1)) throw Usage_error("--target-sj must be in (-1, 1)");
+  return p;
+}
+
+void json_stats(internal::Json_writer& j, const Mesh_statistics& s) {
+  j.begin_object();
+  j.member("vertices", s.vertices);
+  j.member("hexes", s.hexes);
+  j.member("hex_min_scaled_jacobian", s.hex.min);
+  j.member("hex_negative_corners", s.hex.negative);
+  j.key("hex_bins").begin_array();
+  j.value(s.hex.bins.negative);
+  for (std::size_t c : s.hex.bins.counts) j.value(c);
+  j.end_array();
+  j.member("condition_max", s.hex.condition_max);
+  j.member("quad_min_scaled_jacobian", s.quad.min);
+  j.member("quad_negative_corners", s.quad.negative);
+  j.member("boundary_quads", s.boundary_quads);
+  j.end_object();
+}
+
+std::string report_json(const std::string& input, const Improve_report& r) {
+  internal::Json_writer j;
+  j.begin_object();
+  j.member("input", input);
+  j.member("status", to_string(r.status));
+  j.member("message", r.message);
+  j.member("seconds", r.seconds);
+  j.key("stages").begin_array();
+  for (const Stage_report& s : r.stages) {
+    j.begin_object();
+    j.member("name", s.name);
+    j.member("ran", s.ran);
+    j.member("status", to_string(s.status));
+    j.member("message", s.message);
+    j.member("seconds", s.seconds);
+    j.member("hexes", s.hexes_after);
+    j.member("min_scaled_jacobian", s.min_scaled_jacobian_after);
+    j.member("negative_corners", s.negative_corners_after);
+    j.end_object();
+  }
+  j.end_array();
+  j.key("before");
+  json_stats(j, r.before);
+  j.key("after");
+  json_stats(j, r.after);
+  j.key("guarantees").begin_object();
+  j.member("same_materials", r.same_materials);
+  j.member("same_components", r.same_components);
+  j.member("conforming", r.conforming);
+  j.member("no_more_negative_corners", r.no_more_negative_corners);
+  j.member("max_volume_change", r.max_volume_change);
+  j.member("max_boundary_move_h", r.max_boundary_move);
+  j.member("mean_boundary_move_h", r.mean_boundary_move);
+  j.end_object();
+  j.end_object();
+  return j.str();
+}
+
+/// The paper's Table 3 layout, one row before and one after.
+std::string comparison(const Improve_report& r) {
+  std::ostringstream o;
+  o << std::fixed;
+  o << "                     vertices    hexes    worst     best  negative   0.0-0.2   0.2-0.6   0.6-1.0  cond max\n";
+  auto row = [&](const char* name, const Mesh_statistics& s) {
+    o << std::left << std::setw(18) << name << std::right << std::setw(11) << s.vertices << std::setw(9) << s.hexes
+      << std::setprecision(4) << std::setw(9) << s.hex.min << std::setw(9) << s.hex.max << std::setw(10)
+      << s.hex.bins.negative;
+    for (std::size_t c : s.hex.bins.counts) o << std::setw(10) << c;
+    o << std::setprecision(1) << std::setw(10) << s.hex.condition_max << "\n";
+  };
+  row("original", r.before);
+  row("improved", r.after);
+  o << std::setprecision(4) << "boundary quads: worst corner " << r.before.quad.min << " -> " << r.after.quad.min
+    << ", negative " << r.before.quad.negative << " -> " << r.after.quad.negative << "\n";
+  o << "stages:";
+  for (const Stage_report& s : r.stages)
+    if (s.ran) o << " " << s.name << " " << std::setprecision(1) << s.seconds << " s;";
+  o << "\nmaterials " << (r.same_materials ? "kept" : "CHANGED") << ", components " << (r.same_components ? "kept" : "CHANGED")
+    << ", largest volume change " << std::setprecision(3) << 100 * r.max_volume_change << " %, boundary moved max "
+    << r.max_boundary_move << " h, mean " << r.mean_boundary_move << " h\n";
+  o << "status: " << to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")") << "\n";
+  return o.str();
+}
+
+/// SVG histogram of the corner scaled Jacobians before and after.
+void write_histogram_svg(const std::string& path, const Hex_mesh_data& before, const Hex_mesh_data& after) {
+  const int bins = 40;
+  auto histogram = [&](const Hex_mesh_data& d) {
+    std::vector<double> h(bins, 0);
+    double n = 0;
+    for (const Hex_corners& c : hex_corner_metrics(d))
+      for (double s : c.scaled_jacobian) {
+        const int b = std::min(bins - 1, std::max(0, static_cast<int>((s + 1) / 2 * bins)));
+        h[static_cast<std::size_t>(b)] += 1;
+        n += 1;
+      }
+    for (double& x : h) x = n > 0 ? x / n : 0;
+    return h;
+  };
+  const auto h0 = histogram(before), h1 = histogram(after);
+  double top = 1e-9;
+  for (double x : h0) top = std::max(top, x);
+  for (double x : h1) top = std::max(top, x);
+  const double W = 640, H = 320, L = 50, B = 40, w = (W - L - 10) / bins;
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' font-size='12'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n";
+  for (int b = 0; b < bins; ++b) {
+    const double x = L + b * w;
+    const double y0 = (H - B) * (1 - h0[static_cast<std::size_t>(b)] / top), y1 = (H - B) * (1 - h1[static_cast<std::size_t>(b)] / top);
+    s << "<rect x='" << x << "' y='" << y0 << "' width='" << w * 0.45 << "' height='" << (H - B - y0)
+      << "' fill='#d62728'/>\n<rect x='" << x + w * 0.5 << "' y='" << y1 << "' width='" << w * 0.45 << "' height='"
+      << (H - B - y1) << "' fill='#1f77b4'/>\n";
+  }
+  for (double t : {-1.0, -0.5, 0.0, 0.5, 1.0})
+    s << "<text x='" << L + (t + 1) / 2 * bins * w - 8 << "' y='" << H - B + 16 << "'>" << t << "</text>\n";
+  s << "<text x='" << L << "' y='" << H - 5 << "'>corner scaled Jacobian (fraction of corners per bin; red: original, blue: improved)</text>\n</svg>\n";
+  std::ofstream out(path);
+  out << s.str();
+  if (!out) throw Bad_input("cannot write " + path);
+}
+
+int run_pipeline(std::unique_ptr<Loaded_mesh> m, const Arguments& args, const std::string& out_mesh,
+                 const std::string& report_path, const std::string& plot_dir) {
+  Improve_parameters p = parameters_from(args);
+  Progress progress(!args.has("--quiet"));
+  p.on_stage = [&](const std::string& s) { progress(s); };
+  const Hex_mesh_data before = m->data;
+  const Improve_report r = improve_segmented_hex_mesh(m->mesh, m->boundary, p);
+  progress.done();
+  std::cout << m->name << "\n" << comparison(r);
+  if (r.status == Status::invalid_input || r.status == Status::solver_failed) throw Bad_input(r.message);
+  const Hex_mesh_data after = to_hex_mesh_data(m->mesh);
+  IO_options io;
+  io.binary = args.has("--binary");
+  if (args.has("--material-array")) io.material_array = args.value("--material-array");
+  const IO_report w = write_hex_mesh(out_mesh, after, io);
+  if (!w.ok()) throw Bad_input(w.message);
+  std::cout << "-> " << out_mesh << "\n";
+  if (!report_path.empty()) {
+    std::ofstream o(report_path);
+    o << report_json(m->name, r) << "\n";
+    if (!o) throw Bad_input("cannot write " + report_path);
+  }
+  if (!plot_dir.empty()) {
+    fs::create_directories(plot_dir);
+    write_histogram_svg((fs::path(plot_dir) / "scaled_jacobian_histogram.svg").string(), before, after);
+  }
+  return r.status == Status::success ? exit_ok : exit_target_missed;
+}
+
+int run_improve(int argc, char** argv) {
+  Arguments args(argc, argv, 2, improve_valued(), improve_flags());
+  if (args.positional().size() != 1) throw Usage_error("improve takes one mesh file");
+  if (!args.has("-o")) throw Usage_error("improve needs an output file: -o OUT");
+  auto m = load_mesh(args.positional()[0], args);
+  for (const auto& w : m->warnings) std::cerr << "warning: " << w << "\n";
+  return run_pipeline(std::move(m), args, args.value("-o"), args.value("--report"), args.value("--plot"));
+}
+
+int run_demo(int argc, char** argv) {
+  Arguments args(argc, argv, 2, improve_valued(), improve_flags());
+  if (args.positional().size() > 1) throw Usage_error("demo takes at most one folder");
+  const fs::path dir = args.positional().empty() ? fs::path("hexflow-demo") : fs::path(args.positional()[0]);
+  fs::create_directories(dir);
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data input = make_voronoi_polycrystal(31, 52, 1, &seeds);
+  snap_to_voronoi_interfaces(input, seeds, 0.05, 2, 0.75);
+  const IO_report w = write_hex_mesh((dir / "input.vtk").string(), input);
+  if (!w.ok()) throw Bad_input(w.message);
+  {
+    internal::Json_writer j;  // the true grain boundaries, for hexeval.py truth
+    j.begin_object();
+    j.member("kind", "voronoi");
+    j.key("seeds").begin_array();
+    for (const Point_3d& s : seeds) { j.begin_array(); for (double c : s) j.value(c); j.end_array(); }
+    j.end_array();
+    j.end_object();
+    std::ofstream t(dir / "truth.json");
+    t << j.str() << "\n";
+  }
+  std::cout << "demo: a 52-grain Voronoi polycrystal on a 31^3 grid, interface vertices snapped onto the true grain\n"
+               "boundaries with noise 0.05 (like the paper's octree meshes) -> "
+            << (dir / "input.vtk").string() << "\n";
+  auto m = load_arrays(std::move(input), (dir / "input.vtk").string(), args);
+  return run_pipeline(std::move(m), args, (dir / "output.vtk").string(), (dir / "report.json").string(),
+                      (dir / "plots").string());
+}
+
+const Register improve_registered({"improve", run_improve,
+    "  improve MESH -o OUT               the whole method: pillow, fair curves and surfaces (SDF), untangle,\n"
+    "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
+    "                                   [--steps 400] [--no-pillow] [--no-fair-curves] [--no-fair-surfaces]\n"
+    "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
+    "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached\n",
+    40});
+const Register demo_registered({"demo", run_demo,
+    "  demo [DIR]                        the embedded default: a 52-grain snapped polycrystal (31^3) through\n"
+    "                                   the pipeline; input, output, report and plots in DIR (hexflow-demo)\n",
+    5});
+
+} // namespace
+} // namespace cli
+} // namespace hexflow

@@ -1,0 +1,275 @@
+// The whole pipeline: pillow -> fair curves and surfaces -> untangle ->
+// optimise -> threshold pass, with the guarantees checked before the result
+// replaces the input.
+
+#include <hexflow/Quad_surface.h>
+#include <hexflow/Segmented_hex_mesh.h>
+#include <hexflow/improve_segmented_hex_mesh.h>
+#include <hexflow/improve_surface.h>
+#include <hexflow/internal/lcc_hex_darts.h>
+#include <hexflow/optimize_hex_mesh.h>
+#include <hexflow/quality.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <set>
+
+namespace hexflow {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// Connected components (through shared faces) of each material, from the map.
+std::map<int, int> components_per_material(const Segmented_hex_mesh& mesh) {
+  const Lcc& lcc = mesh.lcc();
+  const std::size_t n = mesh.number_of_hexes();
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) { parent[i] = parent[parent[i]]; i = parent[i]; }
+    return i;
+  };
+  for (std::size_t h = 0; h < n; ++h) {
+    Dart_const_handle d1 = mesh.hex_dart(static_cast<Index>(h));
+    const auto darts = internal::hex_darts(lcc, d1);
+    const std::size_t a = static_cast<std::size_t>(mesh.hex_id(d1));
+    for (int f = 0; f < 6; ++f) {
+      Dart_const_handle d = darts[4 * f];
+      if (lcc.is_free<3>(d)) continue;
+      Dart_const_handle o = lcc.beta<3>(d);
+      if (mesh.material(o) != mesh.material(d1)) continue;
+      const std::size_t ra = find(a), rb = find(static_cast<std::size_t>(mesh.hex_id(o)));
+      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+  }
+  std::map<int, std::set<std::size_t>> roots;
+  for (std::size_t h = 0; h < n; ++h) roots[mesh.material(mesh.hex_dart(static_cast<Index>(h)))].insert(find(static_cast<std::size_t>(mesh.hex_id(mesh.hex_dart(static_cast<Index>(h))))));
+  std::map<int, int> out;
+  for (const auto& [m, r] : roots) out[m] = static_cast<int>(r.size());
+  return out;
+}
+
+void measure(const Hex_mesh_data& d, Stage_report& s) {
+  double mn = 1;
+  std::size_t neg = 0;
+  for (const Hex_corners& c : hex_corner_metrics(d)) {
+    for (int k = 0; k < 8; ++k) {
+      mn = std::min(mn, c.scaled_jacobian[k]);
+      neg += c.jacobian[k] < 0;
+    }
+  }
+  s.min_scaled_jacobian_after = mn;
+  s.negative_corners_after = neg;
+  s.hexes_after = d.hexes.size();
+}
+
+std::map<int, double> volumes(const Hex_mesh_data& d) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
+  return v;
+}
+
+} // namespace
+
+Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_data& boundary,
+                                          const Improve_parameters& par) {
+  const auto t0 = Clock::now();
+  Improve_report report;
+  auto finish = [&]() {
+    report.seconds = since(t0);
+    return report;
+  };
+  auto stage = [&](const std::string& name) -> Stage_report& {
+    if (par.on_stage) par.on_stage(name);
+    report.stages.push_back(Stage_report());
+    report.stages.back().name = name;
+    return report.stages.back();
+  };
+  if (!(par.target_scaled_jacobian > -1 && par.target_scaled_jacobian < 1)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: the target scaled Jacobian must be in (-1, 1)";
+    return finish();
+  }
+  // Input: decomposition and statistics.
+  Boundary_data b0;
+  {
+    Stage_report& s = stage("decompose");
+    const auto ts = Clock::now();
+    const Decomposition_report dr = decompose_boundary(mesh, b0, par.decomposition);
+    s.ran = true;
+    s.seconds = since(ts);
+    if (!dr.ok()) {
+      s.status = report.status = Status::invalid_input;
+      s.message = report.message = dr.message;
+      return finish();
+    }
+  }
+  const Hex_mesh_data input = to_hex_mesh_data(mesh);
+  report.before = compute_statistics(input, b0);
+  const std::map<int, int> components_before = components_per_material(mesh);
+  report.stages.back().min_scaled_jacobian_after = report.before.hex.min;
+  report.stages.back().negative_corners_after = report.before.hex.negative;
+  report.stages.back().hexes_after = input.hexes.size();
+
+  // Work on a copy: the input is replaced only when every guarantee holds.
+  Segmented_hex_mesh work;
+  if (!build_segmented_hex_mesh(input, work).ok()) {
+    report.status = Status::invalid_input;
+    report.message = "improve: the mesh could not be rebuilt from its own arrays";
+    return finish();
+  }
+  Boundary_data bw = b0;
+  {
+    Stage_report& s = stage("pillow");
+    if (par.pillow) {
+      const auto ts = Clock::now();
+      const Pillow_report pr = pillow(work, bw, par.pillowing);
+      s.ran = true;
+      s.seconds = since(ts);
+      s.status = pr.status;
+      s.message = std::to_string(pr.hex_doublets_before) + " -> " + std::to_string(pr.hex_doublets_after) +
+                  " hexes with 2+ faces on one patch, " + std::to_string(pr.new_hexes) + " hexes inserted";
+      if (!pr.ok()) {
+        report.status = pr.status;
+        report.message = "pillow: " + pr.message;
+        return finish();
+      }
+    }
+  }
+  Hex_mesh_data data = to_hex_mesh_data(work);
+  measure(data, report.stages.back());
+
+  {
+    Stage_report& s = stage("fair boundary");
+    if (par.fair_curves || par.fair_surfaces) {
+      const auto ts = Clock::now();
+      Quad_surface surface;
+      const Surface_build_report sb = make_quad_surface(data, bw, surface);
+      if (!sb.ok()) {
+        s.status = report.status = Status::solver_failed;
+        s.message = report.message = "fair boundary: " + sb.message;
+        return finish();
+      }
+      Improve_surface_parameters f = par.fairing;
+      f.fair_curves = par.fair_curves;
+      if (!par.fair_surfaces) f.smoothing.steps = 0;
+      const Fairing_report fr = improve_surface(surface, data, f);
+      s.ran = true;
+      s.seconds = since(ts);
+      s.status = fr.status;
+      s.message = fr.message.empty() ? std::to_string(fr.flow_steps) + " flow steps, " +
+                                           std::to_string(fr.refused_moves) + " moves refused"
+                                     : fr.message;
+      if (fr.status == Status::invalid_input || fr.status == Status::solver_failed) {
+        report.status = Status::solver_failed;
+        report.message = "fair boundary: " + fr.message;
+        return finish();
+      }
+    }
+    measure(data, s);
+  }
+
+  {
+    Stage_report& s = stage("optimize interior");
+    if (par.untangle || par.optimize || par.threshold) {
+      const auto ts = Clock::now();
+      Hex_optimization_parameters o = par.optimization;
+      o.untangle = par.untangle;
+      o.optimize = par.optimize;
+      o.threshold = par.threshold;
+      o.target = par.target_scaled_jacobian;
+      const Hex_optimization_report orp = optimize_hex_mesh(data, bw, o);
+      s.ran = true;
+      s.seconds = since(ts);
+      s.status = orp.status;
+      s.message = orp.message;
+      if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
+        report.status = Status::solver_failed;
+        report.message = "optimize interior: " + orp.message;
+        return finish();
+      }
+    }
+    measure(data, s);
+  }
+
+  // Guarantees, before anything is handed back.
+  Stage_report& check = stage("check");
+  const auto tc = Clock::now();
+  Segmented_hex_mesh result;
+  const Build_report rb = build_segmented_hex_mesh(data, result);
+  report.conforming = rb.ok();
+  Boundary_data br;
+  if (report.conforming) {
+    const Decomposition_report dr = decompose_boundary(result, br, par.decomposition);
+    report.conforming = dr.ok();
+  }
+  if (!report.conforming) {
+    check.status = report.status = Status::solver_failed;
+    check.message = report.message = "the improved mesh is not valid (" + rb.message + "); the input is kept";
+    return finish();
+  }
+  report.after = compute_statistics(data, br);
+  report.same_materials = report.after.materials == report.before.materials;
+  report.same_components = components_per_material(result) == components_before;
+  report.no_more_negative_corners = report.after.hex.negative <= report.before.hex.negative;
+  const auto v0 = volumes(input), v1 = volumes(data);
+  for (const auto& [m, v] : v0) {
+    const double c = (v1.count(m) ? v1.at(m) - v : -v) / std::max(std::abs(v), 1e-300);
+    report.volume_change[m] = c;
+    report.max_volume_change = std::max(report.max_volume_change, std::abs(c));
+  }
+  // Boundary vertices: how far they moved, in mean input edge lengths.
+  {
+    double len = 0;
+    std::size_t n = 0;
+    for (const Hex& h : input.hexes)
+      for (int c : {1, 3, 4}) {
+        const Point_3d& a = input.points[static_cast<std::size_t>(h[0])];
+        const Point_3d& b = input.points[static_cast<std::size_t>(h[c])];
+        len += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+        ++n;
+      }
+    const double h = n ? len / static_cast<double>(n) : 1;
+    double sum = 0;
+    std::size_t count = 0;
+    for (std::size_t v = 0; v < input.points.size() && v < b0.vertex_class.size(); ++v) {
+      if (b0.vertex_class[v] == Vertex_class::interior) continue;
+      const Point_3d& a = input.points[v];
+      const Point_3d& b = data.points[v];  // pillowing keeps the ids of the input vertices
+      const double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])) / h;
+      report.max_boundary_move = std::max(report.max_boundary_move, d);
+      sum += d;
+      ++count;
+    }
+    report.mean_boundary_move = count ? sum / static_cast<double>(count) : 0;
+  }
+  check.ran = true;
+  check.seconds = since(tc);
+  measure(data, check);
+  if (!report.same_materials || !report.same_components || !report.no_more_negative_corners) {
+    check.status = report.status = Status::solver_failed;
+    report.message = std::string("a guarantee failed (") + (!report.same_materials ? "materials " : "") +
+                     (!report.same_components ? "components " : "") +
+                     (!report.no_more_negative_corners ? "more negative corners than the input " : "") +
+                     "); the input is kept";
+    check.message = report.message;
+    return finish();
+  }
+  mesh.swap(result);
+  boundary = std::move(br);
+  const bool reached = report.after.hex.min >= par.target_scaled_jacobian && report.after.hex.negative == 0 &&
+                       report.after.quad.negative == 0;
+  if (!reached) {
+    report.status = Status::target_not_reached;
+    report.message = "target not reached: worst hex corner " + std::to_string(report.after.hex.min) + " (target " +
+                     std::to_string(par.target_scaled_jacobian) + "), " + std::to_string(report.after.hex.negative) +
+                     " negative hex corners, " + std::to_string(report.after.quad.negative) + " negative quad corners";
+  }
+  return finish();
+}
+
+} // namespace hexflow
