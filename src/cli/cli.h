@@ -8,6 +8,7 @@
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/boundary_decomposition.h>
 
+#include <iosfwd>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -80,6 +81,19 @@ std::vector<Command>& commands();
 struct Register {
   explicit Register(const Command& c) { commands().push_back(c); }
 };
+
+/// Multi-value options: "--dims 4 5 3" or "--dims 4,5,3"; values are taken
+/// while they are numbers (and, for the comma form, split).
+struct Multi {
+  std::map<std::string, std::vector<double>> values;
+};
+/// Removes the multi-value options (--dims, --voxel-size, --origin, --remove)
+/// from argv into `m`; the rest goes through `Arguments`.
+std::vector<char*> extract_multi(int argc, char** argv, Multi& m);
+/// Reads a segmentation (options --dims, --dtype, --array) and meshes it
+/// (--voxel-size, --origin, --remove, --downsample); `log` gets a summary line.
+Hex_mesh_data segmentation_to_mesh_data(const std::string& file, const Multi& m, const Arguments& args,
+                                        std::ostream* log);
 
 } // namespace cli
 } // namespace hexflow

@@ -2,6 +2,7 @@
 
 #include "cli.h"
 
+#include <hexflow/IO/read_segmentation.h>
 #include <hexflow/IO/write_hex_mesh.h>
 #include <hexflow/generators.h>
 #include <hexflow/improve_segmented_hex_mesh.h>
@@ -49,7 +50,8 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--plot"}) o.push_back(x);
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--plot", "--downsample", "--dtype", "--array"})
+      o.push_back(x);
     return o;
   }();
   return v;
@@ -233,10 +235,15 @@ int run_pipeline(std::unique_ptr<Loaded_mesh> m, const Arguments& args, const st
 }
 
 int run_improve(int argc, char** argv) {
-  Arguments args(argc, argv, 2, improve_valued(), improve_flags());
-  if (args.positional().size() != 1) throw Usage_error("improve takes one mesh file");
+  Multi multi;
+  std::vector<char*> rest = extract_multi(argc, argv, multi);
+  Arguments args(static_cast<int>(rest.size()), rest.data(), 2, improve_valued(), improve_flags());
+  if (args.positional().size() != 1) throw Usage_error("improve takes one mesh or segmentation file");
   if (!args.has("-o")) throw Usage_error("improve needs an output file: -o OUT");
-  auto m = load_mesh(args.positional()[0], args);
+  const std::string in = args.positional()[0];
+  // A segmentation is meshed first (one hex per voxel), then improved.
+  auto m = is_segmentation_file(in) ? load_arrays(segmentation_to_mesh_data(in, multi, args, &std::cout), in, args)
+                                    : load_mesh(in, args);
   for (const auto& w : m->warnings) std::cerr << "warning: " << w << "\n";
   return run_pipeline(std::move(m), args, args.value("-o"), args.value("--report"), args.value("--plot"));
 }
@@ -275,7 +282,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-fair-curves] [--no-fair-surfaces]\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
-    "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached\n",
+    "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
+    "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});
 const Register demo_registered({"demo", run_demo,
     "  demo [DIR]                        the embedded default: a 52-grain snapped polycrystal (31^3) through\n"

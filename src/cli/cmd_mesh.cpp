@@ -22,11 +22,7 @@ bool is_number(const std::string& s) {
   return end && *end == '\0';
 }
 
-/// Multi-value options: "--dims 4 5 3" or "--dims 4,5,3"; values are taken
-/// while they are numbers (and, for the comma form, split).
-struct Multi {
-  std::map<std::string, std::vector<double>> values;
-};
+} // namespace
 
 /// Removes the multi-value options from argv (kept in `m`), so that the rest
 /// goes through the one-value `Arguments`.
@@ -113,6 +109,8 @@ Hex_mesh_data segmentation_to_mesh_data(const std::string& file, const Multi& m,
   }
   return mesh;
 }
+
+namespace {
 
 int run_mesh(int argc, char** argv) {
   Multi m;
