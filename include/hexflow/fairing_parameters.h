@@ -127,7 +127,7 @@ struct Regularization_parameters {
 
 /// One of the four surface flows, explicit Euler (`smooth_surface_patches.h`).
 struct Surface_smoothing_parameters {
-  /// The flow. Default: sdf (the paper's choice, Sec. 5.1).
+  /// The flow (SDF is the paper's choice, Sec. 5.1). Default: sdf.
   Surface_flow flow = Surface_flow::sdf;
   /// Explicit Euler steps. Default: 1.
   int steps = 1;
