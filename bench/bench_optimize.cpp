@@ -1,16 +1,22 @@
-// Interior optimisation on a perturbed Voronoi polycrystal: untangle (Eq. 19),
-// global optimisation (Eq. 20-22), untangle again, threshold pass (Sec. 4.6.3),
+// Interior optimisation of a Voronoi polycrystal: untangle (Eq. 19), global
+// optimisation (Eq. 20-22), untangle again, threshold pass (Sec. 4.6.3);
 // time and peak memory per stage.
 //
-//   bench_optimize [N] [GRAINS] [AMPLITUDE] [BOUNDARY_AMPLITUDE] [SEED] [LAPLACIAN_PASSES]
-//                      default 31 52 0.6 0.3 1 10 (29,791 hexes; 0 passes: the LP alone untangles)
-//   bench_optimize 100 50                            1M hexes
+//   bench_optimize [N [GRAINS]] [--interior A] [--boundary B] [--snap NOISE] [--seed S] [--laplacian P]
 //
-// Every vertex is first moved by up to BOUNDARY_AMPLITUDE edge lengths
-// (`perturb_vertices`: the box sides stay planar), which makes the interfaces
-// bumpy; that perturbed interface is the reference the boundary vertices
-// slide on. The interior vertices (those of no interface or skin) are then
-// moved by up to AMPLITUDE more.
+// Default: N 31, GRAINS 52 (29,791 hexes), --boundary 0.3 --interior 0.6.
+// `bench_optimize 100 50` is the 1M-hex case.
+//
+// Perturbed input (default): every vertex is first moved by up to B edge
+// lengths (`perturb_vertices`: the box sides stay planar), which makes the
+// interfaces bumpy; that perturbed interface is the reference the boundary
+// vertices slide on. The interior vertices (those of no interface or skin)
+// are then moved by up to A more.
+// Snapped input (--snap NOISE): the interface vertices are snapped onto the
+// true grain boundaries with NOISE (`snap_to_voronoi_interfaces`, the demo's
+// input, like the paper's octree meshes); no other perturbation. Without
+// pillowing many of its inverted corners cannot be opened by moving vertices.
+// --laplacian P: the untangler's pre-smoothing passes (0: the LP alone).
 
 #include "bench_common.h"
 
@@ -22,8 +28,10 @@
 #include <hexflow/statistics.h>
 #include <hexflow/untangle.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 using namespace hexflow;
 
@@ -38,19 +46,38 @@ void line(const char* what, const Optimization_report& r) {
 } // namespace
 
 int main(int argc, char** argv) {
-  const Index n = argc > 1 ? std::atol(argv[1]) : 31;
-  const int grains = argc > 2 ? std::atoi(argv[2]) : 52;
-  const double amplitude = argc > 3 ? std::atof(argv[3]) : 0.6;
-  const double boundary_amplitude = argc > 4 ? std::atof(argv[4]) : 0.3;
-  const std::uint64_t seed = argc > 5 ? std::strtoull(argv[5], nullptr, 10) : 1;
-  const int laplacian_passes = argc > 6 ? std::atoi(argv[6]) : Untangle_parameters().laplacian_passes;
-  std::printf("bench_optimize: %ld^3 grid, %d grains, all vertices moved by up to %.2f, interior ones by %.2f more, "
-              "seed %llu\n",
-              static_cast<long>(n), grains, boundary_amplitude, amplitude, static_cast<unsigned long long>(seed));
+  Index n = 31;
+  int grains = 52;
+  double amplitude = 0.6, boundary_amplitude = 0.3, snap = -1;
+  std::uint64_t seed = 1;
+  int laplacian_passes = Untangle_parameters().laplacian_passes;
+  int positional = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--interior" && has_value) amplitude = std::atof(argv[++i]);
+    else if (a == "--boundary" && has_value) boundary_amplitude = std::atof(argv[++i]);
+    else if (a == "--snap" && has_value) snap = std::atof(argv[++i]);
+    else if (a == "--seed" && has_value) seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--laplacian" && has_value) laplacian_passes = std::atoi(argv[++i]);
+    else if (a[0] != '-' && positional == 0) { n = std::atol(a.c_str()); ++positional; }
+    else if (a[0] != '-' && positional == 1) { grains = std::atoi(a.c_str()); ++positional; }
+    else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return EXIT_FAILURE; }
+  }
+  if (snap >= 0)
+    std::printf("bench_optimize: %ld^3 grid, %d grains, interface vertices snapped onto the Voronoi boundaries with "
+                "noise %.2f, seed %llu, %d Laplacian passes\n",
+                static_cast<long>(n), grains, snap, static_cast<unsigned long long>(seed), laplacian_passes);
+  else
+    std::printf("bench_optimize: %ld^3 grid, %d grains, all vertices moved by up to %.2f, interior ones by %.2f "
+                "more, seed %llu, %d Laplacian passes\n",
+                static_cast<long>(n), grains, boundary_amplitude, amplitude, static_cast<unsigned long long>(seed),
+                laplacian_passes);
 
   hexflow_bench::Stage_timer timer;
   timer.start();
-  Hex_mesh_data data = make_voronoi_polycrystal(n, grains, seed);
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data data = make_voronoi_polycrystal(n, grains, seed, &seeds);
   timer.stop("generate (Voronoi)");
 
   timer.start();
@@ -65,20 +92,24 @@ int main(int argc, char** argv) {
   timer.stop("build LCC + decompose (then freed)");
 
   timer.start();
-  perturb_vertices(data, boundary_amplitude, seed + 10);
-  Random random(seed + 100);
-  for (std::size_t v = 0; v < data.points.size(); ++v) {
-    double x, y, z;
-    do {
-      x = random.uniform(-1, 1);
-      y = random.uniform(-1, 1);
-      z = random.uniform(-1, 1);
-    } while (x * x + y * y + z * z > 1);
-    if (boundary.vertex_class[v] != Vertex_class::interior) continue;
-    data.points[v] = {{data.points[v][0] + amplitude * x, data.points[v][1] + amplitude * y,
-                       data.points[v][2] + amplitude * z}};
+  if (snap >= 0) {
+    snap_to_voronoi_interfaces(data, seeds, snap, seed + 10);
+  } else {
+    perturb_vertices(data, boundary_amplitude, seed + 10);
+    Random random(seed + 100);
+    for (std::size_t v = 0; v < data.points.size(); ++v) {
+      double x, y, z;
+      do {
+        x = random.uniform(-1, 1);
+        y = random.uniform(-1, 1);
+        z = random.uniform(-1, 1);
+      } while (x * x + y * y + z * z > 1);
+      if (boundary.vertex_class[v] != Vertex_class::interior) continue;
+      data.points[v] = {{data.points[v][0] + amplitude * x, data.points[v][1] + amplitude * y,
+                         data.points[v][2] + amplitude * z}};
+    }
   }
-  timer.stop("perturb interior vertices");
+  timer.stop(snap >= 0 ? "snap interfaces" : "perturb");
 
   timer.start();
   const Mesh_statistics before = compute_statistics(data, boundary);

@@ -94,8 +94,9 @@ struct Untangle_parameters {
   int laplacian_rings = 2;
   /// A move is accepted when the smallest scaled Jacobian of the dependent
   /// corners rises by more than this and no dependent corner becomes
-  /// inverted. Default: 1e-9.
-  double min_improvement = 1e-9;
+  /// inverted (and a deficit move when the deficit falls by more than this).
+  /// Larger values stop the creeping of many tiny gains. Default: 1e-4.
+  double min_improvement = 1e-4;
   Motion_parameters motion;
 };
 
@@ -157,6 +158,9 @@ struct Threshold_parameters {
   int lp_sweeps = 30;
   /// Trust region of those LP moves (fraction of l_v). Default: 0.3.
   double trust_region = 0.3;
+  /// Smallest gain (of the deficit for gradient moves, of the star minimum
+  /// for LP moves) for a move to be kept. Default: 1e-4.
+  double min_improvement = 1e-4;
   Motion_parameters motion;
 };
 

@@ -438,7 +438,7 @@ bool Hex_optimizer::lp_move(Index v, double trust_region, int halvings, double m
     return false;
   }
   ++r.lps_solved;
-  if (!(t > linear_min + 1e-12)) return false;  // already optimal within its box
+  if (!(t > linear_min + min_improvement)) return false;  // already optimal within its box
   Point_3d dx{{0, 0, 0}};
   for (int j = 0; j < d; ++j) dx += (radius * u[j]) * b[j];
   const Point_3d x0 = mesh_.points[v];
@@ -468,8 +468,14 @@ bool Hex_optimizer::lp_move(Index v, double trust_region, int halvings, double m
 void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_sweeps, int halvings,
                               double min_improvement, Optimization_report& r) {
   const std::size_t n = mesh_.points.size();
-  std::vector<char> mark(n);
+  std::vector<char> mark(n), stuck(n, 0);
   std::vector<std::pair<double, Index>> order;
+  // A vertex whose LP and deficit moves both failed is stuck until a vertex of
+  // one of its hexes moves (its star, box and basis depend on nothing else).
+  auto release = [&](Index w) {
+    for (std::size_t i = vh_offset_[w]; i < vh_offset_[w + 1]; ++i)
+      for (Index u : mesh_.hexes[vh_[i] / 8]) stuck[u] = 0;
+  };
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     std::fill(mark.begin(), mark.end(), 0);
     bool any = false;
@@ -485,21 +491,29 @@ void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_swe
     // worst neighbourhoods first (ties in index order)
     order.clear();
     for (std::size_t v = 0; v < n; ++v)
-      if (mark[v] && mobility_[v] != immobile) order.emplace_back(star_min(static_cast<Index>(v)), static_cast<Index>(v));
+      if (mark[v] && !stuck[v] && mobility_[v] != immobile)
+        order.emplace_back(star_min(static_cast<Index>(v)), static_cast<Index>(v));
+    if (order.empty()) break;
     std::sort(order.begin(), order.end());
     std::size_t accepted = 0;
     for (const auto& entry : order) {
       const Index v = entry.second;
-      if (!(star_min(v) < threshold)) continue;
-      if (lp_move(v, trust_region, halvings, min_improvement, r)) ++accepted;
-      else if (deficit_move(v, threshold, trust_region, halvings, r)) ++accepted;
+      if (stuck[v] || !(star_min(v) < threshold)) continue;
+      if (lp_move(v, trust_region, halvings, min_improvement, r) ||
+          deficit_move(v, threshold, trust_region, halvings, min_improvement, r)) {
+        ++accepted;
+        release(v);
+      } else {
+        stuck[v] = 1;
+      }
     }
     ++r.sweeps;
     if (accepted == 0) break;
   }
 }
 
-bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings, Optimization_report& r) {
+bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings, double min_improvement,
+                                 Optimization_report& r) {
   std::array<Point_3d, 3> b;
   const int d = basis(v, b);
   if (d == 0) return false;
@@ -532,7 +546,7 @@ bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings,
     if (!finite(p)) continue;
     Star_state after;
     if (!evaluate_at(v, p, tau, after)) continue;
-    if (!(after.deficit < old_deficit - 1e-12) || !(after.min >= old_min)) continue;
+    if (!(after.deficit < old_deficit - min_improvement) || !(after.min >= old_min)) continue;
     if (!volume_allows(v, p, scratch_delta_)) {
       volume_refused = true;
       continue;
@@ -760,7 +774,8 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
 // ---------------------------------------------------------------------------
 // Further improvement, Sec. 4.6.3
 
-bool Hex_optimizer::gradient_move(Index m, Index hk, double tau, double step, int halvings, Optimization_report& r) {
+bool Hex_optimizer::gradient_move(Index m, Index hk, double tau, double step, int halvings, double min_improvement,
+                                  Optimization_report& r) {
   const Hex& hex = mesh_.hexes[hk / 8];
   const int k = static_cast<int>(hk % 8);
   int at = 0;
@@ -793,7 +808,7 @@ bool Hex_optimizer::gradient_move(Index m, Index hk, double tau, double step, in
     if (!finite(p)) continue;
     Star_state after;
     if (!evaluate_at(m, p, tau, after)) continue;
-    if (!(after.deficit < old_deficit - 1e-12) || !(after.min >= old_min)) continue;
+    if (!(after.deficit < old_deficit - min_improvement) || !(after.min >= old_min)) continue;
     if (!volume_allows(m, p, scratch_delta_)) {
       volume_refused = true;
       continue;
@@ -815,28 +830,45 @@ void Hex_optimizer::threshold_pass(const Threshold_parameters& p, Optimization_r
   if (p.levels <= 1) levels.push_back(p.target);
   else
     for (int i = 0; i < p.levels; ++i) levels.push_back(p.start + (p.target - p.start) * i / (p.levels - 1));
+  // A corner none of whose vertices could raise it is stuck until a vertex
+  // of its hex moves (a heuristic: the moved vertices' stars reach one ring
+  // further, but retrying those too costs more than it gains).
+  std::vector<char> stuck(sj_.size(), 0);
+  auto release = [&](Index w) {
+    for (std::size_t i = vh_offset_[w]; i < vh_offset_[w + 1]; ++i) {
+      const std::size_t h8 = static_cast<std::size_t>(vh_[i] - vh_[i] % 8);
+      std::fill(stuck.begin() + static_cast<std::ptrdiff_t>(h8), stuck.begin() + static_cast<std::ptrdiff_t>(h8 + 8), 0);
+    }
+  };
   for (double tau : levels) {
     r.thresholds.push_back(tau);
+    std::fill(stuck.begin(), stuck.end(), 0);
     for (int sweep = 0; sweep < p.gradient_sweeps; ++sweep) {
       std::size_t moved = 0;
       bool any = false;
       for (std::size_t hk = 0; hk < sj_.size(); ++hk) {
-        if (!(sj_[hk] < tau)) continue;
+        if (!(sj_[hk] < tau) || stuck[hk]) continue;
         any = true;
         const Hex& hex = mesh_.hexes[hk / 8];
         const int k = static_cast<int>(hk % 8);
         const Index verts[4] = {hex[k], hex[corner_neighbors[k][0]], hex[corner_neighbors[k][1]],
                                 hex[corner_neighbors[k][2]]};
+        bool raised = false;
         for (Index m : verts) {
           if (!(sj_[hk] < tau)) break;
           if (mobility_[m] == immobile) continue;
-          moved += gradient_move(m, static_cast<Index>(hk), tau, p.step, p.halvings, r);
+          if (gradient_move(m, static_cast<Index>(hk), tau, p.step, p.halvings, p.min_improvement, r)) {
+            ++moved;
+            raised = true;
+            release(m);
+          }
         }
+        if (!raised) stuck[hk] = 1;
       }
       ++r.sweeps;
       if (!any || moved == 0) break;
     }
-    if (p.lp_sweeps > 0) lp_sweeps(tau, p.trust_region, p.lp_sweeps, p.halvings, 1e-9, r);
+    if (p.lp_sweeps > 0) lp_sweeps(tau, p.trust_region, p.lp_sweeps, p.halvings, p.min_improvement, r);
   }
 }
 

@@ -48,6 +48,7 @@ std::string check(const Threshold_parameters& p) {
   if (!finite_in(p.step, 0, 10)) return "improve_jacobians: step must be in [0, 10]";
   if (p.halvings < 0 || p.halvings > 60) return "improve_jacobians: halvings must be in [0, 60]";
   if (!finite_in(p.trust_region, 1e-12, 1e6)) return "improve_jacobians: trust_region must be > 0";
+  if (!finite_in(p.min_improvement, 0, 1)) return "improve_jacobians: min_improvement must be in [0, 1]";
   return std::string();
 }
 

@@ -90,8 +90,9 @@ private:
   Point_3d constrain(Index v, const Point_3d& p, int& foot) const;
   bool lp_move(Index v, double trust_region, int halvings, double min_improvement, Optimization_report& r);
   /// Along the gradient of the deficit of v's star (its corners below tau).
-  bool deficit_move(Index v, double tau, double step, int halvings, Optimization_report& r);
-  bool gradient_move(Index v, Index corner, double tau, double step, int halvings, Optimization_report& r);
+  bool deficit_move(Index v, double tau, double step, int halvings, double min_improvement, Optimization_report& r);
+  bool gradient_move(Index v, Index corner, double tau, double step, int halvings, double min_improvement,
+                     Optimization_report& r);
   double material_h(Index v) const;
   /// Gradient of (20) with respect to x_v as the paper's variation, with
   /// `weight` the trace of its Gauss-Newton Hessian and `energy` the terms
