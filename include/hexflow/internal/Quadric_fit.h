@@ -12,7 +12,8 @@
 /// a small hand-written Householder QR with column pivoting (`Small_qr`) on
 /// reused buffers: at these sizes (7-40 rows, at most 6 columns) Eigen's
 /// dynamic-size ColPivHouseholderQR spent more time in its block machinery
-/// than in the arithmetic (measured 3.1 us per fit against 1.x here).
+/// than in the arithmetic (measured: 3.1 us per vertex and step with it, 0.7 with
+/// this and the height-only fit below).
 
 #include <hexflow/Hex_mesh_data.h>
 #include <hexflow/discrete_geometry.h>
@@ -176,8 +177,11 @@ public:
     const int row0 = interp ? 1 : 0;  // first fitted point
     const int rows = m - row0;
     if (rows < cols) return false;
+    // Only the height h = <x - x_i, n0> is fitted: the tangential components
+    // of (x - x_i) / ell are u and v themselves, which the basis reproduces
+    // exactly, so x(u, v) = x_i + ell (u e1 + v e2 + h(u, v) n0).
     qr_.resize(rows, cols);
-    X_.resize(3 * static_cast<std::size_t>(rows));
+    X_.resize(static_cast<std::size_t>(rows));
     const Vec3 x0 = to_vec(*p[0]);
     const double inv = 1.0 / ell;
     for (int k = row0; k < m; ++k) {
@@ -185,22 +189,18 @@ public:
       const double u = d.dot(e1), v = d.dot(e2);
       const double all[6] = {1, u, v, 0.5 * u * u, u * v, 0.5 * v * v};
       for (int j = 0; j < cols; ++j) qr_.at(k - row0, j) = all[j + skip];
-      for (int c = 0; c < 3; ++c) X_[static_cast<std::size_t>(c * rows + k - row0)] = d[c];
+      X_[static_cast<std::size_t>(k - row0)] = d.dot(n0);
     }
 
-    // c.row(l) = coefficient of basis function l (0 for the constant when interpolating).
-    Eigen::Matrix<double, 6, 3> c = Eigen::Matrix<double, 6, 3>::Zero();
+    // hc[l] = coefficient of basis function l in h (0 for the constant when interpolating).
+    double hc[6] = {0, 0, 0, 0, 0, 0};
     const bool use_qr = gp.fit_method == Quadric_fit_method::qr;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> M(cols, cols);
     Eigen::LDLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> ldlt;
     if (use_qr) {
       r.rank = qr_.compute(gp.rank_tolerance) + skip;
       if (r.rank < basis) return false;
-      double sol[6];
-      for (int k = 0; k < 3; ++k) {
-        qr_.solve(&X_[static_cast<std::size_t>(k * rows)], sol);
-        for (int j = 0; j < cols; ++j) c(j + skip, k) = sol[j];
-      }
+      qr_.solve(X_.data(), hc + skip);
     } else {
       for (int i = 0; i < cols; ++i)
         for (int j = 0; j <= i; ++j) {
@@ -215,15 +215,19 @@ public:
       for (int i = 0; i < cols; ++i) rank += D[i] > gp.rank_tolerance * gp.rank_tolerance * dmax;
       r.rank = rank + skip;
       if (r.rank < basis || ldlt.info() != Eigen::Success) return false;
-      Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 6, 3> BtX(cols, 3);
-      for (int i = 0; i < cols; ++i)
-        for (int k = 0; k < 3; ++k) {
-          double sum = 0;
-          for (int j = 0; j < rows; ++j) sum += qr_.at(j, i) * X_[static_cast<std::size_t>(k * rows + j)];
-          BtX(i, k) = sum;
-        }
-      c.middleRows(skip, cols) = ldlt.solve(BtX);
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> Bth(cols);
+      for (int i = 0; i < cols; ++i) {
+        double sum = 0;
+        for (int j = 0; j < rows; ++j) sum += qr_.at(j, i) * X_[static_cast<std::size_t>(j)];
+        Bth[i] = sum;
+      }
+      const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> sol = ldlt.solve(Bth);
+      for (int j = 0; j < cols; ++j) hc[j + skip] = sol[j];
     }
+    Eigen::Matrix<double, 6, 3> c;
+    for (int l = 0; l < 6; ++l) c.row(l) = (hc[l] * n0).transpose();
+    c.row(1) += e1.transpose();
+    c.row(2) += e2.transpose();
 
     const Vec3 xu = c.row(1).transpose(), xv = c.row(2).transpose();
     Vec3 n = xu.cross(xv);
