@@ -164,9 +164,13 @@ struct Improve_surface_parameters {
   int initial_regularization_iterations = 50;
   /// Fair the curves (one curve diffusion step per surface step). Default: true.
   bool fair_curves = true;
+  /// Run the surface flow (false: only the curve steps and the
+  /// regularizations run, `steps` times). Default: true.
+  bool fair_surfaces = true;
   /// Record the area and the volume after every step. Default: true.
   bool record_history = true;
-  /// The surface flow and its time step (`smoothing.steps` is ignored).
+  /// The surface flow and its time step (`smoothing.steps` is ignored: the
+  /// number of steps is `steps`; use `fair_surfaces` to switch the flow off).
   Surface_smoothing_parameters smoothing;
   /// The regularization after every `regularize_every` steps
   /// (`regularization.iterations` each time).

@@ -145,9 +145,11 @@ Fairing_report do_improve(Quad_surface& s, Hex_mesh_data* hex, const Improve_sur
         f.curve_diffusion_step(p.curves);
         r.seconds_curves += since(t);
       }
-      const auto t = Clock::now();
-      f.flow_step(p.smoothing);
-      r.seconds_flow += since(t);
+      if (p.fair_surfaces) {
+        const auto t = Clock::now();
+        f.flow_step(p.smoothing);
+        r.seconds_flow += since(t);
+      }
       if (p.regularize_every > 0 && step % p.regularize_every == 0) regularize(p.regularization.iterations);
       if (p.record_history) {
         ts = Clock::now();

@@ -137,6 +137,20 @@ TEST_CASE("improve_surface: a staircase ball under WF keeps its volume within 1 
   CHECK(std::fabs(volume_change(staircase_ball(Surface_flow::wf))) < 0.01);
 }
 
+TEST_CASE("improve_surface: fair_surfaces = false runs no surface flow", "[fairing][flows]") {
+  Quad_surface s = make_voxel_ball_surface(12, 4.5);
+  Improve_surface_parameters p;
+  p.steps = 10;
+  p.regularize_every = 5;
+  p.fair_surfaces = false;
+  const Fairing_report r = improve_surface(s, p);
+  REQUIRE(r.ok());
+  CHECK(r.flow_steps == 0);
+  CHECK(r.regularization_passes == 3);
+  CHECK(r.area_history.size() == 11);
+  CHECK(r.after.area == Approx(r.regularized.area).epsilon(0.02));  // only tangential moves
+}
+
 TEST_CASE("improve_surface: two runs give bit-identical points", "[fairing][flows]") {
   const Quad_surface ball = make_voxel_ball_surface(14, 5.5);
   Improve_surface_parameters p;
