@@ -156,7 +156,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       }
       Improve_surface_parameters f = par.fairing;
       f.fair_curves = par.fair_curves;
-      if (!par.fair_surfaces) f.smoothing.steps = 0;
+      f.fair_surfaces = par.fair_surfaces;
       const Fairing_report fr = improve_surface(surface, data, f);
       s.ran = true;
       s.seconds = since(ts);
