@@ -320,6 +320,9 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
 
 void Hex_optimizer::keep(Index v, const Point_3d& p, int foot) {
   mesh_.points[v] = p;
+  if (!lp_stuck_.empty())  // every star that depends on v may have changed
+    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
+      for (Index u : mesh_.hexes[vh_[i] / 8]) lp_stuck_[u] = 0;
   for (std::size_t i = 0; i < scratch_corners_.size(); ++i) sj_[scratch_corners_[i]] = scratch_sj_[i];
   if (mobility_[v] == on_surface || mobility_[v] == on_curve) {
     projector_->commit(v, foot);
@@ -468,14 +471,17 @@ bool Hex_optimizer::lp_move(Index v, double trust_region, int halvings, double m
 void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_sweeps, int halvings,
                               double min_improvement, Optimization_report& r) {
   const std::size_t n = mesh_.points.size();
-  std::vector<char> mark(n), stuck(n, 0);
+  std::vector<char> mark(n);
+  // Persistent over the calls of one stage: the LP does not depend on the
+  // threshold (only the deficit fallback does), so a vertex stuck at one
+  // threshold of the threshold pass is not retried at the next unless a
+  // neighbour moved.
+  std::vector<char>& stuck = lp_stuck_;
+  stuck.resize(n, 0);
   std::vector<std::pair<double, Index>> order;
   // A vertex whose LP and deficit moves both failed is stuck until a vertex of
-  // one of its hexes moves (its star, box and basis depend on nothing else).
-  auto release = [&](Index w) {
-    for (std::size_t i = vh_offset_[w]; i < vh_offset_[w + 1]; ++i)
-      for (Index u : mesh_.hexes[vh_[i] / 8]) stuck[u] = 0;
-  };
+  // one of its hexes moves (its star, box and basis depend on nothing else):
+  // keep() releases them.
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     std::fill(mark.begin(), mark.end(), 0);
     bool any = false;
@@ -502,7 +508,6 @@ void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_swe
       if (lp_move(v, trust_region, halvings, min_improvement, r) ||
           deficit_move(v, threshold, trust_region, halvings, min_improvement, r)) {
         ++accepted;
-        release(v);
       } else {
         stuck[v] = 1;
       }

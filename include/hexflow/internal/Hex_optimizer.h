@@ -116,6 +116,7 @@ private:
   std::vector<double> scratch_sj_;
   std::vector<double> scratch_delta_;
   std::vector<double> scratch_length_;
+  std::vector<char> lp_stuck_;          // vertices whose LP and deficit moves failed (lp_sweeps)
 };
 
 } // namespace internal
