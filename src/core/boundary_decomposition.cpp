@@ -141,7 +141,6 @@ void Boundary_decomposer::collect_edges(Boundary_data& out) {
   std::unordered_map<std::uint64_t, int> edge_index;
   edge_index.reserve(out.quads.size() * 3);
   quad_edges_.assign(out.quads.size(), {{-1, -1, -1, -1}});
-  const auto& t = lcc_hex_tables();
   for (std::size_t qi = 0; qi < out.quads.size(); ++qi) {
     const Boundary_quad& q = out.quads[qi];
     // The face's own darts, in beta1 order; dart j runs from cycle vertex j.
@@ -166,7 +165,6 @@ void Boundary_decomposer::collect_edges(Boundary_data& out) {
       quad_edges_[qi][k] = it->second;
     }
   }
-  (void)t;
 }
 
 void Boundary_decomposer::build_patches(Boundary_data& out, Decomposition_report& report) {

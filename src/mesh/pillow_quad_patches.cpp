@@ -179,7 +179,7 @@ Quad_pillow_report pillow_quad_patches(Patched_quad_mesh& m, const Quad_pillow_p
   std::vector<double> step(copies.size());
   for (std::size_t c = 0; c < copies.size(); ++c) {
     const Point_3d& x = m.points[static_cast<std::size_t>(copies[c].original)];
-    Point_3d d{{0, 0, 0}}, n{{0, 0, 0}};
+    Point_3d d{{0, 0, 0}};
     double len = 0;
     int edges = 0;
     for (std::size_t i : copies[c].quads) {
@@ -187,9 +187,6 @@ Quad_pillow_report pillow_quad_patches(Patched_quad_mesh& m, const Quad_pillow_p
       Point_3d ctr{{0, 0, 0}};
       for (Index v : q) for (int k = 0; k < 3; ++k) ctr[k] += m.points[static_cast<std::size_t>(v)][k] / 4;
       for (int k = 0; k < 3; ++k) d[k] += ctr[k] - x[k];
-      const Point_3d e1 = sub(m.points[static_cast<std::size_t>(q[2])], m.points[static_cast<std::size_t>(q[0])]);
-      const Point_3d e2 = sub(m.points[static_cast<std::size_t>(q[3])], m.points[static_cast<std::size_t>(q[1])]);
-      n[0] += e1[1] * e2[2] - e1[2] * e2[1]; n[1] += e1[2] * e2[0] - e1[0] * e2[2]; n[2] += e1[0] * e2[1] - e1[1] * e2[0];
       for (int k = 0; k < 4; ++k) {
         const Index a = q[k], b = q[(k + 1) % 4];
         if (a != copies[c].original && b != copies[c].original) continue;
@@ -211,7 +208,6 @@ Quad_pillow_report pillow_quad_patches(Patched_quad_mesh& m, const Quad_pillow_p
       const double dd = dot(e, d);
       if (dd > best_dot) { best_dot = dd; best = e; }
     }
-    (void)n;
     dir[c] = best;
     step[c] = par.offset * (edges > 0 ? len / edges : 0);
   }
