@@ -140,29 +140,19 @@ void Boundary_decomposer::collect_edges(Boundary_data& out) {
   const std::uint64_t nv = mesh_.number_of_vertices() + 1;
   std::unordered_map<std::uint64_t, int> edge_index;
   edge_index.reserve(out.quads.size() * 3);
-  quad_edges_.assign(out.quads.size(), {{-1, -1, -1, -1}});
   for (std::size_t qi = 0; qi < out.quads.size(); ++qi) {
-    const Boundary_quad& q = out.quads[qi];
     // The face's own darts, in beta1 order; dart j runs from cycle vertex j.
     Dart_const_handle d = quad_dart_[qi];
     for (int j = 0; j < 4; ++j, d = lcc_.beta<1>(d)) {
       const Index u = mesh_.vertex_id(d), w = mesh_.vertex_id(lcc_.beta<1>(d));
       const Index a = std::min(u, w), b = std::max(u, w);
       const std::uint64_t key = static_cast<std::uint64_t>(a) * nv + static_cast<std::uint64_t>(b);
-      auto [it, inserted] = edge_index.emplace(key, static_cast<int>(edges_.size()));
-      if (inserted) {
+      if (edge_index.emplace(key, static_cast<int>(edges_.size())).second) {
         Boundary_edge e;
         e.a = a; e.b = b;
         turn_around_edge(d, e.quads);
         edges_.push_back(std::move(e));
       }
-      // Position k of the edge in the quad's outward vertex order.
-      int k = 0;
-      for (; k < 4; ++k) {
-        const Index p = q.vertices[k], r = q.vertices[(k + 1) % 4];
-        if ((p == u && r == w) || (p == w && r == u)) break;
-      }
-      quad_edges_[qi][k] = it->second;
     }
   }
 }

@@ -93,16 +93,6 @@ public:
         }
       }
     }
-    // vertex -> hexes (CSR)
-    vstart_.assign(data_.points.size() + 1, 0);
-    for (const Hex& hx : data_.hexes) for (Index v : hx) ++vstart_[static_cast<std::size_t>(v) + 1];
-    for (std::size_t v = 0; v < data_.points.size(); ++v) vstart_[v + 1] += vstart_[v];
-    vhex_.resize(static_cast<std::size_t>(vstart_.back()));
-    {
-      std::vector<int> fill(vstart_.begin(), vstart_.end() - 1);
-      for (std::size_t h = 0; h < nh; ++h)
-        for (Index v : data_.hexes[h]) vhex_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<Index>(h);
-    }
     // Components: hexes of one material connected through shared faces.
     Dsu dsu(nh);
     for (std::size_t h = 0; h < nh; ++h)
@@ -478,8 +468,6 @@ private:
   std::vector<int> component_;
   int components_ = 0;
   std::vector<char> in_s_;
-  std::vector<int> vstart_;
-  std::vector<Index> vhex_;
   std::vector<char> forced_out_;
 };
 

@@ -56,7 +56,6 @@ private:
   std::vector<Dart_const_handle> quad_dart_;           ///< a dart of each quad (its own side)
   std::vector<int> quad_side_;                         ///< box side of each skin quad
   std::vector<Boundary_edge> edges_;
-  std::vector<std::array<int, 4>> quad_edges_;         ///< edge k joins vertices k, k+1
 };
 
 } // namespace internal
