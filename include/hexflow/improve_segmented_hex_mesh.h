@@ -31,6 +31,13 @@ struct Improve_parameters {
   bool fair_curves = true;               ///< stage 2: curve diffusion + regularization. Default: on
   bool fair_surfaces = true;             ///< stage 3: surface flow (SDF) + regularization. Default: on
   Improve_surface_parameters fairing;    ///< their parameters (400 steps, regularize every 100)
+  /// Stage 3b, after fairing: offset each patch along its normals by the
+  /// least-norm distances that give every material its input volume back
+  /// (curve, fixed and box-side vertices stay). Default: on.
+  bool restore_volumes = true;
+  /// Its goal: every material within this relative change of its input
+  /// volume (at most 4 Newton steps). Default: 1e-4.
+  double volume_tolerance = 1e-4;
   bool untangle = true;                  ///< stage 4: local max-min LP. Default: on
   bool optimize = true;                  ///< stage 5: global energy (20). Default: on
   bool threshold = true;                 ///< stage 6: lift corners below the target. Default: on
@@ -51,6 +58,8 @@ struct Stage_report {
   double min_scaled_jacobian_after = 0;  ///< hex corners
   std::size_t negative_corners_after = 0;
   std::size_t hexes_after = 0;
+  /// Largest relative change of a material's volume after the stage, against the input.
+  double max_volume_change_after = 0;
 };
 
 /// What `improve_segmented_hex_mesh()` did.

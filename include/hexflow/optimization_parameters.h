@@ -17,6 +17,7 @@
 
 #include <hexflow/Hex_mesh_data.h>
 
+#include <map>
 #include <vector>
 
 namespace hexflow {
@@ -48,6 +49,13 @@ struct Motion_parameters {
   /// (the signed trilinear volumes of a material sum to the volume its
   /// boundary quads enclose). Default: 0.004 (0.4 %, inside the 0.5 % target).
   double volume_tolerance = 0.004;
+  /// When not empty: the reference volume of each material, instead of the
+  /// volume at `reference_points`. A pipeline whose earlier stages (fairing)
+  /// moved the interface passes the volumes of its *input* here, so that the
+  /// guard measures from the input while the vertices slide on the faired
+  /// interface. Every material of the mesh must be present, with a finite
+  /// volume. Default: empty.
+  std::map<int, double> reference_volumes;
   /// Every move keeps each edge at the moved vertex at least this fraction
   /// of the vertex's local edge length l_v before the move (or no shorter
   /// than it was): the scaled Jacobian alone does not see an edge collapse,

@@ -60,7 +60,7 @@ const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
     for (const char* x : {"--no-pillow", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
-                          "--no-threshold", "--quiet", "--binary"})
+                          "--no-threshold", "--no-restore-volumes", "--quiet", "--binary"})
       o.push_back(x);
     return o;
   }();
@@ -78,6 +78,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.untangle = !args.has("--no-untangle");
   p.optimize = !args.has("--no-optimize");
   p.threshold = !args.has("--no-threshold");
+  p.restore_volumes = !args.has("--no-restore-volumes");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
@@ -121,6 +122,7 @@ std::string report_json(const std::string& input, const Improve_report& r) {
     j.member("hexes", s.hexes_after);
     j.member("min_scaled_jacobian", s.min_scaled_jacobian_after);
     j.member("negative_corners", s.negative_corners_after);
+    j.member("max_volume_change", s.max_volume_change_after);
     j.end_object();
   }
   j.end_array();
@@ -159,7 +161,11 @@ std::string comparison(const Improve_report& r) {
     << ", negative " << r.before.quad.negative << " -> " << r.after.quad.negative << "\n";
   o << "stages:";
   for (const Stage_report& s : r.stages)
-    if (s.ran) o << " " << s.name << " " << std::setprecision(1) << s.seconds << " s;";
+    if (s.ran)
+      o << "\n  " << std::left << std::setw(18) << s.name << std::right << std::setprecision(1) << std::setw(7) << s.seconds
+        << " s   worst " << std::setprecision(4) << std::setw(7) << s.min_scaled_jacobian_after << "   negative "
+        << std::setw(6) << s.negative_corners_after << "   volume change " << std::setprecision(3)
+        << 100 * s.max_volume_change_after << " %";
   o << "\nmaterials " << (r.same_materials ? "kept" : "CHANGED") << ", components " << (r.same_components ? "kept" : "CHANGED")
     << ", largest volume change " << std::setprecision(3) << 100 * r.max_volume_change << " %, boundary moved max "
     << r.max_boundary_move << " h, mean " << r.mean_boundary_move << " h\n";

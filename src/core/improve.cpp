@@ -6,6 +6,7 @@
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/improve_segmented_hex_mesh.h>
 #include <hexflow/improve_surface.h>
+#include <hexflow/internal/Volume_restorer.h>
 #include <hexflow/internal/lcc_hex_darts.h>
 #include <hexflow/optimize_hex_mesh.h>
 #include <hexflow/quality.h>
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <numeric>
 #include <set>
+#include <sstream>
 
 namespace hexflow {
 namespace {
@@ -53,7 +55,23 @@ std::map<int, int> components_per_material(const Segmented_hex_mesh& mesh) {
   return out;
 }
 
-void measure(const Hex_mesh_data& d, Stage_report& s) {
+std::map<int, double> volumes(const Hex_mesh_data& d) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
+  return v;
+}
+
+double max_relative_change(const std::map<int, double>& reference, const std::map<int, double>& now) {
+  double c = 0;
+  for (const auto& [m, v] : reference) {
+    const auto it = now.find(m);
+    c = std::max(c, std::abs((it != now.end() ? it->second - v : -v) / std::max(std::abs(v), 1e-300)));
+  }
+  return c;
+}
+
+void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes, Stage_report& s) {
+  s.max_volume_change_after = max_relative_change(input_volumes, volumes(d));
   double mn = 1;
   std::size_t neg = 0;
   for (const Hex_corners& c : hex_corner_metrics(d)) {
@@ -65,12 +83,6 @@ void measure(const Hex_mesh_data& d, Stage_report& s) {
   s.min_scaled_jacobian_after = mn;
   s.negative_corners_after = neg;
   s.hexes_after = d.hexes.size();
-}
-
-std::map<int, double> volumes(const Hex_mesh_data& d) {
-  std::map<int, double> v;
-  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
-  return v;
 }
 
 } // namespace
@@ -111,6 +123,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   const Hex_mesh_data input = to_hex_mesh_data(mesh);
   report.before = compute_statistics(input, b0);
   const std::map<int, int> components_before = components_per_material(mesh);
+  const std::map<int, double> input_volumes = volumes(input);
   report.stages.back().min_scaled_jacobian_after = report.before.hex.min;
   report.stages.back().negative_corners_after = report.before.hex.negative;
   report.stages.back().hexes_after = input.hexes.size();
@@ -141,7 +154,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     }
   }
   Hex_mesh_data data = to_hex_mesh_data(work);
-  measure(data, report.stages.back());
+  measure(data, input_volumes, report.stages.back());
 
   {
     Stage_report& s = stage("fair boundary");
@@ -170,7 +183,24 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         return finish();
       }
     }
-    measure(data, s);
+    measure(data, input_volumes, s);
+  }
+
+  {
+    Stage_report& s = stage("restore volumes");
+    if (par.restore_volumes && (par.fair_curves || par.fair_surfaces)) {
+      const auto ts = Clock::now();
+      const internal::Volume_restoration_report vr =
+          internal::restore_material_volumes(data, bw, input_volumes, par.volume_tolerance);
+      s.ran = true;
+      s.seconds = since(ts);
+      std::ostringstream m;
+      m << "largest volume change " << 100 * vr.max_relative_change_before << " % -> "
+        << 100 * vr.max_relative_change_after << " % (" << vr.iterations << " steps, " << vr.patches_moved
+        << " patches offset, " << vr.moves_refused << " vertex moves refused)";
+      s.message = m.str();
+    }
+    measure(data, input_volumes, s);
   }
 
   {
@@ -182,6 +212,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       o.optimize = par.optimize;
       o.threshold = par.threshold;
       o.target = par.target_scaled_jacobian;
+      // The volume guard measures from the input, the sliding from the faired interface.
+      if (o.motion.reference_volumes.empty()) o.motion.reference_volumes = input_volumes;
       const Hex_optimization_report orp = optimize_hex_mesh(data, bw, o);
       s.ran = true;
       s.seconds = since(ts);
@@ -193,7 +225,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         return finish();
       }
     }
-    measure(data, s);
+    measure(data, input_volumes, s);
   }
 
   // Guarantees, before anything is handed back.
@@ -216,7 +248,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   report.same_materials = report.after.materials == report.before.materials;
   report.same_components = components_per_material(result) == components_before;
   report.no_more_negative_corners = report.after.hex.negative <= report.before.hex.negative;
-  const auto v0 = volumes(input), v1 = volumes(data);
+  const auto& v0 = input_volumes;
+  const auto v1 = volumes(data);
   for (const auto& [m, v] : v0) {
     const double c = (v1.count(m) ? v1.at(m) - v : -v) / std::max(std::abs(v), 1e-300);
     report.volume_change[m] = c;
@@ -249,7 +282,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   }
   check.ran = true;
   check.seconds = since(tc);
-  measure(data, check);
+  measure(data, input_volumes, check);
   if (!report.same_materials || !report.same_components || !report.no_more_negative_corners) {
     check.status = report.status = Status::solver_failed;
     report.message = std::string("a guarantee failed (") + (!report.same_materials ? "materials " : "") +

@@ -135,6 +135,13 @@ std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_d
     for (std::size_t v = 0; v < n; ++v)
       if (!finite((*motion.reference_points)[v])) return "reference point " + std::to_string(v) + ": non-finite";
   }
+  if (!motion.reference_volumes.empty()) {
+    for (int m : mesh.materials)
+      if (!motion.reference_volumes.count(m))
+        return "reference volumes: material " + std::to_string(m) + " has none";
+    for (const auto& e : motion.reference_volumes)
+      if (!std::isfinite(e.second)) return "reference volume of material " + std::to_string(e.first) + ": non-finite";
+  }
   if (!(motion.volume_tolerance >= 0) || !std::isfinite(motion.volume_tolerance))
     return "volume_tolerance must be a finite number >= 0";
   if (!(motion.min_edge_fraction >= 0 && motion.min_edge_fraction < 1))
@@ -239,6 +246,10 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
     ++count[m];
   }
   start_volume_ = volume_;
+  for (std::size_t m = 0; m < nm; ++m) {
+    const auto it = motion.reference_volumes.find(materials_[m]);
+    if (it != motion.reference_volumes.end()) reference_volume_[m] = it->second;
+  }
   for (std::size_t m = 0; m < nm; ++m) h_[m] = count[m] ? std::cbrt(abs_volume[m] / static_cast<double>(count[m])) : 0;
 }
 

@@ -214,7 +214,11 @@ Hex_optimization_report optimize_hex_mesh(Hex_mesh_data& mesh, const Boundary_da
   r.corners_after = internal::summarize_corners(mesh, p.target);
   // Volumes against the input.
   {
-    const auto ref = internal::material_volumes(mesh, *motion.reference_points);
+    auto ref = internal::material_volumes(mesh, *motion.reference_points);
+    for (auto& e : ref) {
+      const auto it = motion.reference_volumes.find(e.first);
+      if (it != motion.reference_volumes.end()) e.second = it->second;
+    }
     const auto in = internal::material_volumes(mesh, input);
     const auto now = internal::material_volumes(mesh, mesh.points);
     for (std::size_t m = 0; m < now.size(); ++m) {

@@ -64,15 +64,24 @@ Corner_metrics hex_corner_metric(const Point_3d& xi, const Point_3d& xa, const P
 
   const Point_3d c23 = cross(e2, e3);
   double det = dot(e1, c23);
-  const CGAL::Orientation exact = CGAL::orientation(to_cgal(xi), to_cgal(xa), to_cgal(xb), to_cgal(xc));
-  if (exact == CGAL::ZERO) return {0.0, 0.0, infinity};
-  const bool positive = (exact == CGAL::POSITIVE);
-  if (det == 0) {  // below rounding: keep the exact sign with the least magnitude
-    const double tiny = positive ? std::numeric_limits<double>::denorm_min()
-                                 : -std::numeric_limits<double>::denorm_min();
-    return {tiny, tiny, infinity};
+  // Static filter: with m the largest coordinate of e1, e2, e3 (each exact
+  // or rounded once), the rounding error of det is far below 1e-13 m^3 (CGAL's
+  // own filter for this determinant uses 5.1e-15), so beyond that the sign
+  // is certain and CGAL's exact predicate is needed only below it.
+  double m = 0;
+  for (const Point_3d* e : {&e1, &e2, &e3})
+    for (double c : *e) m = std::max(m, std::fabs(c));
+  if (!(std::fabs(det) > 1e-13 * m * m * m)) {
+    const CGAL::Orientation exact = CGAL::orientation(to_cgal(xi), to_cgal(xa), to_cgal(xb), to_cgal(xc));
+    if (exact == CGAL::ZERO) return {0.0, 0.0, infinity};
+    const bool positive = (exact == CGAL::POSITIVE);
+    if (det == 0) {  // below rounding: keep the exact sign with the least magnitude
+      const double tiny = positive ? std::numeric_limits<double>::denorm_min()
+                                   : -std::numeric_limits<double>::denorm_min();
+      return {tiny, tiny, infinity};
+    }
+    if ((det > 0) != positive) det = -det;
   }
-  if ((det > 0) != positive) det = -det;
 
   const double scaled = det / (std::sqrt(d1) * std::sqrt(d2) * std::sqrt(d3));
   const Point_3d c31 = cross(e3, e1), c12 = cross(e1, e2);
