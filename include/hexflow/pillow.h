@@ -55,6 +55,17 @@ struct Pillow_parameters {
   bool dry_run = false;
   /// How the boundary is decomposed into patches (before and after). Default: the defaults.
   Decomposition_options decomposition;
+  /// false (default): the boundary is decomposed afresh before pillowing;
+  /// what `boundary` holds on entry is ignored. true: `boundary` already is
+  /// the current decomposition of `mesh`, made with `decomposition` (by
+  /// `decompose_boundary()`, or left by an earlier `pillow()`), and is used as
+  /// it is, saving one decomposition (about 3 s per million hexes). The
+  /// results are then the same as with false. That the mesh was not changed
+  /// since and the options are the same is the caller's promise; a
+  /// `boundary` whose vertex count, patch ids or quads (the mesh's skin and
+  /// interface faces, each once, with their hexes) do not fit the mesh is
+  /// refused with `invalid_input`, the mesh and `boundary` untouched.
+  bool use_given_boundary = false;
 };
 
 /// What `pillow()` did.
@@ -98,13 +109,18 @@ struct Pillow_report {
 ///    (saddle vertices: see `Pillow_parameters::exclude_saddles`);
 /// 3. the map is rebuilt from the new connectivity and validated, and the
 ///    boundary decomposed again. An offset that would make a new hex corner
-///    non-positive is halved at that vertex (up to 6 times).
+///    non-positive is halved at that vertex (up to 6 times). The old map is
+///    freed before the new one is built (one map in memory at a time), so
+///    every handle into `mesh` is invalid afterwards. Should the rebuild fail
+///    (`solver_failed`; not seen in practice), `mesh` is rebuilt from its own
+///    arrays: the same vertices, hexes and materials, new handles.
 /// The outer layer's own vertices do not move, so the interfaces, the skin
 /// and every material's volume are unchanged (up to rounding).
 ///
 /// Refused with `invalid_input`, the mesh untouched: a volume that is not a
 /// combinatorial hexahedron, two 3-free faces with the same vertices
-/// (non-conforming), bad parameters. (`Lcc::is_valid()` is not called: it
+/// (non-conforming), bad parameters, a `boundary` that does not fit the mesh
+/// (with `use_given_boundary`). (`Lcc::is_valid()` is not called: it
 /// costs seconds on large meshes; the maps built by hexflow are valid, and
 /// the tests check it.)
 Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary,

@@ -35,6 +35,43 @@ struct Dsu {
   void unite(int a, int b) { a = find(a); b = find(b); if (a != b) p[std::max(a, b)] = std::min(a, b); }
 };
 
+/// The test of `Lcc::is_volume_combinatorial_hexahedron` (CGAL 5.5), without
+/// its 15 marking orbit traversals (`belong_to_same_cell<2,1>`): the six faces
+/// reached from `d1` the same way must be closed beta1 cycles of 4 darts,
+/// pairwise distinct, and 2-sewn as in a hexahedron.
+bool is_combinatorial_hexahedron(const Lcc& lcc, Dart_const_handle d1) {
+  const Dart_const_handle null = lcc.null_dart_handle;
+  Dart_const_handle f[6];
+  f[0] = d1;
+  f[1] = lcc.beta(d1, 1, 1, 2);
+  f[2] = lcc.beta(f[1], 1, 1, 2);
+  f[3] = lcc.beta(f[2], 1, 1, 2);
+  f[4] = lcc.beta(d1, 0, 2);
+  f[5] = lcc.beta(f[3], 1, 2);
+  for (Dart_const_handle x : f)
+    if (x == null) return false;
+  Dart_const_handle cycle[6][4];
+  for (int i = 0; i < 6; ++i) {
+    Dart_const_handle cur = f[i];
+    int n = 0;
+    do {
+      if (n == 4 || cur == null) return false;
+      cycle[i][n++] = cur;
+      cur = lcc.beta(cur, 1);
+    } while (cur != f[i]);
+    if (n != 4) return false;
+  }
+  for (int i = 0; i < 6; ++i)
+    for (int j = i + 1; j < 6; ++j)
+      for (int k = 0; k < 4; ++k)
+        if (cycle[i][k] == f[j]) return false;
+  const Dart_const_handle d2 = f[1], d3 = f[2], d4 = f[3], d5 = f[4], d6 = f[5];
+  return lcc.beta(d1, 2) == lcc.beta(d4, 1, 1) && lcc.beta(d1, 1, 2) == lcc.beta(d6, 0) &&
+         lcc.beta(d3, 1, 2) == lcc.beta(d6, 1) && lcc.beta(d3, 0, 2) == lcc.beta(d5, 1, 1) &&
+         lcc.beta(d6, 1, 1, 2) == lcc.beta(d2, 1) && lcc.beta(d5, 0, 2) == lcc.beta(d4, 0) &&
+         lcc.beta(d5, 1, 2) == lcc.beta(d2, 0);
+}
+
 std::uint64_t edge_key(Index a, Index b, std::uint64_t n) {
   if (a > b) std::swap(a, b);
   return static_cast<std::uint64_t>(a) * n + static_cast<std::uint64_t>(b);
@@ -51,7 +88,7 @@ public:
   void prepare() {
     const Lcc& lcc = mesh_.lcc();
     for (std::size_t h = 0; h < mesh_.number_of_hexes(); ++h)
-      if (!lcc.is_volume_combinatorial_hexahedron(mesh_.hex_dart(static_cast<Index>(h))))
+      if (!is_combinatorial_hexahedron(lcc, mesh_.hex_dart(static_cast<Index>(h))))
         throw Input_error("hex " + std::to_string(h) + ": the volume is not a combinatorial hexahedron");
     data_ = to_hex_mesh_data(mesh_);
     const std::size_t nh = data_.hexes.size();
@@ -61,9 +98,7 @@ public:
     // the face's own beta1 cycle, hence the edge (f[1] -> f[0]) when cycles run inward.
     std::unordered_map<std::uint64_t, Index> free_faces;
     for (std::size_t h = 0; h < nh; ++h) {
-      Dart_const_handle d1 = mesh_.hex_dart(static_cast<Index>(h));
-      if (!lcc.is_volume_combinatorial_hexahedron(d1))
-        throw Input_error("hex " + std::to_string(h) + ": the volume is not a combinatorial hexahedron");
+      Dart_const_handle d1 = mesh_.hex_dart(static_cast<Index>(h));  // checked above
       const auto darts = hex_darts(lcc, d1);
       const Index id = mesh_.hex_id(d1);
       for (int f = 0; f < 6; ++f) {
@@ -385,30 +420,62 @@ public:
       out.materials.push_back(data_.materials[h]);
     }
     // Keep the inserted and the reconnected hexes valid: halve the offset at
-    // the copies of any hex whose corners lose their sign.
+    // the copies of any hex whose corners lose their sign. Only hexes with a
+    // copy among their corners change (the shrink-set hexes touching the
+    // layer, and the new ones); the others keep their points, hence their
+    // validity. A hex is evaluated again only after one of its copies moved:
+    // otherwise it would give the same answer as last time (and a hex that
+    // failed always moves its copies).
+    const std::size_t nv = data_.points.size();
+    auto min_jacobian = [](const Hex_corners& m) { return *std::min_element(m.jacobian.begin(), m.jacobian.end()); };
     std::vector<Index> check;
-    for (std::size_t h = 0; h < nh; ++h) if (in_s_[h]) check.push_back(static_cast<Index>(h));
-    for (std::size_t h = first_new; h < out.hexes.size(); ++h) check.push_back(static_cast<Index>(h));
-    std::vector<char> was_valid(out.hexes.size(), 1);
+    std::vector<char> was_valid(nh, 0);
     for (std::size_t h = 0; h < nh; ++h) {
-      const Hex_corners m = hex_corner_metrics(hex_points(data_, static_cast<Index>(h)));
-      was_valid[h] = *std::min_element(m.jacobian.begin(), m.jacobian.end()) > 0;
+      if (!in_s_[h]) continue;
+      const auto& cp = copy_of[h];
+      if (std::all_of(cp.begin(), cp.end(), [](Index c) { return c < 0; })) continue;
+      check.push_back(static_cast<Index>(h));
+      was_valid[h] = min_jacobian(hex_corner_metrics(hex_points(data_, static_cast<Index>(h)))) > 0;
     }
+    for (std::size_t h = first_new; h < out.hexes.size(); ++h) check.push_back(static_cast<Index>(h));
+    // Move stamps: moved_at[copy] = the stamp of its last move, evaluated_at[k]
+    // = the stamp when check[k] was last evaluated (0: never).
+    std::uint64_t stamp = 1;
+    std::vector<std::uint64_t> moved_at(copies.size(), 0), evaluated_at(check.size(), 0);
+    // For the new hexes: their worst scaled Jacobian and number of
+    // non-positive corners at that evaluation.
+    std::vector<double> new_worst(out.hexes.size() - first_new, 1);
+    std::vector<int> new_nonpositive(out.hexes.size() - first_new, 0);
+    auto current = [&](std::size_t k) {
+      if (evaluated_at[k] == 0) return false;
+      for (Index v : out.hexes[static_cast<std::size_t>(check[k])])
+        if (v >= static_cast<Index>(nv) && moved_at[static_cast<std::size_t>(v) - nv] >= evaluated_at[k]) return false;
+      return true;
+    };
     std::vector<char> reduced(copies.size(), 0);
     for (int round = 0; round < 6; ++round) {
       bool changed = false;
-      for (Index h : check) {
-        const std::size_t hu = static_cast<std::size_t>(h);
+      for (std::size_t k = 0; k < check.size(); ++k) {
+        const std::size_t hu = static_cast<std::size_t>(check[k]);
         // New hexes inherit the validity of the hex they were cut from.
         const bool must = hu < nh ? was_valid[hu] : was_valid[static_cast<std::size_t>(layer[hu - first_new].first)];
         if (!must) continue;
-        const Hex_corners m = hex_corner_metrics(hex_points(out, h));
-        if (*std::min_element(m.jacobian.begin(), m.jacobian.end()) > 0) continue;
+        if (current(k)) continue;  // evaluated since its copies last moved, and valid then
+        const Hex_corners m = hex_corner_metrics(hex_points(out, check[k]));
+        evaluated_at[k] = ++stamp;
+        if (hu >= first_new) {
+          new_worst[hu - first_new] = *std::min_element(m.scaled_jacobian.begin(), m.scaled_jacobian.end());
+          int np = 0;
+          for (double j : m.jacobian) np += j <= 0;
+          new_nonpositive[hu - first_new] = np;
+        }
+        if (min_jacobian(m) > 0) continue;
         for (Index v : out.hexes[hu])
-          if (v >= static_cast<Index>(data_.points.size())) {
-            const std::size_t i = static_cast<std::size_t>(v) - data_.points.size();
+          if (v >= static_cast<Index>(nv)) {
+            const std::size_t i = static_cast<std::size_t>(v) - nv;
             step[i] *= 0.5;
             place(i);
+            moved_at[i] = ++stamp;
             reduced[i] = 1;
             changed = true;
           }
@@ -420,16 +487,82 @@ public:
     report.new_hexes = out.hexes.size() - first_new;
     report.new_vertices = copies.size();
     double worst = 1;
+    const std::size_t first_new_check = check.size() - (out.hexes.size() - first_new);
     for (std::size_t h = first_new; h < out.hexes.size(); ++h) {
-      const Hex_corners m = hex_corner_metrics(hex_points(out, static_cast<Index>(h)));
-      worst = std::min(worst, *std::min_element(m.scaled_jacobian.begin(), m.scaled_jacobian.end()));
-      for (double j : m.jacobian) report.new_nonpositive_corners += j <= 0;
+      const std::size_t i = h - first_new;
+      if (!current(first_new_check + i)) {
+        const Hex_corners m = hex_corner_metrics(hex_points(out, static_cast<Index>(h)));
+        new_worst[i] = *std::min_element(m.scaled_jacobian.begin(), m.scaled_jacobian.end());
+        new_nonpositive[i] = 0;
+        for (double j : m.jacobian) new_nonpositive[i] += j <= 0;
+      }
+      worst = std::min(worst, new_worst[i]);
+      report.new_nonpositive_corners += static_cast<std::size_t>(new_nonpositive[i]);
     }
     report.min_scaled_jacobian_new_hexes = worst;
     return out;
   }
 
   const Hex_mesh_data& data() const { return data_; }
+
+  /// Hands over the arrays of the input mesh and frees the rest.
+  Hex_mesh_data release() {
+    std::vector<std::array<Index, 6>>().swap(nbr_);
+    std::vector<int>().swap(component_);
+    std::vector<char>().swap(in_s_);
+    std::vector<char>().swap(forced_out_);
+    return std::move(data_);
+  }
+
+  /// Refuses (`Input_error`) a decomposition handed in with
+  /// `use_given_boundary` that cannot be the current one of the mesh: its
+  /// per-vertex arrays must have one entry per vertex, its patch ids must
+  /// exist, and its quads must be the mesh's boundary faces (outer skin and
+  /// faces between two materials), each exactly once, with the right hexes.
+  void check_boundary(const Boundary_data& b) const {
+    const std::size_t nv = data_.points.size(), nh = data_.hexes.size();
+    auto refuse = [](const std::string& why) {
+      throw Input_error("pillow: use_given_boundary: the boundary handed in is not the decomposition of this mesh (" +
+                        why + ")");
+    };
+    if (b.vertex_class.size() != nv || b.vertex_curve.size() != nv || b.vertex_patch.size() != nv)
+      refuse(std::to_string(b.vertex_class.size()) + " vertex classes for " + std::to_string(nv) + " vertices");
+    std::size_t faces = 0;
+    for (std::size_t h = 0; h < nh; ++h)
+      for (Index g : nbr_[h])
+        faces += g < 0 || (data_.materials[static_cast<std::size_t>(g)] != data_.materials[h] && static_cast<std::size_t>(g) > h);
+    if (b.quads.size() != faces)
+      refuse(std::to_string(b.quads.size()) + " quads, the mesh has " + std::to_string(faces) + " boundary faces");
+    auto local_face = [&](Index h, const std::array<Index, 4>& key, Index other) {
+      for (int f = 0; f < 6; ++f) {
+        if (nbr_[static_cast<std::size_t>(h)][f] != other) continue;
+        std::array<Index, 4> k;
+        for (int c = 0; c < 4; ++c) k[c] = data_.hexes[static_cast<std::size_t>(h)][hex_faces[f][c]];
+        std::sort(k.begin(), k.end());
+        if (k == key) return f;
+      }
+      return -1;
+    };
+    std::vector<char> seen(6 * nh, 0);
+    for (std::size_t i = 0; i < b.quads.size(); ++i) {
+      const Boundary_quad& q = b.quads[i];
+      const std::string which = "quad " + std::to_string(i);
+      if (q.hex < 0 || static_cast<std::size_t>(q.hex) >= nh || q.other_hex >= static_cast<Index>(nh))
+        refuse(which + ": no such hex");
+      if (q.patch < 0 || static_cast<std::size_t>(q.patch) >= b.patches.size()) refuse(which + ": no such patch");
+      if (q.other_hex >= 0 && data_.materials[static_cast<std::size_t>(q.hex)] == data_.materials[static_cast<std::size_t>(q.other_hex)])
+        refuse(which + ": not between two materials");
+      std::array<Index, 4> key = q.vertices;
+      std::sort(key.begin(), key.end());
+      const int f = local_face(q.hex, key, q.other_hex);
+      if (f < 0) refuse(which + ": not a face of hex " + std::to_string(q.hex) + " towards its other hex");
+      if (seen[6 * static_cast<std::size_t>(q.hex) + static_cast<std::size_t>(f)]++) refuse(which + ": listed twice");
+      if (q.other_hex >= 0) {
+        const int g = local_face(q.other_hex, key, q.hex);
+        if (g < 0 || seen[6 * static_cast<std::size_t>(q.other_hex) + static_cast<std::size_t>(g)]++) refuse(which + ": listed twice");
+      }
+    }
+  }
 
   /// Leaves `hexes` out of the shrink set from now on.
   void force_out(const std::vector<Index>& hexes) {
@@ -497,9 +630,15 @@ Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pi
   try {
     internal::Hex_pillower p(mesh, par);
     p.prepare();
-    Boundary_data before;
-    const Decomposition_report dr = decompose_boundary(mesh, before, par.decomposition);
-    if (!dr.ok()) throw Input_error(dr.message);
+    // The decomposition before pillowing: the caller's (checked), or a new one.
+    Boundary_data computed;
+    if (par.use_given_boundary) {
+      p.check_boundary(boundary);
+    } else {
+      const Decomposition_report dr = decompose_boundary(mesh, computed, par.decomposition);
+      if (!dr.ok()) throw Input_error(dr.message);
+    }
+    const Boundary_data& before = par.use_given_boundary ? boundary : computed;
     const Doublet_counts d0 = count_doublets(mesh.number_of_hexes(), before);
     report.hex_doublets_before = d0.hexes_with_two_faces_on_one_patch;
     report.quad_doublets_before = d0.quads_with_two_curve_edges;
@@ -508,12 +647,14 @@ Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pi
     report.components_pillowed = static_cast<std::size_t>(std::count(selected.begin(), selected.end(), 1));
     std::vector<std::pair<Index, int>> layer = p.shrink_set(selected, report);
     report.outer_layer_quads = layer.size();
-    if (par.dry_run || layer.empty()) {
+    // Nothing inserted: `boundary` gets the decomposition of the unchanged mesh.
+    auto unchanged = [&]() {
       report.hex_doublets_after = report.hex_doublets_before;
       report.quad_doublets_after = report.quad_doublets_before;
-      if (!par.dry_run) boundary = std::move(before);
+      if (!par.dry_run && !par.use_given_boundary) boundary = std::move(computed);
       return finish();
-    }
+    };
+    if (par.dry_run || layer.empty()) return unchanged();
     Hex_mesh_data pillowed;
     for (int round = 0;; ++round) {
       std::vector<Index> unplaceable;
@@ -525,29 +666,32 @@ Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pi
       layer = p.shrink_set(selected, report);
       if (layer.empty()) break;
     }
-    if (layer.empty()) {
-      report.hex_doublets_after = report.hex_doublets_before;
-      report.quad_doublets_after = report.quad_doublets_before;
-      boundary = std::move(before);
-      return finish();
-    }
+    if (layer.empty()) return unchanged();
     const std::map<int, double> v0 = internal::volumes(p.data()), v1 = internal::volumes(pillowed);
     for (const auto& [m, v] : v0)
       report.max_volume_change = std::max(report.max_volume_change, std::abs(v1.at(m) - v) / std::max(std::abs(v), 1e-300));
-    Segmented_hex_mesh rebuilt;
-    const Build_report br = build_segmented_hex_mesh(pillowed, rebuilt);
-    if (!br.ok()) {
-      report.status = Status::solver_failed;
-      report.message = "pillow: the pillowed mesh is not valid (" + br.message + "); the mesh is unchanged";
+    // The new map is built in place of the old one, which
+    // `build_segmented_hex_mesh` clears first: only one map is alive at a
+    // time. Should the rebuild (or the decomposition of the result) fail, the
+    // input is rebuilt from its own arrays.
+    Hex_mesh_data original = p.release();
+    computed = Boundary_data();
+    auto restore = [&](Status status, const std::string& why) {
+      const bool back = build_segmented_hex_mesh(original, mesh).ok();
+      report.status = status;
+      report.message = "pillow: " + why +
+                       (back ? "; the mesh is unchanged (rebuilt from its arrays)" : "; the input could not be rebuilt");
       return finish();
-    }
+    };
+    const Build_report br = build_segmented_hex_mesh(pillowed, mesh);
+    if (!br.ok()) return restore(Status::solver_failed, "the pillowed mesh is not valid (" + br.message + ")");
+    pillowed = Hex_mesh_data();
     Boundary_data after;
-    const Decomposition_report da = decompose_boundary(rebuilt, after, par.decomposition);
-    if (!da.ok()) throw Input_error(da.message);
-    const Doublet_counts d1 = count_doublets(rebuilt.number_of_hexes(), after);
+    const Decomposition_report da = decompose_boundary(mesh, after, par.decomposition);
+    if (!da.ok()) return restore(Status::invalid_input, "the pillowed mesh could not be decomposed (" + da.message + ")");
+    const Doublet_counts d1 = count_doublets(mesh.number_of_hexes(), after);
     report.hex_doublets_after = d1.hexes_with_two_faces_on_one_patch;
     report.quad_doublets_after = d1.quads_with_two_curve_edges;
-    mesh.swap(rebuilt);
     boundary = std::move(after);
   } catch (const Input_error& e) {
     report.status = Status::invalid_input;

@@ -244,3 +244,91 @@ TEST_CASE("pillow: deterministic", "[core][pillow]") {
   CHECK(da.hexes == db.hexes);
   CHECK(da.points == db.points);
 }
+
+TEST_CASE("pillow: use_given_boundary gives the same results as decomposing afresh", "[core][pillow]") {
+  const Hex_mesh_data poly = make_voronoi_polycrystal(12, 8, 5);
+  for (const bool saddles : {false, true}) {
+    Pillow_parameters fresh;
+    fresh.exclude_saddles = saddles;
+    // Default path: pillow() gets an empty boundary and decomposes it itself.
+    Segmented_hex_mesh a;
+    REQUIRE(build_segmented_hex_mesh(poly, a).ok());
+    Boundary_data ba;
+    const Pillow_report ra = pillow(a, ba, fresh);
+    REQUIRE(ra.ok());
+    // The caller's current decomposition, used as it is.
+    Pillow_parameters given = fresh;
+    given.use_given_boundary = true;
+    Segmented_hex_mesh b;
+    REQUIRE(build_segmented_hex_mesh(poly, b).ok());
+    Boundary_data bb;
+    REQUIRE(decompose_boundary(b, bb, given.decomposition).ok());
+    Pillow_parameters dry = given;
+    dry.dry_run = true;
+    const Pillow_report rd = pillow(b, bb, dry);
+    REQUIRE(rd.ok());
+    CHECK(rd.hex_doublets_before == ra.hex_doublets_before);
+    CHECK(rd.outer_layer_quads > 0);
+    const Pillow_report rb = pillow(b, bb, given);
+    REQUIRE(rb.ok());
+    CHECK(rb.hex_doublets_before == ra.hex_doublets_before);
+    CHECK(rb.hex_doublets_after == ra.hex_doublets_after);
+    CHECK(rb.quad_doublets_before == ra.quad_doublets_before);
+    CHECK(rb.quad_doublets_after == ra.quad_doublets_after);
+    CHECK(rb.components == ra.components);
+    CHECK(rb.components_pillowed == ra.components_pillowed);
+    CHECK(rb.excluded_hexes == ra.excluded_hexes);
+    CHECK(rb.outer_layer_quads == ra.outer_layer_quads);
+    CHECK(rb.new_vertices == ra.new_vertices);
+    CHECK(rb.new_hexes == ra.new_hexes);
+    CHECK(rb.offset_reductions == ra.offset_reductions);
+    CHECK(rb.min_scaled_jacobian_new_hexes == ra.min_scaled_jacobian_new_hexes);
+    CHECK(rb.new_nonpositive_corners == ra.new_nonpositive_corners);
+    CHECK(rb.max_volume_change == ra.max_volume_change);
+    const Hex_mesh_data da = to_hex_mesh_data(a), db = to_hex_mesh_data(b);
+    CHECK(da.hexes == db.hexes);
+    CHECK(da.materials == db.materials);
+    CHECK(da.points == db.points);  // bitwise the same positions
+    CHECK(ba.vertex_class == bb.vertex_class);
+    CHECK(ba.vertex_patch == bb.vertex_patch);
+    CHECK(ba.vertex_curve == bb.vertex_curve);
+    CHECK(ba.patches.size() == bb.patches.size());
+    CHECK(ba.curves.size() == bb.curves.size());
+    REQUIRE(ba.quads.size() == bb.quads.size());
+    for (std::size_t i = 0; i < ba.quads.size(); ++i) {
+      CHECK(ba.quads[i].vertices == bb.quads[i].vertices);
+      CHECK(ba.quads[i].patch == bb.quads[i].patch);
+    }
+  }
+}
+
+TEST_CASE("pillow: use_given_boundary refuses a boundary that is not the mesh's", "[core][pillow]") {
+  Pillow_parameters given;
+  given.use_given_boundary = true;
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(make_nested_spheres(10, {3.6}), mesh).ok());
+  SECTION("an empty boundary") {
+    Boundary_data b;
+    const Pillow_report r = pillow(mesh, b, given);
+    CHECK(r.status == Status::invalid_input);
+    CHECK_THAT(r.message, Catch::Contains("use_given_boundary"));
+  }
+  SECTION("the decomposition of another mesh") {
+    Segmented_hex_mesh other;
+    REQUIRE(build_segmented_hex_mesh(make_nested_spheres(10, {2.6}), other).ok());
+    Boundary_data b;
+    REQUIRE(decompose_boundary(other, b).ok());
+    const Boundary_data copy = b;
+    const Pillow_report r = pillow(mesh, b, given);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(b.vertex_class == copy.vertex_class);
+    CHECK(b.quads.size() == copy.quads.size());
+  }
+  SECTION("a quad listed twice") {
+    Boundary_data b;
+    REQUIRE(decompose_boundary(mesh, b).ok());
+    b.quads.back() = b.quads.front();
+    CHECK(pillow(mesh, b, given).status == Status::invalid_input);
+  }
+  CHECK(mesh.number_of_hexes() == 1000);
+}
