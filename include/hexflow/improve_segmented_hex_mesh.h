@@ -73,8 +73,20 @@ struct Improve_report {
   bool no_more_negative_corners = true;
   std::map<int, double> volume_change;     ///< relative, per material
   double max_volume_change = 0;
-  double max_boundary_move = 0;            ///< in mean edge lengths of the input
+  double max_boundary_move = 0;            ///< displacement of the input's boundary vertices, in mean edge lengths of the input
   double mean_boundary_move = 0;
+  /// Distance of every boundary vertex of the result to the input interface
+  /// (the input's boundary quads of the same material pair,
+  /// `interface_distance()`), in mean hex edge lengths of the input.
+  double max_boundary_distance = 0;
+  double mean_boundary_distance = 0;
+  /// Mean angle (degrees) between the normals of neighbouring boundary quads
+  /// of one interface patch (skin patches left out: box sides are flat), before
+  /// and after (`patch_dihedral_angles()`): how bumpy the interfaces are.
+  double interface_dihedral_before = 0, interface_dihedral_after = 0;
+  /// Total area and enclosed volume of the boundary after every fairing step
+  /// (`Fairing_report::area_history`, `volume_history`); empty when fairing was off.
+  std::vector<double> fairing_area_history, fairing_volume_history;
   double seconds = 0;
   bool ok() const { return status == Status::success; }
 };

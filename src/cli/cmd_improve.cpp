@@ -138,6 +138,10 @@ std::string report_json(const std::string& input, const Improve_report& r) {
   j.member("max_volume_change", r.max_volume_change);
   j.member("max_boundary_move_h", r.max_boundary_move);
   j.member("mean_boundary_move_h", r.mean_boundary_move);
+  j.member("max_distance_to_input_interface_h", r.max_boundary_distance);
+  j.member("mean_distance_to_input_interface_h", r.mean_boundary_distance);
+  j.member("interface_dihedral_before_deg", r.interface_dihedral_before);
+  j.member("interface_dihedral_after_deg", r.interface_dihedral_after);
   j.end_object();
   j.end_object();
   return j.str();
@@ -153,7 +157,10 @@ std::string comparison(const Improve_report& r) {
       << std::setprecision(4) << std::setw(9) << s.hex.min << std::setw(9) << s.hex.max << std::setw(10)
       << s.hex.bins.negative;
     for (std::size_t c : s.hex.bins.counts) o << std::setw(10) << c;
-    o << std::setprecision(1) << std::setw(10) << s.hex.condition_max << "\n";
+    std::ostringstream c;
+    if (s.hex.condition_max < 1e6) c << std::fixed << std::setprecision(1) << s.hex.condition_max;
+    else c << std::scientific << std::setprecision(1) << s.hex.condition_max;
+    o << std::setw(10) << c.str() << "\n";
   };
   row("original", r.before);
   row("improved", r.after);
@@ -167,8 +174,10 @@ std::string comparison(const Improve_report& r) {
         << std::setw(6) << s.negative_corners_after << "   volume change " << std::setprecision(3)
         << 100 * s.max_volume_change_after << " %";
   o << "\nmaterials " << (r.same_materials ? "kept" : "CHANGED") << ", components " << (r.same_components ? "kept" : "CHANGED")
-    << ", largest volume change " << std::setprecision(3) << 100 * r.max_volume_change << " %, boundary moved max "
-    << r.max_boundary_move << " h, mean " << r.mean_boundary_move << " h\n";
+    << ", largest volume change " << std::setprecision(3) << 100 * r.max_volume_change << " %\n"
+    << "boundary vertices to the input interface: max " << r.max_boundary_distance << " h, mean "
+    << r.mean_boundary_distance << " h (h: mean input edge); interface dihedral angle "
+    << std::setprecision(1) << r.interface_dihedral_before << " -> " << r.interface_dihedral_after << " deg\n";
   o << "status: " << to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")") << "\n";
   return o.str();
 }
@@ -211,6 +220,62 @@ void write_histogram_svg(const std::string& path, const Hex_mesh_data& before, c
   if (!out) throw Bad_input("cannot write " + path);
 }
 
+/// The boundary's total area and enclosed volume during fairing, each relative
+/// to its value before the first step (in %), against the step (Fig. 10-like).
+std::string fairing_curves_svg(const Improve_report& r) {
+  const double W = 760, H = 420, L = 80, R = 220, T = 40, B = 55;
+  struct Series { const char* name; const char* colour; std::vector<double> y; };
+  std::vector<Series> series = {{"area", "#1f77b4", {}}, {"enclosed volume (all materials)", "#d62728", {}}};
+  const std::vector<double>* h[2] = {&r.fairing_area_history, &r.fairing_volume_history};
+  double lo = 0, hi = 0;
+  std::size_t steps = 1;
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<double>& v = *h[k];
+    for (double x : v) {
+      const double y = v.front() != 0 ? 100 * (x - v.front()) / std::fabs(v.front()) : 0;
+      series[static_cast<std::size_t>(k)].y.push_back(y);
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+    if (v.size() > 1) steps = std::max(steps, v.size() - 1);
+  }
+  if (!(hi > lo)) { lo -= 1; hi += 1; }
+  const double pad = 0.05 * (hi - lo);
+  lo -= pad;
+  hi += pad;
+  const double pw = W - L - R, ph = H - T - B;
+  auto X = [&](double i) { return L + pw * i / static_cast<double>(steps); };
+  auto Y = [&](double y) { return T + ph * (1 - (y - lo) / (hi - lo)); };
+  auto nice = [](double range) {
+    const double raw = range / 5, mag = std::pow(10.0, std::floor(std::log10(raw))), f = raw / mag;
+    return (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * mag;
+  };
+  std::ostringstream o;
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
+    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
+  o << "<text x='" << L + pw / 2 << "' y='22' text-anchor='middle' font-size='14'>Boundary area and enclosed volume "
+       "during fairing (change from the start, %)</text>\n";
+  o << "<rect x='" << L << "' y='" << T << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='#444'/>\n";
+  const double sx = nice(static_cast<double>(steps));
+  for (double i = 0; i <= static_cast<double>(steps) + 1e-9; i += sx)
+    o << "<text x='" << X(i) << "' y='" << T + ph + 18 << "' text-anchor='middle'>" << i << "</text>\n";
+  const double sy = nice(hi - lo);
+  for (double y = std::ceil(lo / sy) * sy; y <= hi; y += sy)
+    o << "<line x1='" << L << "' y1='" << Y(y) << "' x2='" << L + pw << "' y2='" << Y(y) << "' stroke='#ddd'/><text x='"
+      << L - 6 << "' y='" << Y(y) + 4 << "' text-anchor='end'>" << (std::fabs(y) < 1e-12 ? 0.0 : y) << "</text>\n";
+  o << "<text x='" << L + pw / 2 << "' y='" << H - 12 << "' text-anchor='middle'>flow step</text>\n";
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    o << "<polyline fill='none' stroke='" << series[k].colour << "' stroke-width='1.8' points='";
+    for (std::size_t i = 0; i < series[k].y.size(); ++i) o << X(static_cast<double>(i)) << "," << Y(series[k].y[i]) << " ";
+    const double ly = T + 20 + 20 * static_cast<double>(k);
+    o << "'/>\n<line x1='" << L + pw + 12 << "' y1='" << ly << "' x2='" << L + pw + 40 << "' y2='" << ly
+      << "' stroke='" << series[k].colour << "' stroke-width='2'/><text x='" << L + pw + 46 << "' y='" << ly + 4
+      << "'>" << series[k].name << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
 int run_pipeline(std::unique_ptr<Loaded_mesh> m, const Arguments& args, const std::string& out_mesh,
                  const std::string& report_path, const std::string& plot_dir) {
   Improve_parameters p = parameters_from(args);
@@ -236,6 +301,12 @@ int run_pipeline(std::unique_ptr<Loaded_mesh> m, const Arguments& args, const st
   if (!plot_dir.empty()) {
     fs::create_directories(plot_dir);
     write_histogram_svg((fs::path(plot_dir) / "scaled_jacobian_histogram.svg").string(), before, after);
+    if (!r.fairing_area_history.empty()) {
+      const std::string path = (fs::path(plot_dir) / "fairing_area_volume.svg").string();
+      std::ofstream out(path);
+      out << fairing_curves_svg(r);
+      if (!out) throw Bad_input("cannot write " + path);
+    }
   }
   return r.status == Status::success ? exit_ok : exit_target_missed;
 }

@@ -6,6 +6,7 @@
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/improve_segmented_hex_mesh.h>
 #include <hexflow/improve_surface.h>
+#include <hexflow/interface_metrics.h>
 #include <hexflow/internal/Volume_restorer.h>
 #include <hexflow/internal/lcc_hex_darts.h>
 #include <hexflow/optimize_hex_mesh.h>
@@ -171,6 +172,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       f.fair_curves = par.fair_curves;
       f.fair_surfaces = par.fair_surfaces;
       const Fairing_report fr = improve_surface(surface, data, f);
+      report.fairing_area_history = fr.area_history;
+      report.fairing_volume_history = fr.volume_history;
       s.ran = true;
       s.seconds = since(ts);
       s.status = fr.status;
@@ -279,6 +282,25 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       ++count;
     }
     report.mean_boundary_move = count ? sum / static_cast<double>(count) : 0;
+  }
+  {
+    const Interface_distance_report id = interface_distance(input, b0, data, br);
+    if (id.ok()) {
+      report.max_boundary_distance = id.relative_max;
+      report.mean_boundary_distance = id.relative_mean;
+    }
+    auto interface_mean = [](const Dihedral_report& d, const Boundary_data& b) {
+      double sum = 0;
+      std::size_t count = 0;
+      for (std::size_t p = 0; p < d.patch_mean.size() && p < b.patches.size(); ++p)
+        if (b.patches[p].other_material >= 0) {
+          sum += d.patch_mean[p] * static_cast<double>(d.patch_count[p]);
+          count += d.patch_count[p];
+        }
+      return count ? sum / static_cast<double>(count) : 0.0;
+    };
+    report.interface_dihedral_before = interface_mean(patch_dihedral_angles(input, b0), b0);
+    report.interface_dihedral_after = interface_mean(patch_dihedral_angles(data, br), br);
   }
   check.ran = true;
   check.seconds = since(tc);
