@@ -387,20 +387,37 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
   // their surface neighbours in the patch (dH/dnu = 0 across the border:
   // keeps a constant H, e.g. a sphere cap, constant; one-sided fits there
   // were measured to feed an undamped oscillation on a noisy plane).
-  std::vector<char> need(ns, 0);
+  // Per-step arrays are members, reused from step to step (no allocation
+  // and no fresh pages per step).
+  std::vector<char>& need = step_need_;
+  need.assign(fourth ? ns : 0, 0);
   for (std::size_t s : surface_slots_) {
-    need[s] = 1;
-    if (fourth)
+    if (fourth) {
+      need[s] = 1;
       for (std::size_t k = ring_first_[s]; k < ring_first_[s + 1]; ++k) need[ring_[k]] = 1;
+    }
   }
-  std::vector<double> H(ns, 0), K(ns, 0), A(ns, 0);
-  std::vector<P> N(ns, P{}), Hv(ns, P{});
-  std::vector<double> W;                    // weights of the surface slots: self + ring
-  std::vector<std::size_t> w_first(ns + 1, 0);
+  // Only the surface slots' entries are written and read, except H at the
+  // border slots of the fourth-order flows (set below): no reset needed for
+  // N, Hv, K and L; H and bad are reset.
+  std::vector<double>& H = step_H_;
+  std::vector<double>& K = step_K_;
+  std::vector<double>& L = step_L_;
+  std::vector<P>& N = step_N_;
+  std::vector<P>& Hv = step_Hv_;
+  std::vector<char>& bad = step_bad_;
+  H.assign(ns, 0);
+  bad.assign(ns, 0);
+  K.resize(ns);
+  L.resize(ns);
+  N.resize(ns);
+  Hv.resize(ns);
+  std::vector<double>& W = step_W_;         // weights of the surface slots: self + ring
+  std::vector<std::size_t>& w_first = step_w_first_;
   std::vector<std::vector<std::size_t>> wide(fourth ? ns : 0);
   std::vector<std::vector<double>> wide_w(fourth ? ns : 0);
-  std::vector<char> bad(ns, 0);
   if (fourth) {
+    w_first.assign(ns + 1, 0);
     for (std::size_t s = 0; s < ns; ++s)
       w_first[s + 1] = w_first[s] + (s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] == Vertex_class::surface
                                          ? ring_first_[s + 1] - ring_first_[s] + 1
@@ -408,7 +425,6 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
     W.assign(w_first[ns], 0.0);
   }
   Slot_geometry g;
-  std::vector<double> L(ns, 0);
   for (std::size_t s : surface_slots_) {
     fit_slot(s, p.geometry, fourth, g);
     L[s] = g.ell;
@@ -444,6 +460,7 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
   // AMCF: the area-weighted mean H of each patch's surface vertices.
   std::vector<double> hbar(s_.patches.size(), 0);
   if (f == Surface_flow::amcf) {
+    std::vector<double> A(ns, 0);
     std::vector<double> num(s_.patches.size(), 0), den(s_.patches.size(), 0);
     for (std::size_t s : surface_slots_) {
       const Index v = slot_vertex_[s];
@@ -459,11 +476,12 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
   }
 
   // Velocities of the surface vertices, then the moves.
-  std::vector<P> d(surface_slots_.size());
-  std::vector<double> ells(surface_slots_.size());
+  std::vector<P>& d = step_d_;
+  std::vector<double>& ells = step_ells_;
+  d.resize(surface_slots_.size());
+  ells.resize(surface_slots_.size());
   for (std::size_t i = 0; i < surface_slots_.size(); ++i) {
     const std::size_t s = surface_slots_[i];
-    const Index v = slot_vertex_[s];
     const double ell = L[s];
     ells[i] = ell;
     const double tau = fourth ? c * ell * ell * ell * ell : c * ell * ell;

@@ -63,29 +63,38 @@ public:
   int rows() const { return rows_; }
   int cols() const { return cols_; }
 
-  /// Factorizes in place; returns the rank.
+  /// Factorizes in place; returns the rank. The pivot is the remaining
+  /// column of largest norm below row k, from norms computed once and
+  /// downdated after each reflection (recomputed when the downdate loses
+  /// more than half of the digits); the reflector itself uses the pivot
+  /// column's norm recomputed exactly.
   int compute(double tol) {
     const int m = rows_, n = cols_;
-    double norms[6];
-    for (int j = 0; j < n; ++j) perm_[j] = j;
+    double norms[6], first_norms[6];
+    for (int j = 0; j < n; ++j) {
+      perm_[j] = j;
+      const double* col = &a_[static_cast<std::size_t>(j * m)];
+      double s = 0;
+      for (int i = 0; i < m; ++i) s += col[i] * col[i];
+      norms[j] = first_norms[j] = s;
+    }
     for (int k = 0; k < n; ++k) {
-      int best = k;  // pivot: the remaining column of largest norm below row k
-      for (int j = k; j < n; ++j) {
-        const double* col = &a_[static_cast<std::size_t>(j * m)];
-        double s = 0;
-        for (int i = k; i < m; ++i) s += col[i] * col[i];
-        norms[j] = s;
-        if (s > norms[best]) best = j;
-      }
+      int best = k;
+      for (int j = k + 1; j < n; ++j)
+        if (norms[j] > norms[best]) best = j;
       if (best != k) {
         std::swap(perm_[k], perm_[best]);
         std::swap(norms[k], norms[best]);
-        for (int i = 0; i < m; ++i)
-          std::swap(a_[static_cast<std::size_t>(k * m + i)], a_[static_cast<std::size_t>(best * m + i)]);
+        std::swap(first_norms[k], first_norms[best]);
+        double* ck = &a_[static_cast<std::size_t>(k * m)];
+        double* cb = &a_[static_cast<std::size_t>(best * m)];
+        for (int i = 0; i < m; ++i) std::swap(ck[i], cb[i]);
       }
       double* col = &a_[static_cast<std::size_t>(k * m)];
       double* v = &v_[static_cast<std::size_t>(k * m)];
-      const double norm = std::sqrt(norms[k]);
+      double sk = 0;
+      for (int i = k; i < m; ++i) sk += col[i] * col[i];
+      const double norm = std::sqrt(sk);
       const double alpha = col[k] > 0 ? -norm : norm;
       double vv = 0;
       for (int i = k; i < m; ++i) {
@@ -93,7 +102,16 @@ public:
         vv += v[i] * v[i];
       }
       beta_[k] = vv > 0 ? 2.0 / vv : 0.0;
-      for (int j = k + 1; j < n; ++j) apply_reflector(k, &a_[static_cast<std::size_t>(j * m)]);
+      for (int j = k + 1; j < n; ++j) {
+        double* cj = &a_[static_cast<std::size_t>(j * m)];
+        apply_reflector(k, cj);
+        norms[j] -= cj[k] * cj[k];
+        if (!(norms[j] > 1e-8 * first_norms[j])) {  // cancellation: recompute
+          double s = 0;
+          for (int i = k + 1; i < m; ++i) s += cj[i] * cj[i];
+          norms[j] = s;
+        }
+      }
       col[k] = alpha;
       diag_[k] = alpha;
     }

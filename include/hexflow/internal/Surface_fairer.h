@@ -93,6 +93,11 @@ private:
   std::unique_ptr<Quadric_fitter> fitter_;
   std::vector<const Point_3d*> gather_;
   std::vector<double> scratch_w_;
+  // flow_step()'s per-slot arrays, kept between steps
+  std::vector<double> step_H_, step_K_, step_L_, step_W_, step_ells_;
+  std::vector<Point_3d> step_N_, step_Hv_, step_d_;
+  std::vector<char> step_need_, step_bad_;
+  std::vector<std::size_t> step_w_first_;
 };
 
 } // namespace internal
