@@ -3,9 +3,13 @@
 // (Sec. 5.1), the time per step of each flow, the cost of one quadric fit
 // (QR against the normal equations, with their accuracy on a sphere), and
 // with `--table` the paper's Table 1 on the ball (all four flows, 400 steps
-// each) and on a Voronoi polycrystal's boundary.
+// each) and on a Voronoi polycrystal's boundary, pillowed first as
+// `hexflow improve-surface` does (`--no-pillow`: as it is).
+// `--flows-only` runs only the per-step timing of the four flows (for
+// profiling).
 //
-//   bench_fairing [RADIUS] [--table] [--poly N GRAINS]     (defaults 73, off, 40 30)
+//   bench_fairing [RADIUS] [--table] [--poly N GRAINS] [--no-pillow] [--flows-only]
+//                                                        (defaults 73, off, 40 30)
 
 #include "bench_common.h"
 
@@ -76,11 +80,13 @@ void table(const char* name, const Quad_surface& input, const Improve_surface_pa
 
 int main(int argc, char** argv) {
   double radius = 73;
-  bool with_table = false;
+  bool with_table = false, pillow = true, flows_only = false;
   long poly_n = 40;
   int poly_grains = 30;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--table") == 0) with_table = true;
+    else if (std::strcmp(argv[i], "--no-pillow") == 0) pillow = false;
+    else if (std::strcmp(argv[i], "--flows-only") == 0) flows_only = true;
     else if (std::strcmp(argv[i], "--poly") == 0 && i + 2 < argc) { poly_n = std::atol(argv[++i]); poly_grains = std::atoi(argv[++i]); }
     else radius = std::atof(argv[i]);
   }
@@ -93,7 +99,7 @@ int main(int argc, char** argv) {
   std::printf("ball radius %g: %zu quads, %zu vertices\n", radius, ball.quads.size(), ball.count(Vertex_class::surface));
 
   // The run: 400 SDF steps, regularized every 100.
-  {
+  if (!flows_only) {
     Quad_surface s = ball;
     Improve_surface_parameters p;
     t.start();
@@ -118,19 +124,34 @@ int main(int argc, char** argv) {
     const Fairing_report rr = regularize_boundary(reg, rp);
     t.stop("regularize 50 iterations");
     std::printf("  %.1f ms/iteration\n", 1e3 * rr.seconds_regularization / 50);
+    // The flow step alone: improve_surface() with only the flow (no
+    // regularization, no curve step, no history), 20 steps against 0 steps,
+    // so that the preparation and the before/after statistics cancel out
+    // of the CPU time.
     for (Surface_flow f : {Surface_flow::mcf, Surface_flow::amcf, Surface_flow::sdf, Surface_flow::wf}) {
-      Quad_surface s = reg;
-      Surface_smoothing_parameters p;
-      p.flow = f;
-      p.steps = 20;
-      const double c0 = cpu_seconds();
-      const Fairing_report r = smooth_surface_patches(s, p);
-      const double cpu = cpu_seconds() - c0 - r.seconds_statistics;  // without the before/after statistics
+      Improve_surface_parameters p;
+      p.smoothing.flow = f;
+      p.initial_regularization_iterations = 0;
+      p.regularize_every = 0;
+      p.fair_curves = false;
+      p.record_history = false;
+      double cpu[2] = {0, 0}, wall = 0;
+      for (int run = 0; run < 2; ++run) {
+        Quad_surface s = reg;
+        p.steps = run == 0 ? 0 : 20;
+        const double c0 = cpu_seconds();
+        const Fairing_report r = improve_surface(s, p);
+        cpu[run] = cpu_seconds() - c0;
+        if (run == 1) wall = r.seconds_flow;
+      }
+      const double per_step = (cpu[1] - cpu[0]) / 20;
       std::printf("  %-5s %6.1f ms/step wall, %6.1f ms/step CPU (%zu vertices: %.2f us/vertex)\n", to_string(f),
-                  1e3 * r.seconds_flow / 20, 1e3 * cpu / 20, s.count(Vertex_class::surface),
-                  1e6 * cpu / 20 / static_cast<double>(s.count(Vertex_class::surface)));
+                  1e3 * wall / 20, 1e3 * per_step, reg.count(Vertex_class::surface),
+                  1e6 * per_step / static_cast<double>(reg.count(Vertex_class::surface)));
     }
   }
+
+  if (flows_only) return EXIT_SUCCESS;
 
   // One fit: QR against the normal equations, cost and accuracy (cube sphere, 16 x 16 per face).
   {
@@ -167,6 +188,14 @@ int main(int argc, char** argv) {
     t.stop("polycrystal: build, decompose");
     std::printf("polycrystal %ld^3, %d grains: %zu quads, %zu patches, %zu curves\n", poly_n, poly_grains,
                 s.quads.size(), s.patches.size(), s.curves.size());
+    if (pillow) {
+      const Quad_pillow_report pr = pillow_quad_surface(s);
+      if (!pr.ok()) return EXIT_FAILURE;
+      std::printf("pillowed: quad doublets %zu -> %zu, %zu patches, +%zu vertices, +%zu quads (%zu quads), "
+                  "worst new quad SJ %.4f, %.3f s\n",
+                  pr.doublets_before, pr.doublets_after, pr.patches_pillowed, pr.new_vertices, pr.new_quads,
+                  s.quads.size(), pr.min_scaled_jacobian_new_quads, pr.seconds);
+    }
     table("the polycrystal boundary", s, Improve_surface_parameters());
   }
   return EXIT_SUCCESS;

@@ -22,6 +22,11 @@ struct Surface_statistics {
   std::size_t vertices = 0;        ///< vertices on at least one quad
   std::size_t quads = 0;
   Jacobian_statistics jacobian;    ///< scaled corner Jacobians; `bins` and `fine_bins` are both {0, 0.2, ..., 1}
+  /// Quads with two or more edges on curves (the quad doublets of Sec. 4.1,
+  /// which quad pillowing removes). Curve edges as in
+  /// `classify_quad_surface()`: edges with other than two quads, or whose two
+  /// quads lie in different patches.
+  std::size_t quad_doublets = 0;
   double area = 0;                 ///< sum of `quad_area()`
   /// Enclosed volume of each material m >= 0: the flux (1/3) of x . n over
   /// the bilinear quads of its patches (+ on the `material` side, - on the
@@ -44,10 +49,11 @@ std::map<int, double> enclosed_volumes(const Quad_surface& surface);
 
 /// A table in the layout of the paper's Table 1: one row per named
 /// statistics (worst, best, negative, the five bins, volume and its change
-/// relative to `reference` when `reference` >= 0 is the row index).
+/// relative to `reference` when `reference` >= 0 is the row index), plus the
+/// quad doublets after the negative count.
 std::string to_text(const std::vector<std::pair<std::string, Surface_statistics>>& rows, int reference = -1);
 
-/// JSON object: vertices, quads, scaled_jacobian {min,max,mean}, negative_corners,
+/// JSON object: vertices, quads, scaled_jacobian {min,max,mean}, negative_corners, quad_doublets,
 /// bins {edges, counts}, area, volume, closed, volume_by_material.
 std::string to_json(const Surface_statistics& s, int indent = 2);
 

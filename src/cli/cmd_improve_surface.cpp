@@ -1,7 +1,8 @@
 // hexflow improve-surface IN -o OUT: the boundary quad-mesh improvement of
-// the paper's Sec. 5.1-5.2 (regularize, then curve diffusion and a surface
-// flow, re-regularizing every k steps), Table 1/2 statistics before/after,
-// the area after every step as CSV and as an SVG plot (Fig. 10).
+// the paper's Sec. 5.1-5.2 (pillow the patches with quad doublets, Sec. 4.1;
+// regularize, then curve diffusion and a surface flow, re-regularizing every
+// k steps), Table 1/2 statistics before/after, the area after every step as
+// CSV and as an SVG plot (Fig. 10).
 
 #include "cli.h"
 
@@ -9,6 +10,7 @@
 #include <hexflow/IO/write_hex_mesh.h>
 #include <hexflow/IO/write_quad_surface.h>
 #include <hexflow/improve_surface.h>
+#include <hexflow/internal/json_writer.h>
 #include <hexflow/surface_statistics.h>
 
 #include <algorithm>
@@ -147,11 +149,12 @@ int run_improve_surface(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
   for (const char* o : {"-o", "--flow", "--steps", "--regularize-every", "--initial-regularization",
                         "--regularization-iterations", "--time-step", "--csv", "--plot", "--json", "--hex-out",
-                        "--patch-array"})
+                        "--patch-array", "--pillow-offset"})
     valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   flags.push_back("--no-curves");
   flags.push_back("--binary");
+  flags.push_back("--no-pillow");
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() != 1) throw Usage_error("improve-surface takes one input file (a hex mesh or a quad surface .vtk)");
   if (!args.has("-o")) throw Usage_error("improve-surface needs an output file: -o OUT.vtk");
@@ -207,10 +210,43 @@ int run_improve_surface(int argc, char** argv) {
   } else if (args.has("--hex-out")) {
     throw Usage_error("--hex-out needs a hex mesh as input");
   }
-  std::cout << in << ": " << (is_surface ? "quad surface" : "hex mesh boundary") << ", " << surface.quads.size()
-            << " quads, " << surface.patches.size() << " patches, " << surface.curves.size() << " curves, "
-            << surface.count(Vertex_class::fixed) << " fixed / " << surface.count(Vertex_class::curve) << " curve / "
-            << surface.count(Vertex_class::surface) << " surface vertices\n";
+  auto describe = [&](const char* what) {
+    std::cout << what << ", " << surface.quads.size() << " quads, " << surface.patches.size() << " patches, "
+              << surface.curves.size() << " curves, " << surface.count(Vertex_class::fixed) << " fixed / "
+              << surface.count(Vertex_class::curve) << " curve / " << surface.count(Vertex_class::surface)
+              << " surface vertices\n";
+  };
+  std::cout << in << ": ";
+  describe(is_surface ? "quad surface" : "hex mesh boundary");
+  const Surface_statistics input_statistics = compute_surface_statistics(surface);
+
+  // Quad pillowing (Sec. 4.1): a layer inside every patch with a quad doublet
+  // (a quad with 2+ edges on curves), before any vertex moves. It adds
+  // vertices and quads, so it is skipped with --hex-out, whose hex mesh keeps
+  // its own vertices (pillow the hex mesh first: hexflow pillow).
+  const bool pillowing = !args.has("--no-pillow") && !args.has("--hex-out");
+  Quad_pillow_report pillow_report;
+  if (pillowing) {
+    Quad_pillow_parameters pp;
+    pp.offset = args.number("--pillow-offset", pp.offset);
+    if (!(pp.offset > 0 && pp.offset <= 0.5)) throw Usage_error("--pillow-offset must be in (0, 0.5]");
+    pillow_report = pillow_quad_surface(surface, pp);
+    if (!pillow_report.ok()) throw Bad_input(in + ": " + pillow_report.message);
+    std::cout << "pillowing: quad doublets " << pillow_report.doublets_before << " -> " << pillow_report.doublets_after
+              << ", " << pillow_report.patches_pillowed << " patches pillowed, " << pillow_report.new_vertices
+              << " new vertices, " << pillow_report.new_quads << " new quads";
+    if (pillow_report.new_quads > 0)
+      std::cout << " (worst new quad scaled Jacobian " << pillow_report.min_scaled_jacobian_new_quads << ", "
+                << pillow_report.offset_reductions << " offsets halved, " << pillow_report.excluded_quads
+                << " small-angle quads left out" << (pillow_report.message.empty() ? "" : "; ")
+                << pillow_report.message << ")";
+    std::cout << "\n";
+    if (pillow_report.new_quads > 0) describe("pillowed");
+  } else if (!args.has("--no-pillow")) {
+    std::cout << "pillowing skipped: --hex-out keeps the hex mesh's vertices (" << input_statistics.quad_doublets
+              << " quad doublets; pillow the hex mesh first with hexflow pillow)\n";
+  }
+  const bool pillowed = pillowing && pillow_report.new_quads > 0;
 
   std::vector<Run> runs;
   int failed = 0;
@@ -230,11 +266,14 @@ int run_improve_surface(int argc, char** argv) {
   }
   if (runs.empty()) throw Bad_input(in + ": every flow failed");
 
-  std::vector<std::pair<std::string, Surface_statistics>> rows{{"Original", runs[0].report.before},
-                                                               {"Regularized", runs[0].report.regularized}};
+  std::vector<std::pair<std::string, Surface_statistics>> rows{{"Original", input_statistics}};
+  if (pillowed) rows.push_back({"Pillowed", runs[0].report.before});
+  rows.push_back({"Regularized", runs[0].report.regularized});
+  const int reference = static_cast<int>(rows.size()) - 1;
   for (const Run& r : runs) rows.push_back({to_string(r.flow), r.report.after});
-  std::cout << "\nBoundary quads: scaled Jacobian of the 4 corners (Tables 1-2); volume change from Regularized\n"
-            << to_text(rows, 1) << "\n";
+  std::cout << "\nBoundary quads: scaled Jacobian of the 4 corners (Tables 1-2), quad doublets (quads with 2+ "
+               "edges on curves); volume change from Regularized\n"
+            << to_text(rows, reference) << "\n";
   for (const Run& r : runs) {
     const Fairing_report& rep = r.report;
     std::printf("%-5s %d steps: %.3f s (regularization %.3f, curves %.3f, flow %.3f = %.2f ms/step, statistics %.3f); "
@@ -267,11 +306,31 @@ int run_improve_surface(int argc, char** argv) {
     std::cout << "wrote " << args.value("--plot") << "\n";
   }
   if (args.has("--json")) {
+    // The input's statistics and the pillowing first; then the report (one
+    // flow: its members at the top level; --flow all: one object per flow).
+    internal::Json_writer w(2);
+    w.begin_object();
+    w.member("pillowed", pillowed);
+    w.key("pillowing").begin_object();
+    w.member("quad_doublets_before", pillowing ? pillow_report.doublets_before : input_statistics.quad_doublets);
+    w.member("quad_doublets_after", pillowing ? pillow_report.doublets_after : input_statistics.quad_doublets);
+    w.member("patches_pillowed", pillow_report.patches_pillowed);
+    w.member("new_vertices", pillow_report.new_vertices).member("new_quads", pillow_report.new_quads);
+    w.member("excluded_quads", pillow_report.excluded_quads);
+    w.member("offset_reductions", pillow_report.offset_reductions);
+    w.member("min_scaled_jacobian_new_quads", pillow_report.min_scaled_jacobian_new_quads);
+    w.end_object();
+    w.end_object();
+    std::string head = w.str();  // "{ ... }": reopened below
+    head = head.substr(0, head.find_last_of('}'));
+    while (!head.empty() && (head.back() == '\n' || head.back() == ' ')) head.pop_back();
+    head += ",\n\"input\": " + to_json(input_statistics, 0) + ",\n";
     std::string j;
     if (runs.size() == 1) {
-      j = to_json(runs[0].report);
+      const std::string report = to_json(runs[0].report);
+      j = head + report.substr(report.find('{') + 1);
     } else {
-      j = "{\n";
+      j = head;
       for (std::size_t i = 0; i < runs.size(); ++i)
         j += std::string("\"") + to_string(runs[i].flow) + "\": " + to_json(runs[i].report, 0) +
              (i + 1 < runs.size() ? ",\n" : "\n");
@@ -284,9 +343,12 @@ int run_improve_surface(int argc, char** argv) {
 }
 
 const Register registered({"improve-surface", run_improve_surface,
-    "  improve-surface IN -o OUT.vtk    boundary quad-mesh improvement (Sec. 5.1-5.2): regularize, fair curves\n"
-    "                                   and patches by a geometric flow; IN: a hex mesh (its boundary) or a quad\n"
-    "                                   surface .vtk with a patch_id cell array. [--flow sdf|mcf|amcf|wf|all]\n"
+    "  improve-surface IN -o OUT.vtk    boundary quad-mesh improvement (Sec. 4.1, 5.1-5.2): pillow the patches\n"
+    "                                   with quad doublets (skipped by --no-pillow or --hex-out), regularize,\n"
+    "                                   fair curves and patches by a geometric flow; IN: a hex mesh (its\n"
+    "                                   boundary, written as a quad mesh) or a quad surface .vtk with a\n"
+    "                                   patch_id cell array. [--flow sdf|mcf|amcf|wf|all] [--no-pillow]\n"
+    "                                   [--pillow-offset 0.25]\n"
     "                                   [--steps 400] [--regularize-every 100] [--initial-regularization 50]\n"
     "                                   [--regularization-iterations 20] [--time-step C] [--no-curves]\n"
     "                                   [--csv area.csv] [--plot area.svg] [--json report.json]\n"

@@ -127,6 +127,36 @@ std::string pad(const std::string& s, std::size_t w, bool left = false) {
   return left ? s + std::string(w - s.size(), ' ') : std::string(w - s.size(), ' ') + s;
 }
 
+/// Quads with two or more curve edges (edges with other than two quads, or
+/// whose two quads lie in different patches).
+std::size_t count_quad_doublets(const Quad_surface& s) {
+  struct Entry {
+    Index a, b;
+    int patch;
+    std::size_t quad;
+  };
+  std::vector<Entry> e;
+  e.reserve(4 * s.quads.size());
+  for (std::size_t i = 0; i < s.quads.size(); ++i)
+    for (int k = 0; k < 4; ++k) {
+      const Index a = s.quads[i].vertices[k], b = s.quads[i].vertices[(k + 1) % 4];
+      e.push_back({std::min(a, b), std::max(a, b), s.quads[i].patch, i});
+    }
+  std::sort(e.begin(), e.end(), [](const Entry& x, const Entry& y) {
+    return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.quad < y.quad;
+  });
+  std::vector<unsigned char> curve_edges(s.quads.size(), 0);
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i + 1;
+    while (j < e.size() && e[j].a == e[i].a && e[j].b == e[i].b) ++j;
+    const bool curve = j - i != 2 || e[i].patch != e[i + 1].patch;
+    if (curve)
+      for (std::size_t k = i; k < j; ++k) curve_edges[e[k].quad] = static_cast<unsigned char>(curve_edges[e[k].quad] + 1);
+    i = j;
+  }
+  return static_cast<std::size_t>(std::count_if(curve_edges.begin(), curve_edges.end(), [](unsigned char c) { return c >= 2; }));
+}
+
 void write_statistics(internal::Json_writer& w, const Surface_statistics& s) {
   w.begin_object();
   w.member("vertices", s.vertices);
@@ -136,6 +166,7 @@ void write_statistics(internal::Json_writer& w, const Surface_statistics& s) {
   w.end_object();
   w.member("corners", s.jacobian.corners);
   w.member("negative_corners", s.jacobian.negative);
+  w.member("quad_doublets", s.quad_doublets);
   w.key("bins").begin_object();
   w.key("edges").array(s.jacobian.fine_bins.edges);
   w.key("counts").array(s.jacobian.fine_bins.counts);
@@ -194,6 +225,7 @@ Surface_statistics compute_surface_statistics(const Quad_surface& s) {
   j.bins = j.fine_bins;
   j.negative = j.fine_bins.negative;
 
+  r.quad_doublets = count_quad_doublets(s);
   r.area = surface_area(s);
   r.volume_by_material = volumes(s);
   r.closed_by_material = closedness(s);
@@ -206,7 +238,7 @@ Surface_statistics compute_surface_statistics(const Quad_surface& s) {
 }
 
 std::string to_text(const std::vector<std::pair<std::string, Surface_statistics>>& rows, int reference) {
-  std::string out = pad("Mesh", 14, true) + pad("Worst", 9) + pad("Best", 9) + pad("Negative", 10);
+  std::string out = pad("Mesh", 14, true) + pad("Worst", 9) + pad("Best", 9) + pad("Negative", 10) + pad("Doublets", 10);
   for (int b = 0; b < 5; ++b) out += pad(fmt("%.1f", 0.2 * b) + "-" + fmt("%.1f", 0.2 * (b + 1)), 10);
   out += pad("Area", 15) + pad("Volume", 15) + "\n";
   const double ref = reference >= 0 && static_cast<std::size_t>(reference) < rows.size()
@@ -215,7 +247,7 @@ std::string to_text(const std::vector<std::pair<std::string, Surface_statistics>
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Surface_statistics& s = rows[i].second;
     out += pad(rows[i].first, 14, true) + pad(fmt("%.4f", s.jacobian.min), 9) + pad(fmt("%.4f", s.jacobian.max), 9) +
-           pad(std::to_string(s.jacobian.negative), 10);
+           pad(std::to_string(s.jacobian.negative), 10) + pad(std::to_string(s.quad_doublets), 10);
     for (std::size_t c : s.jacobian.fine_bins.counts) out += pad(std::to_string(c), 10);
     out += pad(fmt("%.7g", s.area), 15);
     if (s.closed) {

@@ -1,5 +1,5 @@
 // `hexflow improve-surface` run as a program: quad surface and hex mesh
-// input, outputs (VTK, CSV, SVG, JSON, --hex-out), exit codes.
+// input, outputs (VTK, CSV, SVG, JSON, --hex-out), pillowing, exit codes.
 
 #include <catch2/catch.hpp>
 
@@ -9,6 +9,7 @@
 #include <hexflow/IO/write_quad_surface.h>
 #include <hexflow/generators.h>
 #include <hexflow/surface_generators.h>
+#include <hexflow/surface_statistics.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -100,4 +101,39 @@ TEST_CASE("hexflow improve-surface: usage and input errors", "[fairing][cli]") {
   CHECK(run(d + "/ball3.vtk -o " + d + "/x.vtk --hex-out " + d + "/h.vtk") == 2);  // a surface has no hexes
   CHECK(run(d + "/missing.vtk -o " + d + "/x.vtk") == 1);
   CHECK(read(d + "/stderr.txt").find("missing.vtk") != std::string::npos);
+}
+
+TEST_CASE("hexflow improve-surface: a polycrystal boundary is pillowed; no negative corner, no doublet after",
+          "[fairing][cli][pillow]") {
+  const std::string d = dir();
+  REQUIRE(write_hex_mesh(d + "/poly.vtk", make_voronoi_polycrystal(16, 8, 1)).ok());
+  // Default options (SDF, 400 steps, regularized every 100, pillowing on).
+  REQUIRE(run(d + "/poly.vtk -o " + d + "/poly_b.vtk --json " + d + "/poly.json") == 0);
+  const std::string out = read(d + "/stdout.txt");
+  CHECK(out.find("hex mesh boundary") != std::string::npos);
+  CHECK(out.find("pillowing: quad doublets ") != std::string::npos);
+  CHECK(out.find(" -> 0,") != std::string::npos);
+  CHECK(out.find("Pillowed") != std::string::npos);
+  CHECK(out.find("Doublets") != std::string::npos);
+  Quad_surface s;
+  REQUIRE(read_quad_surface(d + "/poly_b.vtk", s).ok());
+  const Surface_statistics st = compute_surface_statistics(s);
+  CHECK(st.quad_doublets == 0);
+  // Not yet zero: 3 corners of 17,952 stay negative here, at valence-3
+  // copies next to junctions on the box (see the tutorial's limitations).
+  CHECK(st.jacobian.negative <= 3);
+  const std::string json = read(d + "/poly.json");
+  CHECK(json.find("\"pillowed\": true") != std::string::npos);
+  CHECK(json.find("\"quad_doublets_after\": 0") != std::string::npos);
+  CHECK(json.find("\"flow_steps\": 400") != std::string::npos);
+
+  // --no-pillow: the doublets stay (and fold over: the reason for pillowing).
+  REQUIRE(run(d + "/poly.vtk -o " + d + "/poly_np.vtk --no-pillow") == 0);
+  CHECK(read(d + "/stdout.txt").find("pillowing:") == std::string::npos);
+  Quad_surface np;
+  REQUIRE(read_quad_surface(d + "/poly_np.vtk", np).ok());
+  const Surface_statistics nst = compute_surface_statistics(np);
+  CHECK(nst.quad_doublets > 0);
+  CHECK(nst.jacobian.negative > 30 * std::max<std::size_t>(st.jacobian.negative, 1));
+  CHECK(np.quads.size() < s.quads.size());
 }

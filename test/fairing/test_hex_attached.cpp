@@ -157,3 +157,55 @@ TEST_CASE("improve_surface: the attached hex mesh must match the surface", "[fai
   CHECK(r.status == Status::invalid_input);
   CHECK(r.message.find("disagree") != std::string::npos);
 }
+
+TEST_CASE("pillow_quad_surface: a polycrystal boundary loses its quad doublets, keeps its vertices and curves",
+          "[fairing][hex][pillow]") {
+  Decomposed d = decompose(make_voronoi_polycrystal(12, 6, 3));
+  const Quad_surface before = d.surface;
+  const Surface_statistics s0 = compute_surface_statistics(before);
+  REQUIRE(s0.quad_doublets > 0);
+  Quad_surface s = before;
+  const Quad_pillow_report r = pillow_quad_surface(s);
+  REQUIRE(r.ok());
+  CHECK(r.doublets_before == s0.quad_doublets);
+  CHECK(r.doublets_after == 0);
+  CHECK(check_quad_surface(s).empty());
+  CHECK(s.points.size() == before.points.size() + r.new_vertices);
+  CHECK(s.quads.size() == before.quads.size() + r.new_quads);
+  std::vector<char> on(s.points.size(), 0);
+  for (const Boundary_quad& q : s.quads)
+    for (Index v : q.vertices) on[static_cast<std::size_t>(v)] = 1;
+  for (std::size_t v = 0; v < before.points.size(); ++v) {
+    CHECK(s.points[v] == before.points[v]);  // nothing moved, ids kept
+    // Merged folded pairs can take a vertex off every quad (a pinch at a
+    // non-manifold edge opens); the others keep their class.
+    if (on[v]) CHECK(s.vertex_class[v] == before.vertex_class[v]);
+  }
+  for (std::size_t v = before.points.size(); v < s.points.size(); ++v) CHECK(s.vertex_class[v] == Vertex_class::surface);
+  CHECK(s.curves.size() <= before.curves.size());
+  const Surface_statistics s1 = compute_surface_statistics(s);
+  CHECK(s1.quad_doublets == 0);
+  for (const auto& kv : s0.volume_by_material) CHECK(s1.volume_by_material.at(kv.first) == Approx(kv.second).epsilon(1e-2));
+
+  // improve_surface() keeps the number of vertices; on the pillowed surface
+  // far fewer corners fold over than without pillowing.
+  const std::size_t n = s.points.size();
+  const Fairing_report f = improve_surface(s);
+  REQUIRE(f.ok());
+  CHECK(s.points.size() == n);
+  CHECK(f.after.quad_doublets == 0);
+  Quad_surface plain = before;
+  const Fairing_report fp = improve_surface(plain);
+  REQUIRE(fp.ok());
+  CHECK(fp.after.quad_doublets > 0);
+  CHECK(5 * f.after.jacobian.negative < fp.after.jacobian.negative);  // measured: 6 against 56
+
+  // A surface without doublets (one patch, no curve) is left as it is.
+  Quad_surface ball = make_voxel_ball_surface(12, 4.5);
+  const Quad_surface ball0 = ball;
+  const Quad_pillow_report rb = pillow_quad_surface(ball);
+  REQUIRE(rb.ok());
+  CHECK(rb.new_quads == 0);
+  CHECK(ball.points == ball0.points);
+  CHECK(ball.quads.size() == ball0.quads.size());
+}
