@@ -141,7 +141,15 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     Stage_report& s = stage("pillow");
     if (par.pillow) {
       const auto ts = Clock::now();
-      const Pillow_report pr = pillow(work, bw, par.pillowing);
+      Pillow_parameters pp = par.pillowing;
+      // bw is the decomposition of the same arrays: pillow() need not redo it
+      // when it was made with the same options.
+      const Decomposition_options& a = pp.decomposition;
+      const Decomposition_options& b = par.decomposition;
+      if (a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
+          a.feature_angle == b.feature_angle)
+        pp.use_given_boundary = true;
+      const Pillow_report pr = pillow(work, bw, pp);
       s.ran = true;
       s.seconds = since(ts);
       s.status = pr.status;
