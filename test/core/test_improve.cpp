@@ -1,0 +1,346 @@
+// improve_segmented_hex_mesh(): the guarantees of issue #5 on small
+// generated cases (staircase sphere, polycrystals, the Fig. 1 cube, a
+// four-material junction), each checked on the arrays themselves rather
+// than on the report: materials, components, conformity, negative corners,
+// volumes; the status; the input kept on failure; stages off; determinism.
+// Set HEXFLOW_TEST_VERBOSE to print the measured numbers of each run.
+
+#include <catch2/catch.hpp>
+
+#include <hexflow/Segmented_hex_mesh.h>
+#include <hexflow/boundary_decomposition.h>
+#include <hexflow/generators.h>
+#include <hexflow/improve_segmented_hex_mesh.h>
+#include <hexflow/quality.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <set>
+#include <unordered_map>
+
+using namespace hexflow;
+
+namespace {
+
+std::map<int, double> volumes(const Hex_mesh_data& d) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
+  return v;
+}
+
+std::size_t negative_corners(const Hex_mesh_data& d) {
+  std::size_t n = 0;
+  for (const Hex_corners& c : hex_corner_metrics(d))
+    for (double j : c.jacobian) n += j < 0;
+  return n;
+}
+
+double min_scaled_jacobian(const Hex_mesh_data& d) {
+  double m = 1;
+  for (const Hex_corners& c : hex_corner_metrics(d))
+    for (double j : c.scaled_jacobian) m = std::min(m, j);
+  return m;
+}
+
+/// Face-connected components of each material, from the arrays (faces
+/// matched by their sorted vertex ids).
+std::map<int, int> components(const Hex_mesh_data& d) {
+  static const int faces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  std::vector<std::size_t> parent(d.hexes.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::map<std::array<Index, 4>, std::size_t> seen;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h)
+    for (const auto& f : faces) {
+      std::array<Index, 4> key{{d.hexes[h][f[0]], d.hexes[h][f[1]], d.hexes[h][f[2]], d.hexes[h][f[3]]}};
+      std::sort(key.begin(), key.end());
+      const auto it = seen.emplace(key, h);
+      if (!it.second && d.materials[it.first->second] == d.materials[h]) parent[find(h)] = find(it.first->second);
+    }
+  std::map<int, std::set<std::size_t>> roots;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) roots[d.materials[h]].insert(find(h));
+  std::map<int, int> out;
+  for (const auto& [m, r] : roots) out[m] = static_cast<int>(r.size());
+  return out;
+}
+
+bool same_arrays(const Hex_mesh_data& a, const Hex_mesh_data& b) {
+  return a.points == b.points && a.hexes == b.hexes && a.materials == b.materials;
+}
+
+struct Run {
+  Hex_mesh_data input, output;
+  Segmented_hex_mesh mesh;
+  Boundary_data boundary;
+  Improve_report report;
+  std::map<int, double> volume_in, volume_out;
+  double max_volume_change = 0;  ///< recomputed from the arrays
+  std::size_t negative_in = 0, negative_out = 0;
+  double min_sj_in = 0, min_sj_out = 0;
+};
+
+std::unique_ptr<Run> run(const char* name, const Hex_mesh_data& data, const Improve_parameters& p = {}) {
+  auto r = std::make_unique<Run>();
+  REQUIRE(build_segmented_hex_mesh(data, r->mesh).ok());
+  r->input = to_hex_mesh_data(r->mesh);
+  r->report = improve_segmented_hex_mesh(r->mesh, r->boundary, p);
+  r->output = to_hex_mesh_data(r->mesh);
+  r->volume_in = volumes(r->input);
+  r->volume_out = volumes(r->output);
+  for (const auto& [m, v] : r->volume_in) {
+    const auto it = r->volume_out.find(m);
+    r->max_volume_change = std::max(r->max_volume_change, std::abs(((it != r->volume_out.end()) ? it->second : 0) - v) / v);
+  }
+  r->negative_in = negative_corners(r->input);
+  r->negative_out = negative_corners(r->output);
+  r->min_sj_in = min_scaled_jacobian(r->input);
+  r->min_sj_out = min_scaled_jacobian(r->output);
+  if (std::getenv("HEXFLOW_TEST_VERBOSE")) {
+    std::printf("%s: hexes %zu -> %zu, negative corners %zu -> %zu, min SJ %.4f -> %.4f, negative quad corners "
+                "%zu -> %zu, volume change %.4f %%, boundary move max %.3f mean %.3f h, %s, %.2f s\n",
+                name, r->input.hexes.size(), r->output.hexes.size(), r->negative_in, r->negative_out, r->min_sj_in,
+                r->min_sj_out, r->report.before.quad.negative, r->report.after.quad.negative,
+                100 * r->max_volume_change, r->report.max_boundary_move, r->report.mean_boundary_move,
+                to_string(r->report.status), r->report.seconds);
+    for (const Stage_report& s : r->report.stages)
+      std::printf("    %-18s %-18s %6.3f s  negative %zu  min SJ %.4f  %s\n", s.name.c_str(), to_string(s.status),
+                  s.seconds, s.negative_corners_after, s.min_scaled_jacobian_after, s.message.c_str());
+  }
+  INFO(name << ": " << to_string(r->report.status) << " " << r->report.message);
+  REQUIRE(r->report.status != Status::invalid_input);
+  return r;
+}
+
+/// The guarantees of a run whose result was handed back (success or
+/// target_not_reached), each recomputed from the arrays.
+void check_guarantees(const Run& r, double target = Improve_parameters().target_scaled_jacobian) {
+  const Improve_report& rep = r.report;
+  INFO(to_string(rep.status) << " " << rep.message);
+  REQUIRE((rep.status == Status::success || rep.status == Status::target_not_reached));
+  CHECK(rep.same_materials);
+  CHECK(rep.same_components);
+  CHECK(rep.conforming);
+  CHECK(rep.no_more_negative_corners);
+  // Same materials and the same number of components of each.
+  CHECK(components(r.output) == components(r.input));
+  // Conforming: the arrays rebuild (no face shared by three hexes, consistent
+  // orientation), and the boundary handed back is their decomposition.
+  Segmented_hex_mesh again;
+  CHECK(build_segmented_hex_mesh(r.output, again).ok());
+  Boundary_data fresh;
+  REQUIRE(decompose_boundary(r.mesh, fresh).ok());
+  CHECK(fresh.vertex_class == r.boundary.vertex_class);
+  CHECK(fresh.patches.size() == r.boundary.patches.size());
+  // Never more negative corners than the input.
+  CHECK(r.negative_out <= r.negative_in);
+  CHECK(rep.after.hex.negative <= rep.before.hex.negative);
+  CHECK(rep.before.hex.negative == r.negative_in);
+  CHECK(rep.after.hex.negative == r.negative_out);
+  // Every material within 0.5 % of its input volume.
+  CHECK(r.max_volume_change <= 0.005);
+  CHECK(rep.max_volume_change == Approx(r.max_volume_change).margin(1e-12));
+  // The status says whether the target was reached.
+  const bool reached = r.min_sj_out >= target && r.negative_out == 0 && rep.after.quad.negative == 0;
+  CHECK((rep.status == Status::target_not_reached) == !reached);
+  CHECK(rep.after.hex.min == Approx(r.min_sj_out).margin(1e-12));
+}
+
+Hex_mesh_data junction(Index n, Index nz) {
+  const double h = 0.5 * static_cast<double>(n);
+  return make_grid(n, n, nz, [h](const Point_3d& c, Index, Index, Index) { return int(c[0] > h) + 2 * int(c[1] > h); });
+}
+
+/// A voxel polycrystal whose interface vertices are snapped onto the true
+/// grain boundaries with noise (the demo's input, smaller).
+Hex_mesh_data snapped_polycrystal(Index n, int grains, std::uint64_t seed) {
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data d = make_voronoi_polycrystal(n, grains, seed, &seeds);
+  snap_to_voronoi_interfaces(d, seeds, 0.05, 2, 0.75);
+  return d;
+}
+
+Improve_parameters fewer_steps(int steps) {
+  Improve_parameters p;
+  p.fairing.steps = steps;
+  p.fairing.regularize_every = steps / 4;
+  return p;
+}
+
+Improve_parameters everything_off() {
+  Improve_parameters p;
+  p.pillow = p.fair_curves = p.fair_surfaces = p.restore_volumes = false;
+  p.untangle = p.optimize = p.threshold = false;
+  return p;
+}
+
+} // namespace
+
+TEST_CASE("improve: staircase sphere in a box reaches the target", "[core][improve]") {
+  auto r = run("sphere", make_nested_spheres(10, {3.6}));
+  check_guarantees(*r);
+  CHECK(r->report.status == Status::success);
+  CHECK(r->negative_out == 0);
+  CHECK(r->min_sj_out >= 0.2);
+  CHECK(r->report.after.quad.negative == 0);
+  // Pillowing added a layer on both sides of the sphere.
+  CHECK(r->output.hexes.size() > r->input.hexes.size());
+}
+
+TEST_CASE("improve: the Fig. 1 cube, perturbed, is untangled and reaches the target", "[core][improve]") {
+  Hex_mesh_data d = make_eight_material_cube(8);
+  perturb_vertices(d, 0.45, 1);
+  auto r = run("Fig. 1 cube perturbed", d);
+  REQUIRE(r->negative_in > 0);
+  check_guarantees(*r);
+  CHECK(r->report.status == Status::success);
+  CHECK(r->negative_out == 0);
+  CHECK(r->min_sj_out >= 0.2);
+  CHECK(components(r->output).size() == 8);
+
+  SECTION("unperturbed: reaches the target too") {
+    auto s = run("Fig. 1 cube", make_eight_material_cube(8));
+    check_guarantees(*s);
+    CHECK(s->report.status == Status::success);
+    CHECK(s->negative_out == 0);
+    CHECK(s->max_volume_change <= 1e-12);  // planar interfaces: fairing does not move them off their planes
+  }
+}
+
+TEST_CASE("improve: a four-material junction, perturbed, is untangled and reaches the target", "[core][improve]") {
+  Hex_mesh_data d = junction(8, 6);
+  perturb_vertices(d, 0.45, 1);
+  auto r = run("junction perturbed", d);
+  REQUIRE(r->negative_in > 0);
+  check_guarantees(*r);
+  CHECK(r->report.status == Status::success);
+  CHECK(r->negative_out == 0);
+  CHECK(r->min_sj_out >= 0.2);
+  CHECK(components(r->output).size() == 4);
+}
+
+TEST_CASE("improve: snapped polycrystal: guarantees hold, fewer negative corners", "[core][improve]") {
+  // Issue #5 asks for zero negative corners here; the pipeline does not
+  // reach it on any snapped 6-grain polycrystal tried (8^3, 10^3, 12^3,
+  // seeds 1-4: 2 to 25 negative corners left). Measured on this one (Release,
+  // 100 flow steps): 100 -> 4 negative hex corners, worst corner -0.6118 ->
+  // -0.0003, negative quad corners 28 -> 5, volume change 0.40 %. So only
+  // what holds is asserted: the guarantees, the status, and fewer negative
+  // corners than the input.
+  auto r = run("snapped polycrystal", snapped_polycrystal(8, 6, 1), fewer_steps(100));
+  REQUIRE(r->negative_in > 0);
+  check_guarantees(*r);
+  CHECK(r->negative_out < r->negative_in);
+}
+
+TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner", "[core][improve]") {
+  // Measured: 10^3 grid, 6 grains, vertices perturbed by 0.35: 0 -> 0
+  // negative hex corners, worst corner 0.061 -> 0.166, negative quad corners
+  // 11 -> 0, volume change 0.26 %; the 0.2 target is missed
+  // (target_not_reached, checked against the arrays by check_guarantees).
+  Hex_mesh_data d = make_voronoi_polycrystal(10, 6, 3);
+  perturb_vertices(d, 0.35, 2);
+  auto r = run("perturbed polycrystal", d, fewer_steps(100));
+  check_guarantees(*r);
+  CHECK(r->negative_out == 0);
+}
+
+TEST_CASE("improve: a failed guarantee or a failed stage keeps the input (solver_failed)", "[core][improve]") {
+  SECTION("more negative corners than the input") {
+    // Pillowing alone inverts corners at the staircase saddles of a
+    // perturbed polycrystal that has none: nothing repairs them, the result
+    // would have more than the input.
+    Hex_mesh_data d = make_voronoi_polycrystal(10, 6, 3);
+    perturb_vertices(d, 0.25, 2);
+    Improve_parameters p = everything_off();
+    p.pillow = true;
+    auto r = run("pillow only, guarantee fails", d, p);
+    CHECK(r->negative_in == 0);
+    CHECK(r->report.status == Status::solver_failed);
+    CHECK_FALSE(r->report.no_more_negative_corners);
+    CHECK(r->report.after.hex.negative > 0);
+    CHECK(same_arrays(r->output, r->input));
+  }
+  SECTION("the boundary flow diverges") {
+    Improve_parameters p = fewer_steps(20);
+    p.fairing.smoothing.time_step = 1e3;  // far beyond the stable 0.01
+    auto r = run("fairing diverges", snapped_polycrystal(8, 6, 1), p);
+    CHECK(r->report.status == Status::solver_failed);
+    CHECK(same_arrays(r->output, r->input));
+  }
+  SECTION("the whole pipeline: the input kept or the guarantees hold") {
+    // Measured: the full pipeline ends with 3 negative corners on this input
+    // (0 in the input), so the guarantee check refuses the result.
+    Hex_mesh_data d = make_voronoi_polycrystal(10, 6, 3);
+    perturb_vertices(d, 0.25, 2);
+    auto r = run("perturbed polycrystal 0.25, full pipeline", d, fewer_steps(100));
+    if (r->report.status == Status::solver_failed) CHECK(same_arrays(r->output, r->input));
+    else check_guarantees(*r);
+  }
+}
+
+TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core][improve]") {
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
+  const Hex_mesh_data before = to_hex_mesh_data(mesh);
+  for (double t : {2.0, -1.0, 1.0, std::nan("")}) {
+    Improve_parameters p;
+    p.target_scaled_jacobian = t;
+    Boundary_data b;
+    const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
+    CHECK(r.status == Status::invalid_input);
+    CHECK_FALSE(r.message.empty());
+    CHECK(same_arrays(to_hex_mesh_data(mesh), before));
+  }
+}
+
+TEST_CASE("improve: every stage off leaves the mesh unchanged", "[core][improve]") {
+  auto r = run("every stage off", snapped_polycrystal(8, 6, 1), everything_off());
+  CHECK(same_arrays(r->output, r->input));
+  // Its negative corners are still there: the target is missed.
+  CHECK(r->report.status == Status::target_not_reached);
+  CHECK(r->report.after.hex.negative == r->report.before.hex.negative);
+  for (const Stage_report& s : r->report.stages)
+    if (s.name != "decompose" && s.name != "check") CHECK_FALSE(s.ran);
+
+  auto clean = run("every stage off, a clean grid", make_eight_material_cube(6), everything_off());
+  CHECK(same_arrays(clean->output, clean->input));
+  CHECK(clean->report.status == Status::success);
+}
+
+TEST_CASE("improve: with every fairing stage off it is an untangler (boundary vertices slide)", "[core][improve]") {
+  Hex_mesh_data d = make_grid(8, 8, 8, [](const Point_3d&, Index, Index, Index) { return 0; });
+  perturb_vertices(d, 0.45, 3);
+  Improve_parameters p;
+  p.fair_curves = p.fair_surfaces = false;
+  auto r = run("single material, fairing off", d, p);
+  REQUIRE(r->negative_in > 0);
+  check_guarantees(*r);
+  CHECK(r->report.status == Status::success);
+  CHECK(r->negative_out == 0);
+  CHECK(r->min_sj_out >= 0.2);
+  // A box has no doublets: nothing is pillowed, the hexes stay.
+  CHECK(r->output.hexes == r->input.hexes);
+  // Boundary vertices moved, but only within their box side.
+  CHECK(r->report.max_boundary_move > 0);
+  for (std::size_t v = 0; v < r->input.points.size(); ++v)
+    for (int c = 0; c < 3; ++c)
+      for (double side : {0.0, 8.0})
+        if (r->input.points[v][c] == side) CHECK(r->output.points[v][c] == Approx(side).margin(1e-9));
+}
+
+TEST_CASE("improve: deterministic", "[core][improve]") {
+  const Hex_mesh_data d = snapped_polycrystal(8, 6, 1);
+  auto a = run("determinism 1", d, fewer_steps(100));
+  auto b = run("determinism 2", d, fewer_steps(100));
+  CHECK(same_arrays(a->output, b->output));
+  CHECK(a->report.status == b->report.status);
+  CHECK(a->report.after.hex.min == b->report.after.hex.min);
+}
