@@ -123,6 +123,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   }
   const Hex_mesh_data input = to_hex_mesh_data(mesh);
   report.before = compute_statistics(input, b0);
+  report.after = report.before;  // until a result is accepted: the input is what the caller has
   const std::map<int, int> components_before = components_per_material(mesh);
   const std::map<int, double> input_volumes = volumes(input);
   report.stages.back().min_scaled_jacobian_after = report.before.hex.min;
@@ -320,6 +321,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
                      (!report.no_more_negative_corners ? "more negative corners than the input " : "") +
                      "); the input is kept";
     check.message = report.message;
+    report.after = report.before;  // the input is kept; the check stage holds the rejected result's numbers
     return finish();
   }
   mesh.swap(result);
