@@ -44,6 +44,9 @@ struct Improve_parameters {
   Hex_optimization_parameters optimization;  ///< parameters of stages 4-6
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
+  /// Volume target: every material within this relative change of its input
+  /// volume. Default: 0.005 (0.5 %).
+  double volume_tolerance_target = 0.005;
   /// Called at the start of each stage with its name (for progress display). Default: none.
   std::function<void(const std::string&)> on_stage;
 };
@@ -70,7 +73,10 @@ struct Improve_report {
   Mesh_statistics before, after;
   /// Guarantees checked before the mesh is handed back.
   bool same_materials = true, same_components = true, conforming = true;
-  bool no_more_negative_corners = true;
+  bool no_more_negative_corners = true;   ///< hex corners and boundary quad corners, each
+  /// Not worse than the input: the result meets the targets, or the input did
+  /// not and the result's worst hex corner is at least the input's.
+  bool not_worse = true;
   std::map<int, double> volume_change;     ///< relative, per material
   double max_volume_change = 0;
   double max_boundary_move = 0;            ///< displacement of the input's boundary vertices, in mean edge lengths of the input
@@ -92,10 +98,12 @@ struct Improve_report {
 };
 
 /// Improves `mesh` in place. The guarantees (same materials, same number of
-/// connected components per material, conforming, never more negative
-/// corners than the input) are checked before the mesh is changed: if one
+/// connected components per material, conforming, never more negative hex or
+/// boundary-quad corners than the input, not worse than the input: see
+/// `Improve_report::not_worse`) are checked before the mesh is changed: if one
 /// fails, the mesh is left as it was and the status is `solver_failed`. If
-/// the quality target is not reached the status is `target_not_reached` and
+/// the targets (worst corner, no negative hex or quad corner, volumes) are
+/// not reached the status is `target_not_reached` and
 /// the best mesh found is kept. `boundary` receives the decomposition of the
 /// result.
 Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_data& boundary,
