@@ -87,6 +87,14 @@ struct Move_parameters {
   /// length l_i (longer moves are shortened and counted as clamped; a stable
   /// time step never needs it). Default: 0.25.
   double max_move_fraction = 0.25;
+  /// A move that is non-finite or longer than 10 l_i (before the clamp
+  /// above) is refused for that vertex alone and counted as an outlier (one
+  /// degenerate vertex, e.g. a fold-like corner of a thin pillow quad whose
+  /// fit has a huge curvature, must not end the run). The run has diverged
+  /// (solver_failed, every point restored) when one step refuses more than
+  /// this fraction of its moves so, or the whole run more than this fraction
+  /// of the moves of its largest step. Default: 0.01.
+  double max_outlier_fraction = 0.01;
 };
 
 /// Curve diffusion flow, Eq. (2)-(5) (`fair_curves.h`).
@@ -122,6 +130,12 @@ struct Regularization_parameters {
   bool curves = true;
   /// Regularize the patches (Eq. 18). Default: true.
   bool patches = true;
+  /// Guard the tangential moves (curves and patches) on the quads: a move
+  /// that would turn a positive quad corner Jacobian (with the patch normal,
+  /// as `quad_corner_metrics()`) at the vertex or in its rings non-positive
+  /// is halved up to `moves.halvings` times, then refused; counted in the
+  /// report's quad_shortened_moves / quad_refused_moves. Default: true.
+  bool keep_quad_corners_positive = true;
   Move_parameters moves;
 };
 

@@ -16,8 +16,11 @@ namespace hexflow {
 struct Fairing_report {
   /// success; invalid_input (the surface or the attached hex mesh was
   /// refused, nothing moved: `message` says why); solver_failed (a step
-  /// diverged: a non-finite move, or one longer than 10 local edge lengths;
-  /// every point was restored to where the operation started).
+  /// diverged: more than `Move_parameters::max_outlier_fraction` of its
+  /// moves, or of the largest step's moves over the whole run, were
+  /// non-finite or longer than 10 local edge lengths; every point
+  /// was restored to where the operation started). Fewer such outlier moves
+  /// are refused one by one and counted in `outlier_moves`.
   Status status = Status::success;
   std::string message;
   std::string operation;           ///< "fair_curves", "regularize_boundary", ...
@@ -39,6 +42,9 @@ struct Fairing_report {
   std::size_t shortened_moves = 0; ///< halved to keep the attached hexes positive
   std::size_t refused_moves = 0;   ///< dropped: every halving still inverted a hex corner
   std::size_t clamped_moves = 0;   ///< longer than `max_move_fraction` l_i, shortened
+  std::size_t outlier_moves = 0;   ///< non-finite or longer than 10 l_i: refused for that vertex
+  std::size_t quad_shortened_moves = 0;  ///< regularization moves halved to keep the quad corners positive
+  std::size_t quad_refused_moves = 0;    ///< regularization moves refused: every halving still folded a quad corner
   std::size_t wider_ring_fits = 0; ///< quadric fits redone over the 2-ring (rank deficient 1-ring)
   std::size_t planar_fits = 0;     ///< fits left with the basis {1, u, v}
 

@@ -19,6 +19,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 std::string check(const Move_parameters& m) {
   if (m.halvings < 0) return "halvings must be >= 0";
   if (!(m.max_move_fraction >= 0) || !std::isfinite(m.max_move_fraction)) return "max_move_fraction must be >= 0";
+  if (!(m.max_outlier_fraction >= 0 && m.max_outlier_fraction <= 1)) return "max_outlier_fraction must be in [0, 1]";
   return std::string();
 }
 std::string check(const Geometry_parameters& g) {
@@ -86,7 +87,9 @@ Fairing_report run(const char* name, Quad_surface& s, Hex_mesh_data* hex, const 
     r.message = std::string(name) + ": step diverged at vertex " + std::to_string(v) + " (" +
                 to_string(s.vertex_class[vi]) + ", at " + std::to_string(s.points[vi][0]) + " " +
                 std::to_string(s.points[vi][1]) + " " + std::to_string(s.points[vi][2]) +
-                "): a non-finite move or one longer than 10 edge lengths (time step too large?); "
+                "): too many moves (more than max_outlier_fraction of a step's, in one step or in the whole run) were "
+                "non-finite or longer than 10 edge lengths "
+                "(time step too large?); "
                 "every point was restored";
   }
   f.finish();

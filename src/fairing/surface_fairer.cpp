@@ -260,43 +260,120 @@ bool Surface_fairer::hex_move_ok(Index v, const Point_3d& target) const {
   return true;
 }
 
-bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp) {
-  if (!finite(d)) {
-    failed_ = true;
-    if (failed_vertex_ < 0) failed_vertex_ = v;
-    return false;
+void Surface_fairer::quad_corner_signs(Index v, std::vector<double>& out) {
+  // Every corner whose Jacobian depends on x_v: the corners of the quads at
+  // the vertices of v's quads (their edges or their patch normal contain x_v),
+  // in each patch of v. The value has the sign of the Jacobian with the patch
+  // normal (the normal is left unnormalised: only the sign is compared), or
+  // is -1 where an edge or the normal vanishes (as quad_corner_metrics()).
+  out.clear();
+  const auto& x = s_.points;
+  P c[32];
+  for (std::size_t t = vs_first_[static_cast<std::size_t>(v)]; t < vs_first_[static_cast<std::size_t>(v) + 1]; ++t) {
+    const int patch = slot_patch_[t];
+    for (std::size_t k = ring_first_[t]; k <= ring_first_[t + 1]; ++k) {
+      const Index w = k == ring_first_[t + 1] ? v : slot_vertex_[ring_[k]];
+      const P& xw = x[static_cast<std::size_t>(w)];
+      P n{};
+      std::size_t m = 0;
+      for (std::size_t j = vq_first_[static_cast<std::size_t>(w)]; j < vq_first_[static_cast<std::size_t>(w) + 1]; ++j) {
+        const auto& q = s_.quads[vq_[j]];
+        if (q.patch != patch) continue;
+        const auto& qv = q.vertices;
+        n = n + cross(x[qv[2]] - x[qv[0]], x[qv[3]] - x[qv[1]]);
+        int i = 0;
+        while (qv[i] != w) ++i;
+        const P e1 = x[qv[(i + 1) % 4]] - xw, e3 = x[qv[(i + 3) % 4]] - xw;
+        const bool valid = dot(e1, e1) > 0 && dot(e3, e3) > 0;
+        const P cr = valid ? cross(e1, e3) : P{};
+        if (m < 32) c[m] = cr;
+        ++m;
+        if (!valid) c[std::min<std::size_t>(m, 32) - 1] = P{{std::nan(""), 0, 0}};
+      }
+      const bool nz = dot(n, n) > 0;
+      for (std::size_t i = 0; i < std::min<std::size_t>(m, 32); ++i) {
+        const double d = dot(c[i], n);
+        out.push_back(nz && std::isfinite(d) ? d : -1.0);
+      }
+    }
   }
+}
+
+bool Surface_fairer::quad_move_ok(Index v, const Point_3d& target) {
+  P& x = s_.points[static_cast<std::size_t>(v)];
+  const P old = x;
+  x = target;
+  quad_corner_signs(v, quad_after_);
+  x = old;
+  for (std::size_t i = 0; i < quad_after_.size(); ++i)
+    if (quad_before_[i] > 0 && !(quad_after_[i] > 0)) return false;
+  return true;
+}
+
+void Surface_fairer::begin_step() {
+  step_attempts_ = 0;
+  step_outliers_ = 0;
+  step_first_outlier_ = -1;
+}
+
+void Surface_fairer::end_step(const Move_parameters& mp) {
+  // Diverged: too many outliers in this step, or in the whole run so far
+  // (a runaway that the clamp keeps below 10 l_i per step but that keeps
+  // producing outliers, e.g. Willmore flow on a staircase fin).
+  run_outliers_ += step_outliers_;
+  max_attempts_ = std::max(max_attempts_, step_attempts_);
+  const double allowed = mp.max_outlier_fraction;
+  if (step_outliers_ > 0 && (static_cast<double>(step_outliers_) > allowed * static_cast<double>(step_attempts_) ||
+                             static_cast<double>(run_outliers_) > allowed * static_cast<double>(max_attempts_))) {
+    failed_ = true;
+    if (failed_vertex_ < 0) failed_vertex_ = step_first_outlier_;
+  }
+}
+
+bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard) {
+  ++step_attempts_;
   const double len = norm(d);
-  if (len == 0) return true;
-  if (ell > 0 && len > 10 * ell) {  // no stable step moves a vertex that far: divergence
-    failed_ = true;
-    if (failed_vertex_ < 0) failed_vertex_ = v;
+  if (!finite(d) || !std::isfinite(len) || (ell > 0 && len > 10 * ell)) {
+    // No stable step moves a vertex that far: an outlier (a degenerate fit)
+    // refused for this vertex; end_step() decides whether the step diverged.
+    ++step_outliers_;
+    ++report_.outlier_moves;
+    if (step_first_outlier_ < 0) step_first_outlier_ = v;
     return false;
   }
+  if (len == 0) return true;
   const double cap = mp.max_move_fraction * ell;
   if (cap > 0 && len > cap) {
     d = (cap / len) * d;
     ++report_.clamped_moves;
   }
   P& x = s_.points[static_cast<std::size_t>(v)];
-  if (hex_) {
-    for (int k = 0; k <= mp.halvings; ++k) {
-      const P target = x + d;
-      if (hex_move_ok(v, target)) {
-        x = target;
-        hex_->points[static_cast<std::size_t>(v)] = target;
-        ++report_.moves;
-        if (k > 0) ++report_.shortened_moves;
-        return true;
-      }
-      d = 0.5 * d;
-    }
-    ++report_.refused_moves;
-    return false;
+  if (!hex_ && !quad_guard) {
+    x = x + d;
+    ++report_.moves;
+    return true;
   }
-  x = x + d;
-  ++report_.moves;
-  return true;
+  if (quad_guard) quad_corner_signs(v, quad_before_);
+  bool hex_failed = false, quad_failed = false;
+  for (int k = 0; k <= mp.halvings; ++k) {
+    const P target = x + d;
+    const bool hex_ok = !hex_ || hex_move_ok(v, target);
+    const bool quad_ok = hex_ok && (!quad_guard || quad_move_ok(v, target));
+    if (hex_ok && quad_ok) {
+      x = target;
+      if (hex_) hex_->points[static_cast<std::size_t>(v)] = target;
+      ++report_.moves;
+      if (hex_failed) ++report_.shortened_moves;
+      else if (quad_failed) ++report_.quad_shortened_moves;
+      return true;
+    }
+    if (!hex_ok) hex_failed = true;
+    else quad_failed = true;
+    d = 0.5 * d;
+  }
+  if (hex_failed) ++report_.refused_moves;
+  else ++report_.quad_refused_moves;
+  return false;
 }
 
 void Surface_fairer::slot_frame(std::size_t s, Point_3d& normal, double& ell) const {
@@ -506,8 +583,10 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
     if (bad[s]) vel = P{};
     d[i] = tau * vel;
   }
+  begin_step();
   for (std::size_t i = 0; i < surface_slots_.size(); ++i)
     move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves);
+  end_step(p.moves);
   ++report_.flow_steps;
 }
 
@@ -573,7 +652,9 @@ void Surface_fairer::curve_diffusion_step(const Curve_fairing_parameters& p) {
       ells.push_back(si[i]);
     }
   }
+  begin_step();
   for (std::size_t k = 0; k < moves.size(); ++k) move(moves[k].first, moves[k].second, ells[k], p.moves);
+  end_step(p.moves);
   ++report_.curve_steps;
 }
 
@@ -598,7 +679,10 @@ void Surface_fairer::curve_regularization(const Regularization_parameters& p) {
       ells.push_back(0.5 * (lp + lm));
     }
   }
-  for (std::size_t k = 0; k < moves.size(); ++k) move(moves[k].first, moves[k].second, ells[k], p.moves);
+  begin_step();
+  for (std::size_t k = 0; k < moves.size(); ++k)
+    move(moves[k].first, moves[k].second, ells[k], p.moves, p.keep_quad_corners_positive);
+  end_step(p.moves);
 }
 
 void Surface_fairer::patch_regularization(const Regularization_parameters& p) {
@@ -659,8 +743,10 @@ void Surface_fairer::patch_regularization(const Regularization_parameters& p) {
     const P tangential = grad - dot(grad, n) * n;  // Eq. (18): both tangent directions
     d[i] = (-p.time_step) * tangential;
   }
+  begin_step();
   for (std::size_t i = 0; i < surface_slots_.size(); ++i)
-    if (ells[i] > 0) move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves);
+    if (ells[i] > 0) move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves, p.keep_quad_corners_positive);
+  end_step(p.moves);
 }
 
 void Surface_fairer::regularize_iteration(const Regularization_parameters& p) {

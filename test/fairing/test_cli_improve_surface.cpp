@@ -119,9 +119,10 @@ TEST_CASE("hexflow improve-surface: a polycrystal boundary is pillowed; no negat
   REQUIRE(read_quad_surface(d + "/poly_b.vtk", s).ok());
   const Surface_statistics st = compute_surface_statistics(s);
   CHECK(st.quad_doublets == 0);
-  // Not yet zero: 3 corners of 17,952 stay negative here, at valence-3
-  // copies next to junctions on the box (see the tutorial's limitations).
-  CHECK(st.jacobian.negative <= 3);
+  // Not yet zero: the regularization leaves none (its quad guard), but the
+  // last 100 SDF steps (unguarded: the flows move along the normal) fold 2
+  // corners of 17,952 here (MCF 0, AMCF 1, WF 2; see the tutorial's limitations).
+  CHECK(st.jacobian.negative <= 2);
   const std::string json = read(d + "/poly.json");
   CHECK(json.find("\"pillowed\": true") != std::string::npos);
   CHECK(json.find("\"quad_doublets_after\": 0") != std::string::npos);

@@ -247,3 +247,33 @@ TEST_CASE("fairing operations: bad input is refused, divergence is undone", "[fa
   CHECK(r.status == Status::solver_failed);
   CHECK(s.points == before.points);
 }
+
+TEST_CASE("fairing moves: one outlier move is refused for its vertex, the run goes on", "[fairing][flows]") {
+  // A flat grid with one spike: under SDF with a large time step the spike's
+  // move (and its ring's) exceeds 10 edge lengths, every other vertex stays
+  // flat. Before, that single vertex ended the run with solver_failed (the
+  // cause of the default SDF run failing on the 40^3 polycrystal after
+  // pillowing: one fold-like pillow-layer vertex); now those few moves are
+  // refused and counted, and the run succeeds.
+  Quad_surface s = make_height_field(40, 40, 1.0, [](double x, double y) {
+    return std::abs(x - 20) < 0.1 && std::abs(y - 20) < 0.1 ? 3.0 : 0.0;
+  });
+  Surface_smoothing_parameters p;
+  p.flow = Surface_flow::sdf;
+  p.steps = 1;
+  p.time_step = 2.0;
+  Fairing_report r = smooth_surface_patches(s, p);
+  INFO(r.message);
+  CHECK(r.status == Status::success);
+  CHECK(r.outlier_moves > 0);
+  CHECK(r.outlier_moves < 16);
+  // With no tolerance at all the same step is a divergence (points restored).
+  Quad_surface t = make_height_field(40, 40, 1.0, [](double x, double y) {
+    return std::abs(x - 20) < 0.1 && std::abs(y - 20) < 0.1 ? 3.0 : 0.0;
+  });
+  const Quad_surface t0 = t;
+  p.moves.max_outlier_fraction = 0;
+  r = smooth_surface_patches(t, p);
+  CHECK(r.status == Status::solver_failed);
+  CHECK(t.points == t0.points);
+}

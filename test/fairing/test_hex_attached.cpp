@@ -9,9 +9,11 @@
 #include <hexflow/generators.h>
 #include <hexflow/improve_surface.h>
 #include <hexflow/quality.h>
+#include <hexflow/regularize.h>
 #include <hexflow/smooth_surface_patches.h>
 #include <hexflow/statistics.h>
 #include <hexflow/surface_generators.h>
+#include <hexflow/surface_statistics.h>
 
 #include <cmath>
 
@@ -208,4 +210,28 @@ TEST_CASE("pillow_quad_surface: a polycrystal boundary loses its quad doublets, 
   CHECK(rb.new_quads == 0);
   CHECK(ball.points == ball0.points);
   CHECK(ball.quads.size() == ball0.quads.size());
+}
+
+TEST_CASE("regularize_boundary: no quad corner folds on a pillowed polycrystal boundary", "[fairing][hex][pillow]") {
+  // make_voronoi_polycrystal(16, 8, 1), pillowed as `hexflow improve-surface`
+  // does: the pillowing leaves 3 negative corners (copies at staircase bends);
+  // without the quad guard the regularization folds 53 thin layer quads'
+  // corners, with it none, and it opens the 3 it was given.
+  const Decomposed d = decompose(make_voronoi_polycrystal(16, 8, 1));
+  Quad_surface pillowed = d.surface;
+  REQUIRE(pillow_quad_surface(pillowed).ok());
+  const std::size_t given = compute_surface_statistics(pillowed).jacobian.negative;
+  CHECK(given <= 3);
+  Regularization_parameters p;
+  p.iterations = 50;  // improve_surface()'s first pass
+  Quad_surface s = pillowed;
+  Fairing_report r = regularize_boundary(s, p);
+  REQUIRE(r.ok());
+  CHECK(r.quad_refused_moves + r.quad_shortened_moves > 0);
+  CHECK(compute_surface_statistics(s).jacobian.negative == 0);
+  // Unguarded (the old behaviour): folds.
+  Quad_surface u = pillowed;
+  p.keep_quad_corners_positive = false;
+  REQUIRE(regularize_boundary(u, p).ok());
+  CHECK(compute_surface_statistics(u).jacobian.negative > given);
 }

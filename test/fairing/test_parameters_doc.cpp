@@ -117,6 +117,7 @@ TEST_CASE("fairing parameters: the tutorial and the header state the code's defa
       {"Geometry_parameters::rank_tolerance", text(gp.rank_tolerance)},
       {"Move_parameters::halvings", text(mp.halvings)},
       {"Move_parameters::max_move_fraction", text(mp.max_move_fraction)},
+      {"Move_parameters::max_outlier_fraction", text(mp.max_outlier_fraction)},
       {"Curve_fairing_parameters::steps", text(cp.steps)},
       {"Curve_fairing_parameters::time_step", text(cp.time_step)},
       {"Regularization_parameters::iterations", text(rp.iterations)},
@@ -127,6 +128,7 @@ TEST_CASE("fairing parameters: the tutorial and the header state the code's defa
       {"Regularization_parameters::local_h", text(rp.local_h)},
       {"Regularization_parameters::curves", text(rp.curves)},
       {"Regularization_parameters::patches", text(rp.patches)},
+      {"Regularization_parameters::keep_quad_corners_positive", text(rp.keep_quad_corners_positive)},
   };
   for (const auto& kv : code) {
     CAPTURE(kv.first, kv.second);

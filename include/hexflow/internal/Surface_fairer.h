@@ -57,8 +57,18 @@ private:
   void build_topology();
   void build_slot_ring(std::size_t slot);
   double local_length(Index v, int patch) const;
-  /// Applies displacement `d` to vertex v with the guards; returns false if refused.
-  bool move(Index v, Point_3d d, double ell, const Move_parameters& mp);
+  /// Applies displacement `d` to vertex v with the guards (outlier refusal,
+  /// clamp, attached hexes, and with `quad_guard` the quad corners); returns
+  /// false if refused.
+  bool move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard = false);
+  /// The Jacobians of every quad corner that depends on x_v (fixed order).
+  void quad_corner_signs(Index v, std::vector<double>& out);
+  /// With quad_before_ filled for v: no positive corner turns non-positive at `target`.
+  bool quad_move_ok(Index v, const Point_3d& target);
+  /// Bracket the moves of one step: a step with more than
+  /// max_outlier_fraction outlier moves has diverged.
+  void begin_step();
+  void end_step(const Move_parameters& mp);
   bool hex_move_ok(Index v, const Point_3d& target) const;
   /// The fit at slot s (patch-local ring, 2-ring fallback, planar fallback).
   void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out);
@@ -98,6 +108,9 @@ private:
   std::vector<Point_3d> step_N_, step_Hv_, step_d_;
   std::vector<char> step_need_, step_bad_;
   std::vector<std::size_t> step_w_first_;
+  std::vector<double> quad_before_, quad_after_;
+  std::size_t step_attempts_ = 0, step_outliers_ = 0, run_outliers_ = 0, max_attempts_ = 0;
+  Index step_first_outlier_ = -1;
 };
 
 } // namespace internal
