@@ -265,7 +265,10 @@ TEST_CASE("improve: a failed guarantee or a failed stage keeps the input (solver
     CHECK(r->negative_in == 0);
     CHECK(r->report.status == Status::solver_failed);
     CHECK_FALSE(r->report.no_more_negative_corners);
-    CHECK(r->report.after.hex.negative > 0);
+    // The rejected result's numbers are in the check stage; `after` is the kept input's.
+    REQUIRE(r->report.stages.back().name == "check");
+    CHECK(r->report.stages.back().negative_corners_after > 0);
+    CHECK(r->report.after.hex.negative == r->report.before.hex.negative);
     CHECK(same_arrays(r->output, r->input));
   }
   SECTION("the boundary flow diverges") {
