@@ -31,12 +31,22 @@ struct Improve_parameters {
   bool fair_curves = true;               ///< stage 2: curve diffusion + regularization. Default: on
   bool fair_surfaces = true;             ///< stage 3: surface flow (SDF) + regularization. Default: on
   Improve_surface_parameters fairing;    ///< their parameters (400 steps, regularize every 100)
+  /// Stage 3b, after fairing: offset each patch along its normals by the
+  /// least-norm distances that give every material its input volume back
+  /// (curve, fixed and box-side vertices stay). Default: on.
+  bool restore_volumes = true;
+  /// Its goal: every material within this relative change of its input
+  /// volume (at most 4 Newton steps). Default: 1e-4.
+  double volume_tolerance = 1e-4;
   bool untangle = true;                  ///< stage 4: local max-min LP. Default: on
   bool optimize = true;                  ///< stage 5: global energy (20). Default: on
   bool threshold = true;                 ///< stage 6: lift corners below the target. Default: on
   Hex_optimization_parameters optimization;  ///< parameters of stages 4-6
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
+  /// Volume target: every material within this relative change of its input
+  /// volume. Default: 0.005 (0.5 %).
+  double volume_tolerance_target = 0.005;
   /// Called at the start of each stage with its name (for progress display). Default: none.
   std::function<void(const std::string&)> on_stage;
 };
@@ -51,6 +61,8 @@ struct Stage_report {
   double min_scaled_jacobian_after = 0;  ///< hex corners
   std::size_t negative_corners_after = 0;
   std::size_t hexes_after = 0;
+  /// Largest relative change of a material's volume after the stage, against the input.
+  double max_volume_change_after = 0;
 };
 
 /// What `improve_segmented_hex_mesh()` did.
@@ -61,20 +73,37 @@ struct Improve_report {
   Mesh_statistics before, after;
   /// Guarantees checked before the mesh is handed back.
   bool same_materials = true, same_components = true, conforming = true;
-  bool no_more_negative_corners = true;
+  bool no_more_negative_corners = true;   ///< hex corners and boundary quad corners, each
+  /// Not worse than the input: the result meets the targets, or the input did
+  /// not and the result's worst hex corner is at least the input's.
+  bool not_worse = true;
   std::map<int, double> volume_change;     ///< relative, per material
   double max_volume_change = 0;
-  double max_boundary_move = 0;            ///< in mean edge lengths of the input
+  double max_boundary_move = 0;            ///< displacement of the input's boundary vertices, in mean edge lengths of the input
   double mean_boundary_move = 0;
+  /// Distance of every boundary vertex of the result to the input interface
+  /// (the input's boundary quads of the same material pair,
+  /// `interface_distance()`), in mean hex edge lengths of the input.
+  double max_boundary_distance = 0;
+  double mean_boundary_distance = 0;
+  /// Mean angle (degrees) between the normals of neighbouring boundary quads
+  /// of one interface patch (skin patches left out: box sides are flat), before
+  /// and after (`patch_dihedral_angles()`): how bumpy the interfaces are.
+  double interface_dihedral_before = 0, interface_dihedral_after = 0;
+  /// Total area and enclosed volume of the boundary after every fairing step
+  /// (`Fairing_report::area_history`, `volume_history`); empty when fairing was off.
+  std::vector<double> fairing_area_history, fairing_volume_history;
   double seconds = 0;
   bool ok() const { return status == Status::success; }
 };
 
 /// Improves `mesh` in place. The guarantees (same materials, same number of
-/// connected components per material, conforming, never more negative
-/// corners than the input) are checked before the mesh is changed: if one
+/// connected components per material, conforming, never more negative hex or
+/// boundary-quad corners than the input, not worse than the input: see
+/// `Improve_report::not_worse`) are checked before the mesh is changed: if one
 /// fails, the mesh is left as it was and the status is `solver_failed`. If
-/// the quality target is not reached the status is `target_not_reached` and
+/// the targets (worst corner, no negative hex or quad corner, volumes) are
+/// not reached the status is `target_not_reached` and
 /// the best mesh found is kept. `boundary` receives the decomposition of the
 /// result.
 Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_data& boundary,

@@ -6,6 +6,8 @@
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/improve_segmented_hex_mesh.h>
 #include <hexflow/improve_surface.h>
+#include <hexflow/interface_metrics.h>
+#include <hexflow/internal/Volume_restorer.h>
 #include <hexflow/internal/lcc_hex_darts.h>
 #include <hexflow/optimize_hex_mesh.h>
 #include <hexflow/quality.h>
@@ -15,6 +17,7 @@
 #include <cmath>
 #include <numeric>
 #include <set>
+#include <sstream>
 
 namespace hexflow {
 namespace {
@@ -53,7 +56,23 @@ std::map<int, int> components_per_material(const Segmented_hex_mesh& mesh) {
   return out;
 }
 
-void measure(const Hex_mesh_data& d, Stage_report& s) {
+std::map<int, double> volumes(const Hex_mesh_data& d) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
+  return v;
+}
+
+double max_relative_change(const std::map<int, double>& reference, const std::map<int, double>& now) {
+  double c = 0;
+  for (const auto& [m, v] : reference) {
+    const auto it = now.find(m);
+    c = std::max(c, std::abs((it != now.end() ? it->second - v : -v) / std::max(std::abs(v), 1e-300)));
+  }
+  return c;
+}
+
+void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes, Stage_report& s) {
+  s.max_volume_change_after = max_relative_change(input_volumes, volumes(d));
   double mn = 1;
   std::size_t neg = 0;
   for (const Hex_corners& c : hex_corner_metrics(d)) {
@@ -65,12 +84,6 @@ void measure(const Hex_mesh_data& d, Stage_report& s) {
   s.min_scaled_jacobian_after = mn;
   s.negative_corners_after = neg;
   s.hexes_after = d.hexes.size();
-}
-
-std::map<int, double> volumes(const Hex_mesh_data& d) {
-  std::map<int, double> v;
-  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
-  return v;
 }
 
 } // namespace
@@ -110,7 +123,9 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   }
   const Hex_mesh_data input = to_hex_mesh_data(mesh);
   report.before = compute_statistics(input, b0);
+  report.after = report.before;  // until a result is accepted: the input is what the caller has
   const std::map<int, int> components_before = components_per_material(mesh);
+  const std::map<int, double> input_volumes = volumes(input);
   report.stages.back().min_scaled_jacobian_after = report.before.hex.min;
   report.stages.back().negative_corners_after = report.before.hex.negative;
   report.stages.back().hexes_after = input.hexes.size();
@@ -127,7 +142,15 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     Stage_report& s = stage("pillow");
     if (par.pillow) {
       const auto ts = Clock::now();
-      const Pillow_report pr = pillow(work, bw, par.pillowing);
+      Pillow_parameters pp = par.pillowing;
+      // bw is the decomposition of the same arrays: pillow() need not redo it
+      // when it was made with the same options.
+      const Decomposition_options& a = pp.decomposition;
+      const Decomposition_options& b = par.decomposition;
+      if (a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
+          a.feature_angle == b.feature_angle)
+        pp.use_given_boundary = true;
+      const Pillow_report pr = pillow(work, bw, pp);
       s.ran = true;
       s.seconds = since(ts);
       s.status = pr.status;
@@ -141,7 +164,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     }
   }
   Hex_mesh_data data = to_hex_mesh_data(work);
-  measure(data, report.stages.back());
+  measure(data, input_volumes, report.stages.back());
 
   {
     Stage_report& s = stage("fair boundary");
@@ -158,6 +181,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       f.fair_curves = par.fair_curves;
       f.fair_surfaces = par.fair_surfaces;
       const Fairing_report fr = improve_surface(surface, data, f);
+      report.fairing_area_history = fr.area_history;
+      report.fairing_volume_history = fr.volume_history;
       s.ran = true;
       s.seconds = since(ts);
       s.status = fr.status;
@@ -170,7 +195,24 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         return finish();
       }
     }
-    measure(data, s);
+    measure(data, input_volumes, s);
+  }
+
+  {
+    Stage_report& s = stage("restore volumes");
+    if (par.restore_volumes && (par.fair_curves || par.fair_surfaces)) {
+      const auto ts = Clock::now();
+      const internal::Volume_restoration_report vr =
+          internal::restore_material_volumes(data, bw, input_volumes, par.volume_tolerance);
+      s.ran = true;
+      s.seconds = since(ts);
+      std::ostringstream m;
+      m << "largest volume change " << 100 * vr.max_relative_change_before << " % -> "
+        << 100 * vr.max_relative_change_after << " % (" << vr.iterations << " steps, " << vr.patches_moved
+        << " patches offset, " << vr.moves_refused << " vertex moves refused)";
+      s.message = m.str();
+    }
+    measure(data, input_volumes, s);
   }
 
   {
@@ -182,6 +224,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       o.optimize = par.optimize;
       o.threshold = par.threshold;
       o.target = par.target_scaled_jacobian;
+      // The volume guard measures from the input, the sliding from the faired interface.
+      if (o.motion.reference_volumes.empty()) o.motion.reference_volumes = input_volumes;
       const Hex_optimization_report orp = optimize_hex_mesh(data, bw, o);
       s.ran = true;
       s.seconds = since(ts);
@@ -193,7 +237,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         return finish();
       }
     }
-    measure(data, s);
+    measure(data, input_volumes, s);
   }
 
   // Guarantees, before anything is handed back.
@@ -215,8 +259,10 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   report.after = compute_statistics(data, br);
   report.same_materials = report.after.materials == report.before.materials;
   report.same_components = components_per_material(result) == components_before;
-  report.no_more_negative_corners = report.after.hex.negative <= report.before.hex.negative;
-  const auto v0 = volumes(input), v1 = volumes(data);
+  report.no_more_negative_corners = report.after.hex.negative <= report.before.hex.negative &&
+                                    report.after.quad.negative <= report.before.quad.negative;
+  const auto& v0 = input_volumes;
+  const auto v1 = volumes(data);
   for (const auto& [m, v] : v0) {
     const double c = (v1.count(m) ? v1.at(m) - v : -v) / std::max(std::abs(v), 1e-300);
     report.volume_change[m] = c;
@@ -247,27 +293,58 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     }
     report.mean_boundary_move = count ? sum / static_cast<double>(count) : 0;
   }
+  {
+    const Interface_distance_report id = interface_distance(input, b0, data, br);
+    if (id.ok()) {
+      report.max_boundary_distance = id.relative_max;
+      report.mean_boundary_distance = id.relative_mean;
+    }
+    auto interface_mean = [](const Dihedral_report& d, const Boundary_data& b) {
+      double sum = 0;
+      std::size_t count = 0;
+      for (std::size_t p = 0; p < d.patch_mean.size() && p < b.patches.size(); ++p)
+        if (b.patches[p].other_material >= 0) {
+          sum += d.patch_mean[p] * static_cast<double>(d.patch_count[p]);
+          count += d.patch_count[p];
+        }
+      return count ? sum / static_cast<double>(count) : 0.0;
+    };
+    report.interface_dihedral_before = interface_mean(patch_dihedral_angles(input, b0), b0);
+    report.interface_dihedral_after = interface_mean(patch_dihedral_angles(data, br), br);
+  }
   check.ran = true;
   check.seconds = since(tc);
-  measure(data, check);
-  if (!report.same_materials || !report.same_components || !report.no_more_negative_corners) {
+  measure(data, input_volumes, check);
+  const double target_volume = par.volume_tolerance_target;
+  auto meets = [&](const Mesh_statistics& st, double volume_change) {
+    return st.hex.min >= par.target_scaled_jacobian && st.hex.negative == 0 && st.quad.negative == 0 &&
+           volume_change <= target_volume;
+  };
+  // Worse than the input: the target missed while the input met it, or
+  // missed with a worse worst corner than the input's.
+  report.not_worse = meets(report.after, report.max_volume_change) ||
+                     (!meets(report.before, 0) && report.after.hex.min >= report.before.hex.min);
+  if (!report.same_materials || !report.same_components || !report.no_more_negative_corners || !report.not_worse) {
     check.status = report.status = Status::solver_failed;
     report.message = std::string("a guarantee failed (") + (!report.same_materials ? "materials " : "") +
                      (!report.same_components ? "components " : "") +
-                     (!report.no_more_negative_corners ? "more negative corners than the input " : "") +
+                     (!report.no_more_negative_corners ? "more negative hex or quad corners than the input " : "") +
+                     (report.no_more_negative_corners && !report.not_worse
+                          ? "the result misses the target with a worse worst corner than the input " : "") +
                      "); the input is kept";
     check.message = report.message;
+    report.after = report.before;  // the input is kept; the check stage holds the rejected result's numbers
     return finish();
   }
   mesh.swap(result);
   boundary = std::move(br);
-  const bool reached = report.after.hex.min >= par.target_scaled_jacobian && report.after.hex.negative == 0 &&
-                       report.after.quad.negative == 0;
-  if (!reached) {
+  if (!meets(report.after, report.max_volume_change)) {
     report.status = Status::target_not_reached;
     report.message = "target not reached: worst hex corner " + std::to_string(report.after.hex.min) + " (target " +
                      std::to_string(par.target_scaled_jacobian) + "), " + std::to_string(report.after.hex.negative) +
-                     " negative hex corners, " + std::to_string(report.after.quad.negative) + " negative quad corners";
+                     " negative hex corners, " + std::to_string(report.after.quad.negative) +
+                     " negative quad corners, largest volume change " + std::to_string(100 * report.max_volume_change) +
+                     " % (target " + std::to_string(100 * target_volume) + " %)";
   }
   return finish();
 }
