@@ -95,6 +95,16 @@ struct Move_parameters {
   /// this fraction of its moves so, or the whole run more than this fraction
   /// of the moves of its largest step. Default: 0.01.
   double max_outlier_fraction = 0.01;
+  /// Guard every move on the boundary quads: a move that would turn a
+  /// positive quad corner Jacobian (with the patch vertex normal, as
+  /// `quad_corner_metrics()`) at the vertex or in its rings non-positive is
+  /// halved up to `halvings` times, then refused. The flows (curve diffusion
+  /// and the surface flows) count these in the report's
+  /// flow_quad_shortened_moves / flow_quad_refused_moves; the regularization
+  /// is guarded when this and `Regularization_parameters::keep_quad_corners_positive`
+  /// are both true (counted in quad_shortened_moves / quad_refused_moves).
+  /// Default: true.
+  bool keep_quad_corners_positive = true;
 };
 
 /// Curve diffusion flow, Eq. (2)-(5) (`fair_curves.h`).
@@ -134,7 +144,8 @@ struct Regularization_parameters {
   /// that would turn a positive quad corner Jacobian (with the patch normal,
   /// as `quad_corner_metrics()`) at the vertex or in its rings non-positive
   /// is halved up to `moves.halvings` times, then refused; counted in the
-  /// report's quad_shortened_moves / quad_refused_moves. Default: true.
+  /// report's quad_shortened_moves / quad_refused_moves (off when
+  /// `moves.keep_quad_corners_positive` is false, too). Default: true.
   bool keep_quad_corners_positive = true;
   Move_parameters moves;
 };

@@ -155,6 +155,7 @@ int run_improve_surface(int argc, char** argv) {
   flags.push_back("--no-curves");
   flags.push_back("--binary");
   flags.push_back("--no-pillow");
+  flags.push_back("--no-flow-quad-guard");
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() != 1) throw Usage_error("improve-surface takes one input file (a hex mesh or a quad surface .vtk)");
   if (!args.has("-o")) throw Usage_error("improve-surface needs an output file: -o OUT.vtk");
@@ -169,6 +170,10 @@ int run_improve_surface(int argc, char** argv) {
   p.regularization.iterations = static_cast<int>(args.integer("--regularization-iterations", p.regularization.iterations));
   p.smoothing.time_step = args.number("--time-step", 0);
   p.fair_curves = !args.has("--no-curves");
+  if (args.has("--no-flow-quad-guard")) {
+    p.smoothing.moves.keep_quad_corners_positive = false;
+    p.curves.moves.keep_quad_corners_positive = false;
+  }
   if (p.steps < 0 || p.regularize_every < 0 || p.initial_regularization_iterations < 0 ||
       p.regularization.iterations < 0 || p.smoothing.time_step < 0)
     throw Usage_error("--steps, --regularize-every, --initial-regularization, --regularization-iterations and "
@@ -278,11 +283,12 @@ int run_improve_surface(int argc, char** argv) {
     const Fairing_report& rep = r.report;
     std::printf("%-5s %d steps: %.3f s (regularization %.3f, curves %.3f, flow %.3f = %.2f ms/step, statistics %.3f); "
                 "max displacement %.4g; moves %zu, shortened %zu, refused %zu, clamped %zu, outliers refused %zu; "
-                "regularization quad guard: shortened %zu, refused %zu\n",
+                "regularization quad guard: shortened %zu, refused %zu; flow quad guard: shortened %zu, refused %zu\n",
                 to_string(r.flow), rep.flow_steps, rep.seconds, rep.seconds_regularization, rep.seconds_curves,
                 rep.seconds_flow, 1e3 * rep.seconds_flow / std::max(1, rep.flow_steps), rep.seconds_statistics,
                 rep.max_displacement, rep.moves, rep.shortened_moves, rep.refused_moves, rep.clamped_moves,
-                rep.outlier_moves, rep.quad_shortened_moves, rep.quad_refused_moves);
+                rep.outlier_moves, rep.quad_shortened_moves, rep.quad_refused_moves, rep.flow_quad_shortened_moves,
+                rep.flow_quad_refused_moves);
   }
 
   for (const Run& r : runs) {
@@ -353,6 +359,7 @@ const Register registered({"improve-surface", run_improve_surface,
     "                                   [--pillow-offset 0.25]\n"
     "                                   [--steps 400] [--regularize-every 100] [--initial-regularization 50]\n"
     "                                   [--regularization-iterations 20] [--time-step C] [--no-curves]\n"
+    "                                   [--no-flow-quad-guard] (flow moves may fold quad corners)\n"
     "                                   [--csv area.csv] [--plot area.svg] [--json report.json]\n"
     "                                   [--hex-out HEX] (the hex mesh with the moved boundary, no inverted\n"
     "                                   corner) [--patch-array NAME] [--binary]; --flow all writes OUT_<flow>.vtk\n"

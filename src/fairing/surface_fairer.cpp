@@ -39,6 +39,19 @@ P quadratic_tangent(const P& xm, const P& x0, const P& xp) {
 
 } // namespace
 
+bool hex_corner_positive(const Point_3d& xi, const Point_3d& xa, const Point_3d& xb, const Point_3d& xc) {
+  const P e1 = xa - xi, e2 = xb - xi, e3 = xc - xi;
+  const double det = dot(e1, cross(e2, e3));
+  double m = 0;
+  for (const P* e : {&e1, &e2, &e3})
+    for (double c : *e) m = std::max(m, std::fabs(c));
+  // The static filter of hex_corner_metric() (src/quality/metrics.cpp):
+  // beyond 1e-13 m^3 the rounded determinant has the exact sign. NaN, an
+  // infinite or a vanishing edge fail the test and take the exact path.
+  if (std::fabs(det) > 1e-13 * m * m * m) return det > 0;
+  return hex_corner_metric(xi, xa, xb, xc).jacobian > 0;
+}
+
 struct Surface_fairer::Slot_geometry {
   Quadric_fit_result fit;
   double ell = 0;  // the local edge length l_i
@@ -241,20 +254,25 @@ double Surface_fairer::local_length(Index v, int patch) const {
 }
 
 bool Surface_fairer::hex_move_ok(Index v, const Point_3d& target) const {
+  // Only the sign of each corner Jacobian that depends on x_v (the corner at
+  // v and at its three hex-edge neighbours) is needed: `hex_corner_positive()`
+  // decides it from the determinant alone when the static filter certifies
+  // it, with hex_corner_metric()'s exact sign otherwise. The old corner is
+  // evaluated only when the new one is not positive.
+  const auto& hx = hex_->points;
   for (std::size_t k = vh_first_[static_cast<std::size_t>(v)]; k < vh_first_[static_cast<std::size_t>(v) + 1]; ++k) {
     const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
-    std::array<P, 8> x, old;
-    for (std::size_t i = 0; i < 8; ++i) x[i] = old[i] = hex_->points[static_cast<std::size_t>(hex_->hexes[h][i])];
-    x[c] = target;
-    const std::size_t corners[4] = {c, static_cast<std::size_t>(corner_neighbors[c][0]),
-                                    static_cast<std::size_t>(corner_neighbors[c][1]),
-                                    static_cast<std::size_t>(corner_neighbors[c][2])};
-    for (std::size_t i : corners) {
-      const auto& nb = corner_neighbors[i];
-      const Corner_metrics m = hex_corner_metric(x[i], x[nb[0]], x[nb[1]], x[nb[2]]);
-      if (m.jacobian > 0) continue;
-      const Corner_metrics m0 = hex_corner_metric(old[i], old[nb[0]], old[nb[1]], old[nb[2]]);
-      if (m0.jacobian > 0) return false;  // would turn a positive corner non-positive
+    const Hex& hv = hex_->hexes[h];
+    auto at = [&](int i) -> const P& {
+      return static_cast<std::size_t>(i) == c ? target : hx[static_cast<std::size_t>(hv[static_cast<std::size_t>(i)])];
+    };
+    auto old_at = [&](int i) -> const P& { return hx[static_cast<std::size_t>(hv[static_cast<std::size_t>(i)])]; };
+    const int corners[4] = {static_cast<int>(c), corner_neighbors[c][0], corner_neighbors[c][1], corner_neighbors[c][2]};
+    for (int i : corners) {
+      const auto& nb = corner_neighbors[static_cast<std::size_t>(i)];
+      if (hex_corner_positive(at(i), at(nb[0]), at(nb[1]), at(nb[2]))) continue;
+      if (hex_corner_positive(old_at(i), old_at(nb[0]), old_at(nb[1]), old_at(nb[2])))
+        return false;  // would turn a positive corner non-positive
     }
   }
   return true;
@@ -299,12 +317,19 @@ void Surface_fairer::quad_corner_signs(Index v, std::vector<double>& out) {
   }
 }
 
-bool Surface_fairer::quad_move_ok(Index v, const Point_3d& target) {
+bool Surface_fairer::quad_move_ok(Index v, const Point_3d& target, bool& have_before) {
   P& x = s_.points[static_cast<std::size_t>(v)];
   const P old = x;
   x = target;
   quad_corner_signs(v, quad_after_);
   x = old;
+  bool all_positive = true;
+  for (double a : quad_after_) all_positive = all_positive && a > 0;
+  if (all_positive) return true;  // the common case: the corners before are not needed
+  if (!have_before) {
+    quad_corner_signs(v, quad_before_);
+    have_before = true;
+  }
   for (std::size_t i = 0; i < quad_after_.size(); ++i)
     if (quad_before_[i] > 0 && !(quad_after_[i] > 0)) return false;
   return true;
@@ -330,7 +355,7 @@ void Surface_fairer::end_step(const Move_parameters& mp) {
   }
 }
 
-bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard) {
+bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard, bool flow) {
   ++step_attempts_;
   const double len = norm(d);
   if (!finite(d) || !std::isfinite(len) || (ell > 0 && len > 10 * ell)) {
@@ -353,18 +378,17 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     ++report_.moves;
     return true;
   }
-  if (quad_guard) quad_corner_signs(v, quad_before_);
-  bool hex_failed = false, quad_failed = false;
+  bool hex_failed = false, quad_failed = false, have_before = false;
   for (int k = 0; k <= mp.halvings; ++k) {
     const P target = x + d;
     const bool hex_ok = !hex_ || hex_move_ok(v, target);
-    const bool quad_ok = hex_ok && (!quad_guard || quad_move_ok(v, target));
+    const bool quad_ok = hex_ok && (!quad_guard || quad_move_ok(v, target, have_before));
     if (hex_ok && quad_ok) {
       x = target;
       if (hex_) hex_->points[static_cast<std::size_t>(v)] = target;
       ++report_.moves;
       if (hex_failed) ++report_.shortened_moves;
-      else if (quad_failed) ++report_.quad_shortened_moves;
+      else if (quad_failed) ++(flow ? report_.flow_quad_shortened_moves : report_.quad_shortened_moves);
       return true;
     }
     if (!hex_ok) hex_failed = true;
@@ -372,7 +396,7 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     d = 0.5 * d;
   }
   if (hex_failed) ++report_.refused_moves;
-  else ++report_.quad_refused_moves;
+  else ++(flow ? report_.flow_quad_refused_moves : report_.quad_refused_moves);
   return false;
 }
 
@@ -585,7 +609,7 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
   }
   begin_step();
   for (std::size_t i = 0; i < surface_slots_.size(); ++i)
-    move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves);
+    move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves, p.moves.keep_quad_corners_positive, true);
   end_step(p.moves);
   ++report_.flow_steps;
 }
@@ -653,7 +677,8 @@ void Surface_fairer::curve_diffusion_step(const Curve_fairing_parameters& p) {
     }
   }
   begin_step();
-  for (std::size_t k = 0; k < moves.size(); ++k) move(moves[k].first, moves[k].second, ells[k], p.moves);
+  for (std::size_t k = 0; k < moves.size(); ++k)
+    move(moves[k].first, moves[k].second, ells[k], p.moves, p.moves.keep_quad_corners_positive, true);
   end_step(p.moves);
   ++report_.curve_steps;
 }
@@ -681,7 +706,8 @@ void Surface_fairer::curve_regularization(const Regularization_parameters& p) {
   }
   begin_step();
   for (std::size_t k = 0; k < moves.size(); ++k)
-    move(moves[k].first, moves[k].second, ells[k], p.moves, p.keep_quad_corners_positive);
+    move(moves[k].first, moves[k].second, ells[k], p.moves,
+         p.keep_quad_corners_positive && p.moves.keep_quad_corners_positive, false);
   end_step(p.moves);
 }
 
@@ -745,7 +771,9 @@ void Surface_fairer::patch_regularization(const Regularization_parameters& p) {
   }
   begin_step();
   for (std::size_t i = 0; i < surface_slots_.size(); ++i)
-    if (ells[i] > 0) move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves, p.keep_quad_corners_positive);
+    if (ells[i] > 0)
+      move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves,
+           p.keep_quad_corners_positive && p.moves.keep_quad_corners_positive, false);
   end_step(p.moves);
 }
 

@@ -119,17 +119,18 @@ TEST_CASE("hexflow improve-surface: a polycrystal boundary is pillowed; no negat
   REQUIRE(read_quad_surface(d + "/poly_b.vtk", s).ok());
   const Surface_statistics st = compute_surface_statistics(s);
   CHECK(st.quad_doublets == 0);
-  // Not yet zero: the regularization leaves none (its quad guard), but the
-  // last 100 SDF steps (unguarded: the flows move along the normal) fold 2
-  // corners of 17,952 here (MCF 0, AMCF 1, WF 2; see the tutorial's limitations).
-  CHECK(st.jacobian.negative <= 2);
+  // The regularization and the flows are quad-guarded: none of the 17,952
+  // corners is negative (unguarded flows left 2 here: MCF 0, AMCF 1, WF 2).
+  CHECK(st.jacobian.negative == 0);
   const std::string json = read(d + "/poly.json");
   CHECK(json.find("\"pillowed\": true") != std::string::npos);
   CHECK(json.find("\"quad_doublets_after\": 0") != std::string::npos);
   CHECK(json.find("\"flow_steps\": 400") != std::string::npos);
 
-  // --no-pillow: the doublets stay (and fold over: the reason for pillowing).
-  REQUIRE(run(d + "/poly.vtk -o " + d + "/poly_np.vtk --no-pillow") == 0);
+  // --no-pillow: the doublets stay (and, with unguarded flows, fold over:
+  // the reason for pillowing; the flow quad guard would refuse the folding
+  // moves and leave the doublets nearly degenerate instead).
+  REQUIRE(run(d + "/poly.vtk -o " + d + "/poly_np.vtk --no-pillow --no-flow-quad-guard") == 0);
   CHECK(read(d + "/stdout.txt").find("pillowing:") == std::string::npos);
   Quad_surface np;
   REQUIRE(read_quad_surface(d + "/poly_np.vtk", np).ok());

@@ -8,6 +8,7 @@
 #include <hexflow/boundary_decomposition.h>
 #include <hexflow/generators.h>
 #include <hexflow/improve_surface.h>
+#include <hexflow/internal/Surface_fairer.h>
 #include <hexflow/quality.h>
 #include <hexflow/regularize.h>
 #include <hexflow/smooth_surface_patches.h>
@@ -189,15 +190,23 @@ TEST_CASE("pillow_quad_surface: a polycrystal boundary loses its quad doublets, 
   CHECK(s1.quad_doublets == 0);
   for (const auto& kv : s0.volume_by_material) CHECK(s1.volume_by_material.at(kv.first) == Approx(kv.second).epsilon(1e-2));
 
-  // improve_surface() keeps the number of vertices; on the pillowed surface
-  // far fewer corners fold over than without pillowing.
+  // improve_surface() keeps the number of vertices; with unguarded flows,
+  // far fewer corners fold over on the pillowed surface than without
+  // pillowing (with the flow quad guard, the default, neither folds).
   const std::size_t n = s.points.size();
-  const Fairing_report f = improve_surface(s);
+  Improve_surface_parameters unguarded;
+  unguarded.smoothing.moves.keep_quad_corners_positive = false;
+  unguarded.curves.moves.keep_quad_corners_positive = false;
+  Quad_surface sg = s;
+  const Fairing_report f = improve_surface(s, unguarded);
   REQUIRE(f.ok());
   CHECK(s.points.size() == n);
   CHECK(f.after.quad_doublets == 0);
+  const Fairing_report fg = improve_surface(sg);
+  REQUIRE(fg.ok());
+  CHECK(fg.after.jacobian.negative == 0);
   Quad_surface plain = before;
-  const Fairing_report fp = improve_surface(plain);
+  const Fairing_report fp = improve_surface(plain, unguarded);
   REQUIRE(fp.ok());
   CHECK(fp.after.quad_doublets > 0);
   CHECK(5 * f.after.jacobian.negative < fp.after.jacobian.negative);  // measured: 6 against 56
@@ -234,4 +243,61 @@ TEST_CASE("regularize_boundary: no quad corner folds on a pillowed polycrystal b
   p.keep_quad_corners_positive = false;
   REQUIRE(regularize_boundary(u, p).ok());
   CHECK(compute_surface_statistics(u).jacobian.negative > given);
+}
+
+TEST_CASE("improve_surface: the flows fold no quad corner on a pillowed polycrystal boundary", "[fairing][hex][pillow]") {
+  // make_voronoi_polycrystal(16, 8, 1), pillowed, default SDF (400 steps,
+  // regularized every 100). The regularization leaves no negative corner;
+  // unguarded, the flow steps fold 2 thin pillow quads' corners (measured:
+  // SDF 2, AMCF 1); with the flow quad guard (the default) none.
+  const Decomposed d = decompose(make_voronoi_polycrystal(16, 8, 1));
+  Quad_surface pillowed = d.surface;
+  REQUIRE(pillow_quad_surface(pillowed).ok());
+  Improve_surface_parameters p;
+  CHECK(p.smoothing.moves.keep_quad_corners_positive);
+  CHECK(p.curves.moves.keep_quad_corners_positive);
+  Quad_surface s = pillowed;
+  Fairing_report r = improve_surface(s, p);
+  REQUIRE(r.ok());
+  CHECK(r.flow_quad_refused_moves + r.flow_quad_shortened_moves > 0);
+  CHECK(compute_surface_statistics(s).jacobian.negative == 0);
+  CHECK(to_json(r).find("\"flow_quad_guard_refused\": " + std::to_string(r.flow_quad_refused_moves)) !=
+        std::string::npos);
+  // Unguarded flows (the old behaviour): folds.
+  Quad_surface u = pillowed;
+  p.smoothing.moves.keep_quad_corners_positive = false;
+  p.curves.moves.keep_quad_corners_positive = false;
+  const Fairing_report ru = improve_surface(u, p);
+  REQUIRE(ru.ok());
+  CHECK(ru.flow_quad_refused_moves + ru.flow_quad_shortened_moves == 0);
+  CHECK(compute_surface_statistics(u).jacobian.negative > 0);
+}
+
+TEST_CASE("hex_corner_positive: the sign of hex_corner_metric's Jacobian, also near zero", "[fairing][hex]") {
+  Random rng(7);
+  int near_zero = 0;
+  for (int t = 0; t < 20000; ++t) {
+    Point_3d x[4];
+    for (auto& p : x)
+      for (double& c : p) c = rng.uniform(-1, 1) * (t % 3 == 0 ? 1e6 : 1.0);
+    if (t % 2 == 1) {
+      // Nearly coplanar: xc in the plane of xi, xa, xb, plus a tiny offset
+      // (or none), so that the static filter cannot decide.
+      const double a = rng.uniform(-1, 1), b = rng.uniform(-1, 1);
+      for (int i = 0; i < 3; ++i)
+        x[3][i] = x[0][i] + a * (x[1][i] - x[0][i]) + b * (x[2][i] - x[0][i]) +
+                  (t % 4 == 1 ? 0.0 : rng.uniform(-1, 1) * 1e-15 * std::fabs(x[0][i] + 1));
+      ++near_zero;
+    }
+    if (t % 97 == 0) x[2] = x[0];  // a vanishing edge
+    const bool want = hex_corner_metric(x[0], x[1], x[2], x[3]).jacobian > 0;
+    CAPTURE(t);
+    CHECK(internal::hex_corner_positive(x[0], x[1], x[2], x[3]) == want);
+  }
+  CHECK(near_zero == 10000);
+  const Point_3d o{{0, 0, 0}}, ex{{1, 0, 0}}, ey{{0, 1, 0}}, ez{{0, 0, 1}}, nan{{std::nan(""), 0, 0}};
+  CHECK(internal::hex_corner_positive(o, ex, ey, ez));
+  CHECK_FALSE(internal::hex_corner_positive(o, ey, ex, ez));
+  CHECK_FALSE(internal::hex_corner_positive(o, ex, ey, nan));
+  CHECK_FALSE(internal::hex_corner_positive(o, o, ey, ez));
 }

@@ -22,6 +22,12 @@ namespace internal {
 
 class Quadric_fitter;
 
+/// The sign of the hex corner Jacobian det(xa - xi, xb - xi, xc - xi) > 0,
+/// exactly as `hex_corner_metric(xi, xa, xb, xc).jacobian > 0` but without
+/// the metric: the determinant with a static filter, the exact predicate
+/// only when the filter cannot decide.
+bool hex_corner_positive(const Point_3d& xi, const Point_3d& xa, const Point_3d& xb, const Point_3d& xc);
+
 class Surface_fairer {
 public:
   /// `hex` may be null. Nothing is checked or built here: call `prepare()`.
@@ -59,12 +65,15 @@ private:
   double local_length(Index v, int patch) const;
   /// Applies displacement `d` to vertex v with the guards (outlier refusal,
   /// clamp, attached hexes, and with `quad_guard` the quad corners); returns
-  /// false if refused.
-  bool move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard = false);
+  /// false if refused. `flow`: a curve or surface flow move (counted in the
+  /// report's flow_quad_* counters), else a regularization move.
+  bool move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard, bool flow);
   /// The Jacobians of every quad corner that depends on x_v (fixed order).
   void quad_corner_signs(Index v, std::vector<double>& out);
-  /// With quad_before_ filled for v: no positive corner turns non-positive at `target`.
-  bool quad_move_ok(Index v, const Point_3d& target);
+  /// No positive corner turns non-positive at `target`; quad_before_ (the
+  /// corners at the current position) is filled only when some corner at
+  /// `target` is not positive, once per move (`have_before`).
+  bool quad_move_ok(Index v, const Point_3d& target, bool& have_before);
   /// Bracket the moves of one step: a step with more than
   /// max_outlier_fraction outlier moves has diverged.
   void begin_step();
