@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <utility>
 
 namespace hexflow {
 namespace internal {
@@ -50,6 +52,15 @@ bool hex_corner_positive(const Point_3d& xi, const Point_3d& xa, const Point_3d&
   // infinite or a vanishing edge fail the test and take the exact path.
   if (std::fabs(det) > 1e-13 * m * m * m) return det > 0;
   return hex_corner_metric(xi, xa, xb, xc).jacobian > 0;
+}
+
+/// The longest distance move() can move a vertex by for displacement d (the
+/// clamp; an outlier is refused: 0).
+static double move_bound(const Point_3d& d, double ell, const Move_parameters& mp) {
+  const double len = norm(d);
+  if (!finite(d) || !std::isfinite(len) || (ell > 0 && len > 10 * ell)) return 0;
+  const double cap = mp.max_move_fraction * ell;
+  return cap > 0 ? std::min(len, cap) : len;
 }
 
 struct Surface_fairer::Slot_geometry {
@@ -335,7 +346,88 @@ bool Surface_fairer::quad_move_ok(Index v, const Point_3d& target, bool& have_be
   return true;
 }
 
+void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, double>>& lengths) {
+  // A sufficient condition, from the step's start positions, under which no
+  // move of this step can fold a quad corner near v, so that move() may skip
+  // the exact check there. Every vertex moves at most once per step, by at
+  // most delta_u (its move, clamped as move() clamps it; halvings only
+  // shorten it). A corner at w (J = (e1 x e3) . n^, n the slot normal, a sum
+  // of k quad area vectors with diagonals d1, d2) depends only on the points
+  // of w's ring; with each moved by at most delta (delta_1(w): the largest
+  // delta_u over w and its ring): |d(e1 x e3)| <= 2 delta (|e1| + |e3|) +
+  // 4 delta^2, |dn| <= sum 2 delta (|d1| + |d2|) + 4 k delta^2 and
+  // |dn^| <= 2 |dn| / |n|, so J stays positive when J > 2 (a delta + b delta^2)
+  // (the factor 2 a margin for rounding). delta*(w) is the smallest such
+  // admissible delta over the corners at w (0 if one is not positive); v is
+  // certified when delta_1(w) < delta*(w) at v and at every vertex of its ring.
+  const std::size_t nv = s_.points.size();
+  const auto& x = s_.points;
+  cert_delta_.assign(nv, 0.0);
+  for (const auto& l : lengths) {
+    double& d = cert_delta_[static_cast<std::size_t>(l.first)];
+    d = std::max(d, l.second);
+  }
+  cert_delta1_.assign(nv, 0.0);
+  cert_star_.assign(nv, std::numeric_limits<double>::infinity());
+  for (std::size_t w = 0; w < nv; ++w) {
+    double d1 = cert_delta_[w];
+    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
+      for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k)
+        d1 = std::max(d1, cert_delta_[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
+    cert_delta1_[w] = d1;
+    if (d1 == 0) continue;  // nothing near w moves: its corners cannot change
+    double star = std::numeric_limits<double>::infinity();
+    const P& xw = x[w];
+    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1] && star > 0; ++t) {
+      const int patch = slot_patch_[t];
+      P n{};
+      double diag = 0;
+      int kq = 0;
+      for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1]; ++j) {
+        const auto& qv = s_.quads[vq_[j]].vertices;
+        if (s_.quads[vq_[j]].patch != patch) continue;
+        const P a = x[qv[2]] - x[qv[0]], b = x[qv[3]] - x[qv[1]];
+        n = n + cross(a, b);
+        diag += norm(a) + norm(b);
+        ++kq;
+      }
+      const double nl = norm(n);
+      if (!(nl > 0) || !std::isfinite(nl)) { star = 0; break; }
+      const P nh = (1.0 / nl) * n;
+      for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1]; ++j) {
+        const auto& qv = s_.quads[vq_[j]].vertices;
+        if (s_.quads[vq_[j]].patch != patch) continue;
+        int i = 0;
+        while (static_cast<std::size_t>(qv[i]) != w) ++i;
+        const P e1 = x[qv[(i + 1) % 4]] - xw, e3 = x[qv[(i + 3) % 4]] - xw;
+        const P c = cross(e1, e3);
+        const double J = dot(c, nh), cl = norm(c);
+        if (!(J > 0)) { star = 0; break; }
+        const double a = 2 * (norm(e1) + norm(e3)) + 2 * cl * 2 * diag / nl;
+        const double b = 4 + 2 * cl * 4 * kq / nl;
+        // 2 (a delta + b delta^2) = J
+        const double dstar = J / (a + std::sqrt(a * a + 2 * b * J));
+        if (!(dstar < star)) continue;
+        star = dstar;
+      }
+    }
+    cert_star_[w] = star;
+  }
+  cert_.assign(nv, 0);
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (cert_delta_[v] == 0) continue;
+    bool ok = cert_delta1_[v] < cert_star_[v];
+    for (std::size_t t = vs_first_[v]; ok && t < vs_first_[v + 1]; ++t)
+      for (std::size_t k = ring_first_[t]; ok && k < ring_first_[t + 1]; ++k) {
+        const std::size_t w = static_cast<std::size_t>(slot_vertex_[ring_[k]]);
+        ok = cert_delta1_[w] < cert_star_[w];
+      }
+    cert_[v] = ok;
+  }
+}
+
 void Surface_fairer::begin_step() {
+  cert_.clear();
   step_attempts_ = 0;
   step_outliers_ = 0;
   step_first_outlier_ = -1;
@@ -373,6 +465,10 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     ++report_.clamped_moves;
   }
   P& x = s_.points[static_cast<std::size_t>(v)];
+  if (quad_guard && !cert_.empty() && cert_[static_cast<std::size_t>(v)]) {
+    quad_guard = false;  // certified for this step: no corner near v can fold
+    ++report_.quad_certified_moves;
+  }
   if (!hex_ && !quad_guard) {
     x = x + d;
     ++report_.moves;
@@ -425,7 +521,8 @@ void Surface_fairer::slot_frame(std::size_t s, Point_3d& normal, double& ell) co
   ell = n > 0 ? len / n : 0;
 }
 
-void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out) {
+void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out,
+                              bool gauss) {
   const Index v = slot_vertex_[s];
   out.wide_ring.clear();
   P n0p;
@@ -442,7 +539,8 @@ void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool
     return;
   }
   scratch_w_.assign(static_cast<std::size_t>(m), 0.0);
-  if (fitter_->fit(gather_.data(), m, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr))
+  if (fitter_->fit(gather_.data(), m, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr,
+                   gauss || weights))
     return;
   // Rank deficient: the 2-ring within the patch.
   std::vector<std::size_t>& wide = out.wide_ring;
@@ -461,7 +559,8 @@ void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool
   for (std::size_t t : wide) gather_.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[t])]);
   const int m2 = static_cast<int>(gather_.size());
   scratch_w_.assign(static_cast<std::size_t>(m2), 0.0);
-  if (fitter_->fit(gather_.data(), m2, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr)) {
+  if (fitter_->fit(gather_.data(), m2, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr,
+                   gauss || weights)) {
     out.fit.kind = Fit_kind::second_ring;
     ++report_.wider_ring_fits;
     return;
@@ -527,7 +626,7 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
   }
   Slot_geometry g;
   for (std::size_t s : surface_slots_) {
-    fit_slot(s, p.geometry, fourth, g);
+    fit_slot(s, p.geometry, fourth, g, f != Surface_flow::mcf);  // MCF needs only the mean curvature vector
     L[s] = g.ell;
     H[s] = g.fit.H;
     K[s] = g.fit.K;
@@ -608,6 +707,12 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
     d[i] = tau * vel;
   }
   begin_step();
+  if (p.moves.keep_quad_corners_positive) {
+    cert_lengths_.clear();
+    for (std::size_t i = 0; i < surface_slots_.size(); ++i)
+      cert_lengths_.push_back({slot_vertex_[surface_slots_[i]], move_bound(d[i], ells[i], p.moves)});
+    certify_quad_moves(cert_lengths_);
+  }
   for (std::size_t i = 0; i < surface_slots_.size(); ++i)
     move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves, p.moves.keep_quad_corners_positive, true);
   end_step(p.moves);
@@ -677,6 +782,12 @@ void Surface_fairer::curve_diffusion_step(const Curve_fairing_parameters& p) {
     }
   }
   begin_step();
+  if (p.moves.keep_quad_corners_positive) {
+    cert_lengths_.clear();
+    for (std::size_t k = 0; k < moves.size(); ++k)
+      cert_lengths_.push_back({moves[k].first, move_bound(moves[k].second, ells[k], p.moves)});
+    certify_quad_moves(cert_lengths_);
+  }
   for (std::size_t k = 0; k < moves.size(); ++k)
     move(moves[k].first, moves[k].second, ells[k], p.moves, p.moves.keep_quad_corners_positive, true);
   end_step(p.moves);

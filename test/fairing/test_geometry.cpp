@@ -149,3 +149,31 @@ TEST_CASE("discrete_geometry: a rank-deficient ring falls back to the 2-ring", "
   CHECK(g.mean_curvature < 0);  // the paraboloid opens towards +z, the quads face +z
   CHECK(-g.mean_curvature == Approx(0.0918).epsilon(0.15));
 }
+
+#include <hexflow/internal/Quadric_fit.h>
+
+TEST_CASE("Quadric_fitter: without the Gaussian terms (MCF) the mean curvature vector is the same", "[fairing][geometry]") {
+  // The flows' fitter skips K and the Gauss vector for MCF; H and the mean
+  // curvature vector must not change by a bit.
+  const Quad_surface s = make_cube_sphere(8, 2.0);
+  const std::vector<Vertex_geometry> gs = compute_discrete_geometry(s, Geometry_parameters());
+  internal::Quadric_fitter fitter;
+  std::size_t n = 0;
+  for (const Vertex_geometry& g : gs) {
+    if (g.kind != Fit_kind::first_ring) continue;
+    std::vector<const Point_3d*> pts;
+    for (Index v : g.ring) pts.push_back(&s.points[static_cast<std::size_t>(v)]);
+    const internal::Vec3 n0 = internal::to_vec(g.normal);
+    internal::Quadric_fit_result full, mean;
+    REQUIRE(fitter.fit(pts.data(), static_cast<int>(pts.size()), n0, 0.5, 6, Geometry_parameters(), full, nullptr, nullptr));
+    REQUIRE(fitter.fit(pts.data(), static_cast<int>(pts.size()), n0, 0.5, 6, Geometry_parameters(), mean, nullptr, nullptr,
+                       false));
+    CHECK(mean.mean_curvature_vector == full.mean_curvature_vector);
+    CHECK(mean.H == full.H);
+    CHECK(mean.normal == full.normal);
+    CHECK(mean.K == 0);
+    CHECK(full.K * 4 == Approx(1).epsilon(0.05));
+    ++n;
+  }
+  CHECK(n > 100);
+}

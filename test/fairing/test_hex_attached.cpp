@@ -260,6 +260,8 @@ TEST_CASE("improve_surface: the flows fold no quad corner on a pillowed polycrys
   Fairing_report r = improve_surface(s, p);
   REQUIRE(r.ok());
   CHECK(r.flow_quad_refused_moves + r.flow_quad_shortened_moves > 0);
+  // Most flow moves are certified by the per-step bound (no exact check).
+  CHECK(r.quad_certified_moves > r.moves / 4);
   CHECK(compute_surface_statistics(s).jacobian.negative == 0);
   CHECK(to_json(r).find("\"flow_quad_guard_refused\": " + std::to_string(r.flow_quad_refused_moves)) !=
         std::string::npos);

@@ -171,9 +171,11 @@ public:
   /// the quadric, with 3 the plane {1, u, v}. Returns false when the system
   /// is rank deficient (`result.rank` < basis). On success with the quadric,
   /// `wD` and `wB` (each of size m, or null) receive the weights w^D and
-  /// w^B in physical units (1 / length^2 and 1 / length^3).
+  /// w^B in physical units (1 / length^2 and 1 / length^3). `gauss` = false
+  /// skips the Gaussian terms (K, the Gauss vector; K stays 0) for a caller
+  /// that needs only the mean curvature vector, without weights.
   bool fit(const Point_3d* const* p, int m, const Vec3& n0, double ell, int basis,
-           const Geometry_parameters& gp, Quadric_fit_result& r, double* wD, double* wB) {
+           const Geometry_parameters& gp, Quadric_fit_result& r, double* wD, double* wB, bool gauss = true) {
     r = Quadric_fit_result();
     if (m < basis || !(ell > 0)) return false;
     // Tangent frame of the guess.
@@ -278,6 +280,15 @@ public:
     gD[3] = g22 / g;
     gD[4] = -2 * g12 / g;
     gD[5] = g11 / g;
+    if (!gauss) {  // the mean curvature vector alone (MCF): no Giaquinta-Hildebrandt terms
+      Vec3 Hs = Vec3::Zero();
+      for (int l = 1; l < 6; ++l) Hs += 0.5 * gD[l] * c.row(l).transpose();
+      r.mean_curvature_vector = Hs * inv;
+      r.H = -r.mean_curvature_vector.dot(n);
+      r.kind = Fit_kind::first_ring;
+      if (wD || wB) return false;  // not supported without the Gaussian terms
+      return true;
+    }
     gB[1] = -(b11 * (g22 * g122 - g12 * g222) + 2 * b12 * (g12 * g212 - g22 * g112) +
               b22 * (g22 * g111 - g12 * g211)) / gg;
     gB[2] = -(b11 * (g11 * g222 - g12 * g122) + 2 * b12 * (g12 * g112 - g11 * g212) +

@@ -15,6 +15,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hexflow {
@@ -77,10 +78,17 @@ private:
   /// Bracket the moves of one step: a step with more than
   /// max_outlier_fraction outlier moves has diverged.
   void begin_step();
+  /// After begin_step(), for a flow step whose moves (vertex, longest
+  /// distance it can move) are known in advance: marks the vertices whose
+  /// move cannot fold a positive quad corner whatever the step's other moves
+  /// do (a bound from the start positions); move() then skips their exact
+  /// quad check (counted in quad_certified_moves).
+  void certify_quad_moves(const std::vector<std::pair<Index, double>>& lengths);
   void end_step(const Move_parameters& mp);
   bool hex_move_ok(Index v, const Point_3d& target) const;
   /// The fit at slot s (patch-local ring, 2-ring fallback, planar fallback).
-  void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out);
+  /// `gauss` = false: K is not computed (left 0), for MCF.
+  void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out, bool gauss = true);
   Point_3d area_normal(Index v, int patch) const;
   void slot_frame(std::size_t slot, Point_3d& normal, double& ell) const;
   Point_3d volume_gradient(Index v, int patch) const;
@@ -118,6 +126,9 @@ private:
   std::vector<char> step_need_, step_bad_;
   std::vector<std::size_t> step_w_first_;
   std::vector<double> quad_before_, quad_after_;
+  std::vector<char> cert_;  // empty: no certificate for this step
+  std::vector<double> cert_delta_, cert_delta1_, cert_star_;
+  std::vector<std::pair<Index, double>> cert_lengths_;
   std::size_t step_attempts_ = 0, step_outliers_ = 0, run_outliers_ = 0, max_attempts_ = 0;
   Index step_first_outlier_ = -1;
 };
