@@ -230,7 +230,14 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       s.ran = true;
       s.seconds = since(ts);
       s.status = orp.status;
-      s.message = orp.message;
+      {
+        std::ostringstream m;
+        m << orp.message << (orp.message.empty() ? "" : "; ");
+        for (const Optimization_report& st : orp.stages)
+          m << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, " << st.lps_solved << " LPs, "
+            << st.after.negative << " inverted after); ";
+        s.message = m.str();
+      }
       if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
         report.status = Status::solver_failed;
         report.message = "optimize interior: " + orp.message;

@@ -493,6 +493,10 @@ void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_swe
   // A vertex whose LP and deficit moves both failed is stuck until a vertex of
   // one of its hexes moves (its star, box and basis depend on nothing else):
   // keep() releases them.
+  constexpr int stall_limit = 3;
+  std::size_t best_bad = std::numeric_limits<std::size_t>::max();
+  double best_min = -infinity;
+  int stalled = 0;
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     std::fill(mark.begin(), mark.end(), 0);
     bool any = false;
@@ -525,6 +529,22 @@ void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_swe
     }
     ++r.sweeps;
     if (accepted == 0) break;
+    // Progress: fewer corners below the threshold, or a higher worst corner.
+    // Sweeps that only creep (many tiny gains, none of either) stop after
+    // `stall_limit` of them in a row.
+    std::size_t bad = 0;
+    double mn = infinity;
+    for (double x : sj_) {
+      bad += x < threshold;
+      mn = std::min(mn, x);
+    }
+    if (sweep == 0 || bad < best_bad || mn > best_min + min_improvement) {
+      best_bad = std::min(bad, best_bad);
+      best_min = std::max(mn, best_min);
+      stalled = 0;
+    } else if (++stalled >= stall_limit) {
+      break;
+    }
   }
 }
 
