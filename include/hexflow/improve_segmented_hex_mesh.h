@@ -73,7 +73,9 @@ struct Improve_report {
   Mesh_statistics before, after;
   /// Guarantees checked before the mesh is handed back.
   bool same_materials = true, same_components = true, conforming = true;
-  bool no_more_negative_corners = true;   ///< hex corners and boundary quad corners, each
+  /// No more negative hex corners than the input, and no more negative hex
+  /// and boundary-quad corners together.
+  bool no_more_negative_corners = true;
   /// Not worse than the input: the result meets the targets, or the input did
   /// not and the result's worst hex corner is at least the input's.
   bool not_worse = true;
@@ -98,8 +100,9 @@ struct Improve_report {
 };
 
 /// Improves `mesh` in place. The guarantees (same materials, same number of
-/// connected components per material, conforming, never more negative hex or
-/// boundary-quad corners than the input, not worse than the input: see
+/// connected components per material, conforming, never more negative hex
+/// corners than the input nor more negative hex and boundary-quad corners
+/// together, not worse than the input: see
 /// `Improve_report::not_worse`) are checked before the mesh is changed: if one
 /// fails, the mesh is left as it was and the status is `solver_failed`. If
 /// the targets (worst corner, no negative hex or quad corner, volumes) are

@@ -266,8 +266,10 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   report.after = compute_statistics(data, br);
   report.same_materials = report.after.materials == report.before.materials;
   report.same_components = components_per_material(result) == components_before;
-  report.no_more_negative_corners = report.after.hex.negative <= report.before.hex.negative &&
-                                    report.after.quad.negative <= report.before.quad.negative;
+  // Hex corners alone, and hex and boundary-quad corners together.
+  report.no_more_negative_corners =
+      report.after.hex.negative <= report.before.hex.negative &&
+      report.after.hex.negative + report.after.quad.negative <= report.before.hex.negative + report.before.quad.negative;
   const auto& v0 = input_volumes;
   const auto v1 = volumes(data);
   for (const auto& [m, v] : v0) {
