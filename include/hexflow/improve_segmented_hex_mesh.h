@@ -76,9 +76,6 @@ struct Improve_report {
   /// No more negative hex corners than the input, and no more negative hex
   /// and boundary-quad corners together.
   bool no_more_negative_corners = true;
-  /// Not worse than the input: the result meets the targets, or the input did
-  /// not and the result's worst hex corner is at least the input's.
-  bool not_worse = true;
   std::map<int, double> volume_change;     ///< relative, per material
   double max_volume_change = 0;
   double max_boundary_move = 0;            ///< displacement of the input's boundary vertices, in mean edge lengths of the input
@@ -102,8 +99,7 @@ struct Improve_report {
 /// Improves `mesh` in place. The guarantees (same materials, same number of
 /// connected components per material, conforming, never more negative hex
 /// corners than the input nor more negative hex and boundary-quad corners
-/// together, not worse than the input: see
-/// `Improve_report::not_worse`) are checked before the mesh is changed: if one
+/// together) are checked before the mesh is changed: if one
 /// fails, the mesh is left as it was and the status is `solver_failed`. If
 /// the targets (worst corner, no negative hex or quad corner, volumes) are
 /// not reached the status is `target_not_reached` and

@@ -135,7 +135,6 @@ std::string report_json(const std::string& input, const Improve_report& r) {
   j.member("same_components", r.same_components);
   j.member("conforming", r.conforming);
   j.member("no_more_negative_corners", r.no_more_negative_corners);
-  j.member("not_worse_than_input", r.not_worse);
   j.member("max_volume_change", r.max_volume_change);
   j.member("max_boundary_move_h", r.max_boundary_move);
   j.member("mean_boundary_move_h", r.mean_boundary_move);

@@ -324,22 +324,11 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   check.ran = true;
   check.seconds = since(tc);
   measure(data, input_volumes, check);
-  const double target_volume = par.volume_tolerance_target;
-  auto meets = [&](const Mesh_statistics& st, double volume_change) {
-    return st.hex.min >= par.target_scaled_jacobian && st.hex.negative == 0 && st.quad.negative == 0 &&
-           volume_change <= target_volume;
-  };
-  // Worse than the input: the target missed while the input met it, or
-  // missed with a worse worst corner than the input's.
-  report.not_worse = meets(report.after, report.max_volume_change) ||
-                     (!meets(report.before, 0) && report.after.hex.min >= report.before.hex.min);
-  if (!report.same_materials || !report.same_components || !report.no_more_negative_corners || !report.not_worse) {
+  if (!report.same_materials || !report.same_components || !report.no_more_negative_corners) {
     check.status = report.status = Status::solver_failed;
     report.message = std::string("a guarantee failed (") + (!report.same_materials ? "materials " : "") +
                      (!report.same_components ? "components " : "") +
                      (!report.no_more_negative_corners ? "more negative hex or quad corners than the input " : "") +
-                     (report.no_more_negative_corners && !report.not_worse
-                          ? "the result misses the target with a worse worst corner than the input " : "") +
                      "); the input is kept";
     check.message = report.message;
     report.after = report.before;  // the input is kept; the check stage holds the rejected result's numbers
@@ -347,7 +336,10 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   }
   mesh.swap(result);
   boundary = std::move(br);
-  if (!meets(report.after, report.max_volume_change)) {
+  const double target_volume = par.volume_tolerance_target;
+  const bool reached = report.after.hex.min >= par.target_scaled_jacobian && report.after.hex.negative == 0 &&
+                       report.after.quad.negative == 0 && report.max_volume_change <= target_volume;
+  if (!reached) {
     report.status = Status::target_not_reached;
     report.message = "target not reached: worst hex corner " + std::to_string(report.after.hex.min) + " (target " +
                      std::to_string(par.target_scaled_jacobian) + "), " + std::to_string(report.after.hex.negative) +
