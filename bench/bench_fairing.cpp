@@ -128,26 +128,37 @@ int main(int argc, char** argv) {
     // regularization, no curve step, no history), 20 steps against 0 steps,
     // so that the preparation and the before/after statistics cancel out
     // of the CPU time.
+    // Each flow with the flow quad guard (the default) and without it.
+    for (bool guard : {true, false})
     for (Surface_flow f : {Surface_flow::mcf, Surface_flow::amcf, Surface_flow::sdf, Surface_flow::wf}) {
       Improve_surface_parameters p;
       p.smoothing.flow = f;
+      p.smoothing.moves.keep_quad_corners_positive = guard;
       p.initial_regularization_iterations = 0;
       p.regularize_every = 0;
       p.fair_curves = false;
       p.record_history = false;
       double cpu[2] = {0, 0}, wall = 0;
+      std::size_t certified = 0, moves = 0;
       for (int run = 0; run < 2; ++run) {
         Quad_surface s = reg;
         p.steps = run == 0 ? 0 : 20;
         const double c0 = cpu_seconds();
         const Fairing_report r = improve_surface(s, p);
         cpu[run] = cpu_seconds() - c0;
-        if (run == 1) wall = r.seconds_flow;
+        if (run == 1) {
+          wall = r.seconds_flow;
+          certified = r.quad_certified_moves;
+          moves = r.moves;
+        }
       }
       const double per_step = (cpu[1] - cpu[0]) / 20;
-      std::printf("  %-5s %6.1f ms/step wall, %6.1f ms/step CPU (%zu vertices: %.2f us/vertex)\n", to_string(f),
-                  1e3 * wall / 20, 1e3 * per_step, reg.count(Vertex_class::surface),
-                  1e6 * per_step / static_cast<double>(reg.count(Vertex_class::surface)));
+      std::printf("  %-5s %-8s %6.1f ms/step wall, %6.1f ms/step CPU (%zu vertices: %.2f us/vertex); quad check skipped "
+                  "(certified) for %.1f %% of the moves\n",
+                  to_string(f), guard ? "guarded" : "unguard", 1e3 * wall / 20, 1e3 * per_step,
+                  reg.count(Vertex_class::surface),
+                  1e6 * per_step / static_cast<double>(reg.count(Vertex_class::surface)),
+                  100.0 * static_cast<double>(certified) / static_cast<double>(std::max<std::size_t>(moves, 1)));
     }
   }
 

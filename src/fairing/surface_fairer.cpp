@@ -302,6 +302,10 @@ void Surface_fairer::quad_corner_signs(Index v, std::vector<double>& out) {
     const int patch = slot_patch_[t];
     for (std::size_t k = ring_first_[t]; k <= ring_first_[t + 1]; ++k) {
       const Index w = k == ring_first_[t + 1] ? v : slot_vertex_[ring_[k]];
+      // A vertex certified safe for this step (certify_quad_moves()): no
+      // configuration of the step can fold its corners, skip them (before
+      // and after alike, so that the lists stay aligned).
+      if (!cert_safe_.empty() && cert_safe_[static_cast<std::size_t>(w)]) continue;
       const P& xw = x[static_cast<std::size_t>(w)];
       P n{};
       std::size_t m = 0;
@@ -351,15 +355,18 @@ void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, doubl
   // move of this step can fold a quad corner near v, so that move() may skip
   // the exact check there. Every vertex moves at most once per step, by at
   // most delta_u (its move, clamped as move() clamps it; halvings only
-  // shorten it). A corner at w (J = (e1 x e3) . n^, n the slot normal, a sum
-  // of k quad area vectors with diagonals d1, d2) depends only on the points
-  // of w's ring; with each moved by at most delta (delta_1(w): the largest
-  // delta_u over w and its ring): |d(e1 x e3)| <= 2 delta (|e1| + |e3|) +
-  // 4 delta^2, |dn| <= sum 2 delta (|d1| + |d2|) + 4 k delta^2 and
-  // |dn^| <= 2 |dn| / |n|, so J stays positive when J > 2 (a delta + b delta^2)
-  // (the factor 2 a margin for rounding). delta*(w) is the smallest such
-  // admissible delta over the corners at w (0 if one is not positive); v is
-  // certified when delta_1(w) < delta*(w) at v and at every vertex of its ring.
+  // shorten it). A corner at w, J = c . n^ with c = e1 x e3 and n^ the unit
+  // slot normal (n: a sum of k quad area vectors with diagonals d1, d2),
+  // depends only on the points of w's ring; with each moved by at most delta
+  // (delta_1(w): the largest delta_u over w and its ring):
+  //   |dc| <= 2 delta (|e1| + |e3|) + 4 delta^2,
+  //   |dn| <= sum 2 delta (|d1| + |d2|) + 4 k delta^2,  eps = |dn^| <= 2 |dn| / |n|,
+  //   |c . dn^| <= |c_perp| eps + |c| eps^2 / 2   (c_perp: c without its n^ part;
+  //   a unit vector turned by eps loses 1 - cos <= eps^2 / 2 along itself),
+  // so J stays positive when J > |dc| + |c_perp| eps + |c| eps^2 / 2 (with a
+  // relative margin of 1e-9 for rounding). w is safe when every corner at w
+  // passes at delta_1(w); v is certified when v and every vertex of its ring
+  // are safe.
   const std::size_t nv = s_.points.size();
   const auto& x = s_.points;
   cert_delta_.assign(nv, 0.0);
@@ -367,18 +374,16 @@ void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, doubl
     double& d = cert_delta_[static_cast<std::size_t>(l.first)];
     d = std::max(d, l.second);
   }
-  cert_delta1_.assign(nv, 0.0);
-  cert_star_.assign(nv, std::numeric_limits<double>::infinity());
+  cert_safe_.assign(nv, 1);
   for (std::size_t w = 0; w < nv; ++w) {
-    double d1 = cert_delta_[w];
+    double dl = cert_delta_[w];
     for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
       for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k)
-        d1 = std::max(d1, cert_delta_[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
-    cert_delta1_[w] = d1;
-    if (d1 == 0) continue;  // nothing near w moves: its corners cannot change
-    double star = std::numeric_limits<double>::infinity();
+        dl = std::max(dl, cert_delta_[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
+    if (dl == 0) continue;  // nothing near w moves: its corners cannot change
+    bool safe = std::isfinite(dl);
     const P& xw = x[w];
-    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1] && star > 0; ++t) {
+    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1] && safe; ++t) {
       const int patch = slot_patch_[t];
       P n{};
       double diag = 0;
@@ -392,9 +397,10 @@ void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, doubl
         ++kq;
       }
       const double nl = norm(n);
-      if (!(nl > 0) || !std::isfinite(nl)) { star = 0; break; }
+      if (!(nl > 0) || !std::isfinite(nl)) { safe = false; break; }
       const P nh = (1.0 / nl) * n;
-      for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1]; ++j) {
+      const double eps = std::min(2.0, 2 * (2 * dl * diag + 4 * kq * dl * dl) / nl);
+      for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1] && safe; ++j) {
         const auto& qv = s_.quads[vq_[j]].vertices;
         if (s_.quads[vq_[j]].patch != patch) continue;
         int i = 0;
@@ -402,32 +408,27 @@ void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, doubl
         const P e1 = x[qv[(i + 1) % 4]] - xw, e3 = x[qv[(i + 3) % 4]] - xw;
         const P c = cross(e1, e3);
         const double J = dot(c, nh), cl = norm(c);
-        if (!(J > 0)) { star = 0; break; }
-        const double a = 2 * (norm(e1) + norm(e3)) + 2 * cl * 2 * diag / nl;
-        const double b = 4 + 2 * cl * 4 * kq / nl;
-        // 2 (a delta + b delta^2) = J
-        const double dstar = J / (a + std::sqrt(a * a + 2 * b * J));
-        if (!(dstar < star)) continue;
-        star = dstar;
+        const double cperp = std::sqrt(std::max(0.0, cl * cl - J * J));
+        const double bound = 2 * dl * (norm(e1) + norm(e3)) + 4 * dl * dl + cperp * eps + 0.5 * cl * eps * eps;
+        safe = J > bound * (1 + 1e-9) + 1e-9 * cl;
       }
     }
-    cert_star_[w] = star;
+    cert_safe_[w] = safe;
   }
   cert_.assign(nv, 0);
   for (std::size_t v = 0; v < nv; ++v) {
     if (cert_delta_[v] == 0) continue;
-    bool ok = cert_delta1_[v] < cert_star_[v];
+    bool ok = cert_safe_[v];
     for (std::size_t t = vs_first_[v]; ok && t < vs_first_[v + 1]; ++t)
-      for (std::size_t k = ring_first_[t]; ok && k < ring_first_[t + 1]; ++k) {
-        const std::size_t w = static_cast<std::size_t>(slot_vertex_[ring_[k]]);
-        ok = cert_delta1_[w] < cert_star_[w];
-      }
+      for (std::size_t k = ring_first_[t]; ok && k < ring_first_[t + 1]; ++k)
+        ok = cert_safe_[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
     cert_[v] = ok;
   }
 }
 
 void Surface_fairer::begin_step() {
   cert_.clear();
+  cert_safe_.clear();
   step_attempts_ = 0;
   step_outliers_ = 0;
   step_first_outlier_ = -1;

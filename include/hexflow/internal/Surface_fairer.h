@@ -127,7 +127,8 @@ private:
   std::vector<std::size_t> step_w_first_;
   std::vector<double> quad_before_, quad_after_;
   std::vector<char> cert_;  // empty: no certificate for this step
-  std::vector<double> cert_delta_, cert_delta1_, cert_star_;
+  std::vector<double> cert_delta_;
+  std::vector<char> cert_safe_;
   std::vector<std::pair<Index, double>> cert_lengths_;
   std::size_t step_attempts_ = 0, step_outliers_ = 0, run_outliers_ = 0, max_attempts_ = 0;
   Index step_first_outlier_ = -1;
