@@ -370,10 +370,7 @@ void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, doubl
   const std::size_t nv = s_.points.size();
   const auto& x = s_.points;
   cert_delta_.assign(nv, 0.0);
-  for (const auto& l : lengths) {
-    double& d = cert_delta_[static_cast<std::size_t>(l.first)];
-    d = std::max(d, l.second);
-  }
+  for (const auto& l : lengths) cert_delta_[static_cast<std::size_t>(l.first)] += l.second;  // (a vertex listed twice moves by at most the sum)
   cert_safe_.assign(nv, 1);
   for (std::size_t w = 0; w < nv; ++w) {
     double dl = cert_delta_[w];
