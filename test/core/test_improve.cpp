@@ -11,6 +11,7 @@
 #include <hexflow/boundary_decomposition.h>
 #include <hexflow/generators.h>
 #include <hexflow/improve_segmented_hex_mesh.h>
+#include <hexflow/interface_metrics.h>
 #include <hexflow/quality.h>
 
 #include <algorithm>
@@ -346,4 +347,50 @@ TEST_CASE("improve: deterministic", "[core][improve]") {
   CHECK(same_arrays(a->output, b->output));
   CHECK(a->report.status == b->report.status);
   CHECK(a->report.after.hex.min == b->report.after.hex.min);
+}
+
+TEST_CASE("improve: the boundary stays near the input interface and the interfaces get smoother", "[core][improve]") {
+  // Issue #5: every boundary vertex within one mean edge length of the input
+  // interface, mean under 0.3 of it. The report's figures are
+  // interface_distance() of the result against the input; recomputed here.
+  auto r = run("sphere (distance)", make_nested_spheres(10, {3.6}));
+  REQUIRE(r->report.status == Status::success);
+  Boundary_data b_in;
+  {
+    Segmented_hex_mesh m;
+    REQUIRE(build_segmented_hex_mesh(r->input, m).ok());
+    REQUIRE(decompose_boundary(m, b_in).ok());
+  }
+  const Interface_distance_report id = interface_distance(r->input, b_in, r->output, r->boundary);
+  REQUIRE(id.ok());
+  CHECK(id.relative_max == Approx(r->report.max_boundary_distance));
+  CHECK(id.relative_mean == Approx(r->report.mean_boundary_distance));
+  CHECK(r->report.max_boundary_distance <= 1.0);
+  CHECK(r->report.mean_boundary_distance < 0.3);
+  CHECK(r->report.max_boundary_distance > 0);  // the staircase was faired: vertices did move off it
+  // The staircase sphere's interface was bumpy and is smoother.
+  CHECK(r->report.interface_dihedral_before > 30);
+  CHECK(r->report.interface_dihedral_after < r->report.interface_dihedral_before);
+}
+
+TEST_CASE("improve: restoring the volumes after fairing", "[core][improve]") {
+  // The fairing of a small staircase sphere changes its volume; restoration
+  // brings it back (stage "restore volumes"), without it the change stays.
+  Improve_parameters with = fewer_steps(100), without = fewer_steps(100);
+  with.untangle = with.optimize = with.threshold = false;
+  without.untangle = without.optimize = without.threshold = false;
+  without.restore_volumes = false;
+  auto a = run("sphere, volumes restored", make_nested_spheres(10, {3.6}), with);
+  auto b = run("sphere, volumes not restored", make_nested_spheres(10, {3.6}), without);
+  INFO("change with restoration " << a->max_volume_change << ", without " << b->max_volume_change);
+  CHECK(b->max_volume_change > 1e-3);                  // fairing did change it
+  CHECK(a->max_volume_change < 0.1 * b->max_volume_change);
+  CHECK(a->max_volume_change <= 1e-3);
+  const auto stage = std::find_if(a->report.stages.begin(), a->report.stages.end(),
+                                  [](const Stage_report& s) { return s.name == "restore volumes"; });
+  REQUIRE(stage != a->report.stages.end());
+  CHECK(stage->ran);
+  CHECK(stage->max_volume_change_after == Approx(a->max_volume_change).margin(1e-12));
+  // No corner was inverted by it: the same count as after fairing alone.
+  CHECK(a->negative_out <= b->negative_out);
 }

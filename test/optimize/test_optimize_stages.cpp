@@ -206,6 +206,29 @@ TEST_CASE("optimize_hex_mesh: per-material volumes of a perturbed Voronoi polycr
   CHECK(worst < 1e-9);
 }
 
+TEST_CASE("optimize_hex_mesh: reference_volumes replace the volumes at the reference points", "[optimize][slide][volume]") {
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 4);
+  const Boundary_data b = boundary_of(m);
+  perturb_vertices(m, 0.4, 21);
+  perturb_interior(m, b, 0.3, 22);
+  const std::map<int, double> v0 = volumes(m);
+  // A reference 1 % above every current volume (as after a fairing that
+  // shrank the grains): sliding may only move a volume towards it or stay
+  // within the tolerance of it.
+  Hex_optimization_parameters p;
+  for (const auto& e : v0) p.motion.reference_volumes[e.first] = 1.01 * e.second;
+  const Hex_optimization_report r = optimize_hex_mesh(m, b, p);
+  REQUIRE(r.status != Status::invalid_input);
+  REQUIRE(r.volumes.size() == v0.size());
+  const std::map<int, double> v1 = volumes(m);
+  for (const Material_volume_change& c : r.volumes) {
+    CAPTURE(c.material);
+    CHECK(c.reference == 1.01 * v0.at(c.material));
+    const double before = std::fabs(v0.at(c.material) - c.reference), after = std::fabs(v1.at(c.material) - c.reference);
+    CHECK(after <= std::max(before, p.motion.volume_tolerance * c.reference) * (1 + 1e-9));
+  }
+}
+
 TEST_CASE("optimize_hex_mesh: an unreachable target gives target_not_reached and keeps the best mesh",
           "[optimize][status]") {
   Perturbed_grid g;
@@ -297,6 +320,13 @@ TEST_CASE("optimization: bad input gives invalid_input and leaves the mesh untou
     expect_refused(g.mesh, g.boundary, p);
     p = Hex_optimization_parameters();
     p.motion.volume_tolerance = -1;
+    expect_refused(g.mesh, g.boundary, p);
+    // Reference volumes: every material needs one, finite.
+    p = Hex_optimization_parameters();
+    p.motion.reference_volumes[-12345] = 1.0;  // not empty, but none for the mesh's materials
+    expect_refused(g.mesh, g.boundary, p);
+    p.motion.reference_volumes.clear();
+    for (int m : g.mesh.materials) p.motion.reference_volumes[m] = std::numeric_limits<double>::quiet_NaN();
     expect_refused(g.mesh, g.boundary, p);
     p = Hex_optimization_parameters();
     p.local.trust_region = 0;
