@@ -31,6 +31,14 @@ struct Improve_parameters {
   bool fair_curves = true;               ///< stage 2: curve diffusion + regularization. Default: on
   bool fair_surfaces = true;             ///< stage 3: surface flow (SDF) + regularization. Default: on
   Improve_surface_parameters fairing;    ///< their parameters (400 steps, regularize every 100)
+  /// true (default): the surface flows run with the hex mesh attached, and
+  /// no move turns a valid hex corner invalid (improve_surface with a hex
+  /// mesh). false: the boundary is faired alone, as in the paper, the
+  /// interior vertices follow it (`interior_follow_passes` Jacobi sweeps of
+  /// the boundary displacement) and the untangling repairs what inverted.
+  bool fairing_hex_guard = true;
+  /// Default: 10.
+  int interior_follow_passes = 10;
   /// Stage 3b, after fairing: offset each patch along its normals by the
   /// least-norm distances that give every material its input volume back
   /// (curve, fixed and box-side vertices stay). Default: on.

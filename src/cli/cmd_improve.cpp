@@ -60,7 +60,7 @@ const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
     for (const char* x : {"--no-pillow", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
-                          "--no-threshold", "--no-restore-volumes", "--quiet", "--binary"})
+                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--quiet", "--binary"})
       o.push_back(x);
     return o;
   }();
@@ -79,6 +79,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.optimize = !args.has("--no-optimize");
   p.threshold = !args.has("--no-threshold");
   p.restore_volumes = !args.has("--no-restore-volumes");
+  p.fairing_hex_guard = !args.has("--no-fairing-guard");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");

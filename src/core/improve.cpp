@@ -8,6 +8,7 @@
 #include <hexflow/improve_surface.h>
 #include <hexflow/interface_metrics.h>
 #include <hexflow/internal/Volume_restorer.h>
+#include <hexflow/internal/hex_ordering.h>
 #include <hexflow/internal/lcc_hex_darts.h>
 #include <hexflow/optimize_hex_mesh.h>
 #include <hexflow/quality.h>
@@ -69,6 +70,48 @@ double max_relative_change(const std::map<int, double>& reference, const std::ma
     c = std::max(c, std::abs((it != now.end() ? it->second - v : -v) / std::max(std::abs(v), 1e-300)));
   }
   return c;
+}
+
+/// Moves the boundary vertices of `d` to `moved` and every interior vertex by
+/// the mean displacement of its edge neighbours, `passes` Jacobi sweeps
+/// starting from zero (a discrete harmonic extension, truncated): the pillow
+/// layers and the hexes near the interfaces follow the faired boundary.
+void carry_interior(Hex_mesh_data& d, const std::vector<Point_3d>& moved, const std::vector<Vertex_class>& cls,
+                    int passes) {
+  const std::size_t n = d.points.size();
+  std::vector<Point_3d> disp(n, Point_3d{{0, 0, 0}});
+  std::vector<char> free_v(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (v < cls.size() && cls[v] != Vertex_class::interior && v < moved.size()) {
+      for (int k = 0; k < 3; ++k) disp[v][k] = moved[v][k] - d.points[v][k];
+    } else {
+      free_v[v] = 1;
+    }
+  }
+  std::vector<std::vector<Index>> nb(n);
+  for (const Hex& h : d.hexes)
+    for (const auto& e : internal::hex_edges) {
+      nb[static_cast<std::size_t>(h[e[0]])].push_back(h[e[1]]);
+      nb[static_cast<std::size_t>(h[e[1]])].push_back(h[e[0]]);
+    }
+  for (auto& l : nb) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+  }
+  std::vector<Point_3d> next = disp;
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t v = 0; v < n; ++v) {
+      if (!free_v[v] || nb[v].empty()) continue;
+      Point_3d m{{0, 0, 0}};
+      for (Index u : nb[v])
+        for (int k = 0; k < 3; ++k) m[k] += disp[static_cast<std::size_t>(u)][k];
+      for (int k = 0; k < 3; ++k) next[v][k] = m[k] / static_cast<double>(nb[v].size());
+    }
+    disp.swap(next);
+    for (std::size_t v = 0; v < n; ++v) if (!free_v[v]) next[v] = disp[v];
+  }
+  for (std::size_t v = 0; v < n; ++v)
+    for (int k = 0; k < 3; ++k) d.points[v][k] += disp[v][k];
 }
 
 void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes, Stage_report& s) {
@@ -180,7 +223,19 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       Improve_surface_parameters f = par.fairing;
       f.fair_curves = par.fair_curves;
       f.fair_surfaces = par.fair_surfaces;
-      const Fairing_report fr = improve_surface(surface, data, f);
+      Fairing_report fr;
+      if (par.fairing_hex_guard) {
+        fr = improve_surface(surface, data, f);
+      } else {
+        // The paper's order: fair the boundary quad mesh alone, then let the
+        // interior follow (a harmonic extension of the boundary displacement)
+        // and leave the inverted corners to the untangling.
+        const std::vector<Point_3d> x0 = data.points;
+        fr = improve_surface(surface, f);
+        if (fr.status != Status::invalid_input && fr.status != Status::solver_failed)
+          carry_interior(data, surface.points, surface.vertex_class, par.interior_follow_passes);
+        (void)x0;
+      }
       report.fairing_area_history = fr.area_history;
       report.fairing_volume_history = fr.volume_history;
       s.ran = true;

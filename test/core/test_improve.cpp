@@ -394,3 +394,20 @@ TEST_CASE("improve: restoring the volumes after fairing", "[core][improve]") {
   // No corner was inverted by it: the same count as after fairing alone.
   CHECK(a->negative_out <= b->negative_out);
 }
+
+TEST_CASE("improve: fairing without the hex guard (the paper's order) smooths more", "[core][improve]") {
+  // fairing_hex_guard = false: the boundary is faired alone, the interior
+  // follows, the untangling repairs. The interfaces get much smoother than
+  // with the guard (which refuses every move that would invert a thin pillow
+  // hex); the guarantees hold either way.
+  Improve_parameters guarded = fewer_steps(100), free = fewer_steps(100);
+  free.fairing_hex_guard = false;
+  auto a = run("sphere, guarded fairing", make_nested_spheres(10, {3.6}), guarded);
+  auto b = run("sphere, unguarded fairing", make_nested_spheres(10, {3.6}), free);
+  INFO("dihedral " << a->report.interface_dihedral_before << " -> guarded " << a->report.interface_dihedral_after
+                   << ", unguarded " << b->report.interface_dihedral_after);
+  check_guarantees(*b);
+  CHECK(b->report.interface_dihedral_after < a->report.interface_dihedral_after);
+  CHECK(b->report.interface_dihedral_after < b->report.interface_dihedral_before / 3);
+  CHECK(b->report.max_boundary_distance <= 1.0);
+}
