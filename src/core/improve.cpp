@@ -207,6 +207,10 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     }
   }
   Hex_mesh_data data = to_hex_mesh_data(work);
+  {  // the stages below work on the arrays: free the pillowed map now (the check builds a new one)
+    Segmented_hex_mesh empty;
+    work.swap(empty);
+  }
   measure(data, input_volumes, report.stages.back());
 
   {
