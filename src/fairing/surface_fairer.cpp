@@ -525,13 +525,32 @@ void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool
   out.wide_ring.clear();
   P n0p;
   double ell;
-  slot_frame(s, n0p, ell);
-  out.ell = ell;
-  const Vec3 n0 = to_vec(n0p);
   const std::size_t r0 = ring_first_[s], r1 = ring_first_[s + 1];
   const int m = static_cast<int>(r1 - r0) + 1;
   gather_.assign(1, &s_.points[static_cast<std::size_t>(v)]);
   for (std::size_t k = r0; k < r1; ++k) gather_.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
+  if (ordered_[s]) {
+    // The frame from the gathered ring (the same as slot_frame() up to the
+    // order of the sums): quad k is (x, nb_k, opp_k, nb_k+1), its area vector
+    // (opp_k - x) x (nb_k+1 - nb_k); every edge neighbour is on two of the
+    // quads, so the mean edge length is the mean of |nb_k - x|.
+    const std::size_t nn = (r1 - r0) / 2;
+    const P& xv = *gather_[0];
+    P sum{};
+    double len = 0;
+    for (std::size_t k = 0; k < nn; ++k) {
+      const P& a = *gather_[1 + k];
+      sum = sum + cross(*gather_[1 + nn + k] - xv, *gather_[1 + (k + 1) % nn] - a);
+      len += norm(a - xv);
+    }
+    const double l = norm(sum);
+    n0p = l > 0 ? (1.0 / l) * sum : P{};
+    ell = nn > 0 ? len / static_cast<double>(nn) : 0;
+  } else {
+    slot_frame(s, n0p, ell);
+  }
+  out.ell = ell;
+  const Vec3 n0 = to_vec(n0p);
   if (n0.squaredNorm() == 0 || !(ell > 0)) {
     out.fit = Quadric_fit_result();
     return;

@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <hexflow/discrete_geometry.h>
 #include <hexflow/fair_curves.h>
 #include <hexflow/generators.h>
 #include <hexflow/improve_surface.h>
@@ -276,4 +277,47 @@ TEST_CASE("fairing moves: one outlier move is refused for its vertex, the run go
   r = smooth_surface_patches(t, p);
   CHECK(r.status == Status::solver_failed);
   CHECK(t.points == t0.points);
+}
+
+TEST_CASE("smooth_surface_patches: the frame from the gathered ring agrees with the quads' frame", "[fairing][flows]") {
+  // One MCF step on a jittered cube sphere: the step's fits take the normal
+  // guess and l_i from the ordered ring; the public discrete geometry takes
+  // them from the quads. With the same fit both give the same curvature
+  // vector, so the step moves each vertex by tau * 2 H (checked against
+  // compute_discrete_geometry up to round-off).
+  Quad_surface s = make_cube_sphere(10, 1.0);
+  Random rng(3);
+  for (auto& p : s.points)
+    for (double& c : p) c += rng.uniform(-0.01, 0.01);
+  const Quad_surface s0 = s;
+  const std::vector<Vertex_geometry> g = compute_discrete_geometry(s0, Geometry_parameters());
+  Surface_smoothing_parameters p;
+  p.flow = Surface_flow::mcf;
+  p.steps = 1;
+  p.moves.keep_quad_corners_positive = false;
+  p.moves.max_move_fraction = 10;  // no clamp
+  REQUIRE(smooth_surface_patches(s, p).ok());
+  std::size_t checked = 0;
+  for (const Vertex_geometry& vg : g) {
+    if (vg.kind != Fit_kind::first_ring) continue;
+    const std::size_t v = static_cast<std::size_t>(vg.vertex);
+    double ell = 0;
+    // l_i: the mean distance to the edge neighbours, from the quads.
+    int n = 0;
+    for (const Boundary_quad& q : s0.quads)
+      for (int j = 0; j < 4; ++j)
+        if (static_cast<std::size_t>(q.vertices[j]) == v)
+          for (int o : {1, 3}) {
+            const Point_3d& a = s0.points[static_cast<std::size_t>(q.vertices[(j + o) % 4])];
+            const Point_3d& x = s0.points[v];
+            ell += std::sqrt((a[0] - x[0]) * (a[0] - x[0]) + (a[1] - x[1]) * (a[1] - x[1]) + (a[2] - x[2]) * (a[2] - x[2]));
+            ++n;
+          }
+    ell /= n;
+    const double tau = default_time_step(Surface_flow::mcf) * ell * ell;
+    for (int i = 0; i < 3; ++i)
+      CHECK(s.points[v][i] - s0.points[v][i] == Approx(tau * 2 * vg.mean_curvature_vector[i]).margin(1e-12));
+    ++checked;
+  }
+  CHECK(checked > 500);
 }
