@@ -77,6 +77,12 @@ bool Max_min_lp::solve(int d, const std::vector<std::array<double, 3>>& a, const
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
   parm.presolve = GLP_OFF;
+  // Four columns: an optimum takes a handful of pivots. Badly scaled rows
+  // (corners with nearly zero-length edges) can make the simplex cycle for
+  // minutes; a bounded search fails instead, and the caller counts an LP
+  // failure and tries its fallback.
+  parm.it_lim = 50 + 4 * m;
+  parm.tm_lim = 1000;  // ms
   if (glp_simplex(lp, &parm) != 0) return false;
   if (glp_get_status(lp) != GLP_OPT) return false;
   for (int j = 0; j < 3; ++j) u[j] = j < d ? glp_get_col_prim(lp, j + 1) : 0.0;
