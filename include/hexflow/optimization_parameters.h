@@ -87,7 +87,9 @@ struct Untangle_parameters {
   /// Half-width r of the box of the move, as a fraction of l_v. Default: 0.5.
   double trust_region = 0.5;
   /// Sweeps over the vertices (index order); the stage stops earlier when a
-  /// sweep accepts no move. Default: 100.
+  /// sweep accepts no move, or after 3 sweeps in a row that neither lower the
+  /// number of corners below the threshold nor raise the worst corner (the
+  /// same rule for the LP sweeps of the threshold pass). Default: 100.
   int max_sweeps = 100;
   /// A rejected LP move (the exact scaled Jacobians did not improve) is halved
   /// up to this many times. Default: 4.
