@@ -12,6 +12,7 @@
 #include <hexflow/Hex_mesh_data.h>
 
 #include <array>
+#include <map>
 #include <vector>
 
 namespace hexflow {
@@ -52,6 +53,9 @@ std::vector<Hex_corners> hex_corner_metrics(const Hex_mesh_data& mesh);
 /// Exact volume of the trilinear hexahedron (2x2x2 Gauss quadrature of det J,
 /// exact for trilinear maps). Signed: negative for an inverted hex.
 double hex_volume(const std::array<Point_3d, 8>& x);
+
+/// Signed volume of each material: the sum of `hex_volume` over its hexes.
+std::map<int, double> material_volumes(const Hex_mesh_data& mesh);
 
 /// The points of hex `h` of `mesh`.
 std::array<Point_3d, 8> hex_points(const Hex_mesh_data& mesh, Index h);

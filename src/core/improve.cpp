@@ -57,12 +57,6 @@ std::map<int, int> components_per_material(const Segmented_hex_mesh& mesh) {
   return out;
 }
 
-std::map<int, double> volumes(const Hex_mesh_data& d) {
-  std::map<int, double> v;
-  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
-  return v;
-}
-
 double max_relative_change(const std::map<int, double>& reference, const std::map<int, double>& now) {
   double c = 0;
   for (const auto& [m, v] : reference) {
@@ -115,7 +109,7 @@ void carry_interior(Hex_mesh_data& d, const std::vector<Point_3d>& moved, const 
 }
 
 void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes, Stage_report& s) {
-  s.max_volume_change_after = max_relative_change(input_volumes, volumes(d));
+  s.max_volume_change_after = max_relative_change(input_volumes, material_volumes(d));
   double mn = 1;
   std::size_t neg = 0;
   for (const Hex_corners& c : hex_corner_metrics(d)) {
@@ -168,7 +162,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   report.before = compute_statistics(input, b0);
   report.after = report.before;  // until a result is accepted: the input is what the caller has
   const std::map<int, int> components_before = components_per_material(mesh);
-  const std::map<int, double> input_volumes = volumes(input);
+  const std::map<int, double> input_volumes = material_volumes(input);
   report.stages.back().min_scaled_jacobian_after = report.before.hex.min;
   report.stages.back().negative_corners_after = report.before.hex.negative;
   report.stages.back().hexes_after = input.hexes.size();
@@ -330,7 +324,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       report.after.hex.negative <= report.before.hex.negative &&
       report.after.hex.negative + report.after.quad.negative <= report.before.hex.negative + report.before.quad.negative;
   const auto& v0 = input_volumes;
-  const auto v1 = volumes(data);
+  const auto v1 = material_volumes(data);
   for (const auto& [m, v] : v0) {
     const double c = (v1.count(m) ? v1.at(m) - v : -v) / std::max(std::abs(v), 1e-300);
     report.volume_change[m] = c;

@@ -604,15 +604,6 @@ private:
   std::vector<char> forced_out_;
 };
 
-namespace {
-
-std::map<int, double> volumes(const Hex_mesh_data& d) {
-  std::map<int, double> v;
-  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
-  return v;
-}
-
-} // namespace
 } // namespace internal
 
 Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pillow_parameters& par) {
@@ -667,7 +658,7 @@ Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pi
       if (layer.empty()) break;
     }
     if (layer.empty()) return unchanged();
-    const std::map<int, double> v0 = internal::volumes(p.data()), v1 = internal::volumes(pillowed);
+    const std::map<int, double> v0 = material_volumes(p.data()), v1 = material_volumes(pillowed);
     for (const auto& [m, v] : v0)
       report.max_volume_change = std::max(report.max_volume_change, std::abs(v1.at(m) - v) / std::max(std::abs(v), 1e-300));
     // The new map is built in place of the old one, which

@@ -15,12 +15,6 @@ namespace hexflow {
 namespace internal {
 namespace {
 
-std::map<int, double> volumes(const Hex_mesh_data& d) {
-  std::map<int, double> v;
-  for (std::size_t h = 0; h < d.hexes.size(); ++h) v[d.materials[h]] += hex_volume(hex_points(d, static_cast<Index>(h)));
-  return v;
-}
-
 double max_relative(const std::map<int, double>& target, const std::map<int, double>& now) {
   double c = 0;
   for (const auto& [m, v] : target) {
@@ -45,7 +39,7 @@ Volume_restoration_report restore_material_volumes(Hex_mesh_data& mesh, const Bo
   Volume_restoration_report r;
   const std::size_t n = mesh.points.size();
   const std::size_t np = boundary.patches.size();
-  r.max_relative_change_before = r.max_relative_change_after = max_relative(target, volumes(mesh));
+  r.max_relative_change_before = r.max_relative_change_after = max_relative(target, material_volumes(mesh));
   if (boundary.vertex_class.size() != n || boundary.vertex_patch.size() != n) return r;
 
   // Materials (rows) and movable patches (columns).
@@ -90,7 +84,7 @@ Volume_restoration_report restore_material_volumes(Hex_mesh_data& mesh, const Bo
 
   std::vector<char> touched(np, 0);
   for (int it = 0; it < max_iterations; ++it) {
-    const std::map<int, double> now = volumes(mesh);
+    const std::map<int, double> now = material_volumes(mesh);
     if (max_relative(target, now) <= tolerance) break;
     // Vertex normals (out of the patch's `material`) and carried areas, per surface vertex.
     std::vector<Point_3d> normal(n, Point_3d{{0, 0, 0}});
@@ -166,7 +160,7 @@ Volume_restoration_report restore_material_volumes(Hex_mesh_data& mesh, const Bo
     ++r.iterations;
   }
   r.patches_moved = static_cast<std::size_t>(std::count(touched.begin(), touched.end(), 1));
-  r.max_relative_change_after = max_relative(target, volumes(mesh));
+  r.max_relative_change_after = max_relative(target, material_volumes(mesh));
   return r;
 }
 

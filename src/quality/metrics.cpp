@@ -102,6 +102,13 @@ Hex_corners hex_corner_metrics(const std::array<Point_3d, 8>& x) {
   return r;
 }
 
+std::map<int, double> material_volumes(const Hex_mesh_data& mesh) {
+  std::map<int, double> v;
+  for (std::size_t h = 0; h < mesh.hexes.size(); ++h)
+    v[mesh.materials[h]] += hex_volume(hex_points(mesh, static_cast<Index>(h)));
+  return v;
+}
+
 std::array<Point_3d, 8> hex_points(const Hex_mesh_data& mesh, Index h) {
   assert(h >= 0 && static_cast<std::size_t>(h) < mesh.hexes.size());
   const Hex& hex = mesh.hexes[h];
