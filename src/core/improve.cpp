@@ -384,7 +384,13 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
                      (!report.no_more_negative_corners ? "more negative hex or quad corners than the input " : "") +
                      "); the input is kept";
     check.message = report.message;
-    report.after = report.before;  // the input is kept; the check stage holds the rejected result's numbers
+    // The input is kept: the report describes it (no change); the check
+    // stage holds the rejected result's numbers.
+    report.after = report.before;
+    for (auto& e : report.volume_change) e.second = 0;
+    report.max_volume_change = report.max_boundary_move = report.mean_boundary_move = 0;
+    report.max_boundary_distance = report.mean_boundary_distance = 0;
+    report.interface_dihedral_after = report.interface_dihedral_before;
     return finish();
   }
   mesh.swap(result);

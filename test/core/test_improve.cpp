@@ -270,6 +270,7 @@ TEST_CASE("improve: a failed guarantee or a failed stage keeps the input (solver
     REQUIRE(r->report.stages.back().name == "check");
     CHECK(r->report.stages.back().negative_corners_after > 0);
     CHECK(r->report.after.hex.negative == r->report.before.hex.negative);
+    CHECK(r->report.max_volume_change == 0);  // it describes the kept input
     CHECK(same_arrays(r->output, r->input));
   }
   SECTION("the boundary flow diverges") {
