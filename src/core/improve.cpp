@@ -228,11 +228,9 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         // The paper's order: fair the boundary quad mesh alone, then let the
         // interior follow (a harmonic extension of the boundary displacement)
         // and leave the inverted corners to the untangling.
-        const std::vector<Point_3d> x0 = data.points;
         fr = improve_surface(surface, f);
         if (fr.status != Status::invalid_input && fr.status != Status::solver_failed)
           carry_interior(data, surface.points, surface.vertex_class, par.interior_follow_passes);
-        (void)x0;
       }
       report.fairing_area_history = fr.area_history;
       report.fairing_volume_history = fr.volume_history;
