@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 using namespace hexflow;
 namespace fs = std::filesystem;
@@ -25,7 +26,9 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string dir() {
-  const fs::path d = fs::temp_directory_path() / "hexflow_fairing_cli";
+  // One folder per process: ctest runs the test cases in parallel, and a
+  // shared stdout.txt made them read each other's output.
+  const fs::path d = fs::temp_directory_path() / ("hexflow_fairing_cli_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d.string();
 }
