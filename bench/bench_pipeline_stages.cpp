@@ -228,9 +228,9 @@ int main(int argc, char** argv) {
     std::printf("optimize interior: %.3f s wall, %.3f s CPU, status %s (statistics %.3f s)\n", ow, oc,
                 to_string(orp.status), orp.seconds_statistics);
     for (const Optimization_report& st : orp.stages)
-      std::printf("  %-18s %7.3f s  sweeps %4d  LPs %7zu  failures %zu  visited %8zu  accepted %8zu  refused %8zu"
+      std::printf("  %-18s %7.3f s  sweeps %4d  LPs %7zu  skipped %7zu  failures %zu  visited %8zu  accepted %8zu  refused %8zu"
                   "  inverted %zu -> %zu  min %.6f -> %.6f\n",
-                  st.stage.c_str(), st.seconds, st.sweeps, st.lps_solved, st.lp_failures, st.vertices_visited,
+                  st.stage.c_str(), st.seconds, st.sweeps, st.lps_solved, st.lps_skipped, st.lp_failures, st.vertices_visited,
                   st.moves_accepted, st.moves_refused, st.before.non_positive, st.after.non_positive,
                   st.before.min_scaled_jacobian, st.after.min_scaled_jacobian);
     std::printf("  result: inverted %zu, below target %zu, min SJ %.9f, mean SJ %.9f, max |dV| %.6g, points hash %016llx\n",

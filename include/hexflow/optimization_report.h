@@ -58,6 +58,9 @@ struct Optimization_report {
   std::size_t vertices_visited = 0; ///< vertex relocations attempted
   std::size_t lps_solved = 0;       ///< GLPK optima found
   std::size_t lp_failures = 0;      ///< GLPK returned no optimum (the vertex is left where it is)
+  /// LPs not solved because a bound showed that no move could gain
+  /// `min_improvement` (their answer would have been refused)
+  std::size_t lps_skipped = 0;
   std::size_t moves_accepted = 0;
   std::size_t moves_refused = 0;        ///< the exact check refused every halving
   std::size_t moves_refused_volume = 0; ///< a boundary move would exceed the volume tolerance

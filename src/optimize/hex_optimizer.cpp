@@ -106,6 +106,40 @@ inline Point_3d scaled_jacobian_gradient(const Frame& f, int k, int at) {
   return g;
 }
 
+// An upper bound on the optimum t of the LP  max t  s.t.  t <= lin_r + a_r . u
+// (every row r), |u_j| <= 1 (j < d), by weak duality: for weights w_r >= 0
+// summing to 1, t <= sum w_r lin_r + |sum w_r a_r|_1. Tried: each row alone,
+// and the worst row r0 (smallest lin) paired with each other row, at the
+// breakpoints of the pair's piecewise linear bound. About 1 us for 32 rows,
+// against 20-30 us for the GLPK solve it can spare.
+double max_min_upper_bound(int d, const std::vector<std::array<double, 3>>& a, const std::vector<double>& lin) {
+  const std::size_t m = a.size();
+  if (m == 0) return infinity;
+  std::size_t r0 = 0;
+  double best = infinity;
+  for (std::size_t r = 0; r < m; ++r) {
+    if (lin[r] < lin[r0]) r0 = r;
+    double l1 = 0;
+    for (int j = 0; j < d; ++j) l1 += std::fabs(a[r][j]);
+    best = std::min(best, lin[r] + l1);
+  }
+  auto pair_value = [&](std::size_t s, double w) {  // weight w on r0, 1 - w on s
+    double v = w * lin[r0] + (1 - w) * lin[s];
+    for (int j = 0; j < d; ++j) v += std::fabs(w * a[r0][j] + (1 - w) * a[s][j]);
+    return v;
+  };
+  for (std::size_t s = 0; s < m; ++s) {
+    if (s == r0) continue;
+    for (int j = 0; j < d; ++j) {
+      const double den = a[s][j] - a[r0][j];
+      if (den == 0) continue;
+      const double w = a[s][j] / den;  // where component j of the combination vanishes
+      if (w > 0 && w < 1) best = std::min(best, pair_value(s, w));
+    }
+  }
+  return best;
+}
+
 } // namespace
 
 // ---------------------------------------------------------------------------
@@ -280,7 +314,8 @@ double Hex_optimizer::star_min(Index v) const {
   return m;
 }
 
-bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after) {
+bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after, double reject_below,
+                               bool reject_equal) {
   star(v, scratch_corners_);
   scratch_sj_.resize(scratch_corners_.size());
   const Point_3d old = mesh_.points[v];
@@ -306,31 +341,44 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
       }
     }
   }
-  double quad_before = 0;
-  const bool sliding = mobility_[v] == on_surface || mobility_[v] == on_curve;
-  if (sliding) quad_before = projector_->quad_min(v, mesh_.points);
+  // The corners first (they refuse most trials, and a refusal stops at the
+  // first corner that decides it), the boundary quads of a sliding vertex
+  // last; every test must pass, so the order does not change the answer.
   mesh_.points[v] = p;
-  if (sliding && !(projector_->quad_min(v, mesh_.points) >= std::min(quad_before, motion_.min_quad_scaled_jacobian))) {
-    mesh_.points[v] = old;
-    return false;
-  }
-  bool valid = true;
   after.min = infinity;
   after.deficit = 0;
   for (std::size_t i = 0; i < scratch_corners_.size(); ++i) {
     const Index hk = scratch_corners_[i];
     const double sj = corner_sj(mesh_.points, mesh_.hexes[hk / 8], static_cast<int>(hk % 8));
     scratch_sj_[i] = sj;
-    if (sj_[hk] > 0 && !(sj > 0)) valid = false;
+    if ((sj_[hk] > 0 && !(sj > 0)) || sj < reject_below || (reject_equal && sj == reject_below)) {
+      mesh_.points[v] = old;
+      return false;
+    }
     after.min = std::min(after.min, sj);
     if (sj < tau) after.deficit += tau - sj;
   }
   mesh_.points[v] = old;
-  return valid;
+  const bool sliding = mobility_[v] == on_surface || mobility_[v] == on_curve;
+  if (sliding) {
+    // the quads at v before the move: the same for every trial of v until a
+    // vertex moves (keep() and the pre-smoothing forget it)
+    if (quad_cache_vertex_ != v) {
+      quad_cache_min_ = projector_->quad_min(v, mesh_.points);
+      quad_cache_vertex_ = v;
+    }
+    const double quad_before = quad_cache_min_;
+    mesh_.points[v] = p;
+    const bool quads_ok = projector_->quad_min(v, mesh_.points) >= std::min(quad_before, motion_.min_quad_scaled_jacobian);
+    mesh_.points[v] = old;
+    if (!quads_ok) return false;
+  }
+  return true;
 }
 
 void Hex_optimizer::keep(Index v, const Point_3d& p, int foot) {
   mesh_.points[v] = p;
+  quad_cache_vertex_ = -1;
   if (!lp_stuck_.empty())  // every star that depends on v may have changed
     for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
       for (Index u : mesh_.hexes[vh_[i] / 8]) lp_stuck_[u] = 0;
@@ -447,6 +495,18 @@ bool Hex_optimizer::lp_move(Index v, double trust_region, int halvings, double m
   std::array<double, 3> u{};
   double t = 0;
   ++r.vertices_visited;
+  {
+    // No move can gain: the LP's optimum is provably at most the current
+    // linear minimum + min_improvement (with a margin well above GLPK's
+    // feasibility tolerance of 1e-7), so its answer would be refused below.
+    thread_local std::vector<double> lin;
+    lin.resize(rhs.size());
+    for (std::size_t i = 0; i < rhs.size(); ++i) lin[i] = -rhs[i];
+    if (max_min_upper_bound(d, rows, lin) < linear_min + min_improvement - 1e-6) {
+      ++r.lps_skipped;
+      return false;
+    }
+  }
   if (!Max_min_lp::for_this_thread().solve(d, rows, rhs, u, t)) {
     ++r.lp_failures;
     return false;
@@ -463,7 +523,8 @@ bool Hex_optimizer::lp_move(Index v, double trust_region, int halvings, double m
     int foot = -1;
     const Point_3d p = constrain(v, x0 + s * dx, foot);
     if (!finite(p)) continue;
-    if (!evaluate_at(v, p, 0.0, after) || !(after.min > old_min + min_improvement)) continue;
+    if (!evaluate_at(v, p, 0.0, after, old_min + min_improvement, true) || !(after.min > old_min + min_improvement))
+      continue;
     if (!volume_allows(v, p, scratch_delta_)) {
       volume_refused = true;
       continue;
@@ -581,7 +642,7 @@ bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings,
     const Point_3d p = constrain(v, x0 + s * dir, foot);
     if (!finite(p)) continue;
     Star_state after;
-    if (!evaluate_at(v, p, tau, after)) continue;
+    if (!evaluate_at(v, p, tau, after, old_min)) continue;
     if (!(after.deficit < old_deficit - min_improvement) || !(after.min >= old_min)) continue;
     if (!volume_allows(v, p, scratch_delta_)) {
       volume_refused = true;
@@ -633,6 +694,7 @@ bool Hex_optimizer::laplacian_presmoothing(int passes, int rings, Optimization_r
   if (moving.empty()) return false;
   std::vector<Point_3d> saved(moving.size()), next(moving.size());
   for (std::size_t i = 0; i < moving.size(); ++i) saved[i] = mesh_.points[moving[i]];
+  quad_cache_vertex_ = -1;
   std::vector<Index> nb;
   for (int pass = 0; pass < passes; ++pass) {
     for (std::size_t i = 0; i < moving.size(); ++i) {
@@ -793,7 +855,7 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
         const Point_3d x = x0 + s * step[v];
         if (!finite(x)) continue;
         Star_state after;
-        if (!evaluate_at(vi, x, 0.0, after) || !(after.min >= floor)) continue;
+        if (!evaluate_at(vi, x, 0.0, after, floor) || !(after.min >= floor)) continue;
         keep(vi, x, -1);
         ++r.moves_accepted;
         if (i > 0) ++r.moves_shortened;
@@ -843,7 +905,7 @@ bool Hex_optimizer::gradient_move(Index m, Index hk, double tau, double step, in
     const Point_3d p = constrain(m, x0 + s * dir, foot);
     if (!finite(p)) continue;
     Star_state after;
-    if (!evaluate_at(m, p, tau, after)) continue;
+    if (!evaluate_at(m, p, tau, after, old_min)) continue;
     if (!(after.deficit < old_deficit - min_improvement) || !(after.min >= old_min)) continue;
     if (!volume_allows(m, p, scratch_delta_)) {
       volume_refused = true;

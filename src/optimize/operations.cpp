@@ -62,7 +62,7 @@ Optimization_report refused(const char* stage, const std::string& why) {
 
 // solver_failed when every LP tried failed: the stage's start is restored.
 void settle(Optimization_report& r, Hex_mesh_data& mesh, const internal::Hex_optimizer& opt) {
-  if (r.lp_failures > 0 && r.lps_solved == 0) {
+  if (r.lp_failures > 0 && r.lps_solved == 0 && r.lps_skipped == 0) {
     mesh.points = opt.start_points();
     r.status = Status::solver_failed;
     r.message = "GLPK found no optimum in " + std::to_string(r.lp_failures) + " LPs; positions restored";

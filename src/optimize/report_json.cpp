@@ -47,6 +47,7 @@ void write(internal::Json_writer& w, const Optimization_report& r) {
       .member("vertices_visited", r.vertices_visited)
       .member("lps_solved", r.lps_solved)
       .member("lp_failures", r.lp_failures)
+      .member("lps_skipped", r.lps_skipped)
       .member("moves_accepted", r.moves_accepted)
       .member("moves_refused", r.moves_refused)
       .member("moves_refused_volume", r.moves_refused_volume)

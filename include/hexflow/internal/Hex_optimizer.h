@@ -21,6 +21,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -78,8 +79,12 @@ private:
   double star_min(Index v) const;
   /// Evaluates the star of v at p (v is moved there, and moved back unless
   /// the caller keeps it). Fills the scratch values; returns false when a
-  /// corner valid before becomes non-positive.
-  bool evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after);
+  /// corner valid before becomes non-positive, or when a corner's value is
+  /// below `reject_below` (or equal to it, with `reject_equal`): the callers'
+  /// own bound on the star's new minimum, which lets a refusal stop early
+  /// (`after` is then unspecified).
+  bool evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after,
+                   double reject_below = -std::numeric_limits<double>::infinity(), bool reject_equal = false);
   /// Keeps v at the last evaluated position (commits the scratch values).
   void keep(Index v, const Point_3d& p, int foot);
   bool volume_allows(Index v, const Point_3d& p, std::vector<double>& delta) const;
@@ -116,6 +121,8 @@ private:
   std::vector<double> scratch_sj_;
   std::vector<double> scratch_delta_;
   std::vector<double> scratch_length_;
+  Index quad_cache_vertex_ = -1;        // evaluate_at: the vertex whose quad minimum before its move is cached
+  double quad_cache_min_ = 0;
   std::vector<char> lp_stuck_;          // vertices whose LP and deficit moves failed (lp_sweeps)
 };
 
