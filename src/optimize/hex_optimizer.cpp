@@ -13,6 +13,9 @@
 #include <limits>
 #include <map>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace hexflow {
 namespace internal {
 
@@ -745,29 +748,53 @@ double Hex_optimizer::material_h(Index v) const {
   return h_[material_index_[vh_[i] / 8]];
 }
 
-namespace {
-// The distinct edge and face-diagonal neighbours and the hex diagonals of v.
-struct Neighbourhood {
-  std::vector<Index> edge, face, diagonal;
-};
-void unique_sorted(std::vector<Index>& a) {
-  std::sort(a.begin(), a.end());
-  a.erase(std::unique(a.begin(), a.end()), a.end());
+void Hex_optimizer::build_neighbourhoods() const {
+  if (!nb_offset_.empty()) return;
+  // Per free vertex: its distinct edge neighbours and distinct face-diagonal
+  // neighbours (each sorted by index) and its hex diagonals (one per incident
+  // corner, in incidence order), as one list; the connectivity never changes,
+  // so the sorting is done once instead of at every gradient.
+  const std::size_t n = mesh_.points.size();
+  const Slot_table& t = tables();
+  nb_offset_.assign(n + 1, 0);
+  nb_edge_end_.assign(n, 0);
+  nb_face_end_.assign(n, 0);
+  std::vector<Index> edge, face;
+  for (std::size_t v = 0; v < n; ++v) {
+    nb_offset_[v + 1] = nb_offset_[v];
+    if (mobility_[v] != free_3d) continue;
+    edge.clear();
+    face.clear();
+    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+      const Index hc = vh_[i];
+      const Hex& hex = mesh_.hexes[hc / 8];
+      const int c = static_cast<int>(hc % 8);
+      for (int j = 0; j < 3; ++j) {
+        edge.push_back(hex[corner_neighbors[c][j]]);
+        face.push_back(hex[t.face_diagonal[c][j]]);
+      }
+    }
+    std::sort(edge.begin(), edge.end());
+    edge.erase(std::unique(edge.begin(), edge.end()), edge.end());
+    std::sort(face.begin(), face.end());
+    face.erase(std::unique(face.begin(), face.end()), face.end());
+    for (Index w : edge) nb_.push_back(static_cast<std::int32_t>(w));
+    nb_edge_end_[v] = static_cast<std::uint32_t>(edge.size());
+    for (Index w : face) nb_.push_back(static_cast<std::int32_t>(w));
+    nb_face_end_[v] = static_cast<std::uint32_t>(edge.size() + face.size());
+    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
+      nb_.push_back(static_cast<std::int32_t>(mesh_.hexes[vh_[i] / 8][opposite_corner[vh_[i] % 8]]));
+    nb_offset_[v + 1] = nb_.size();
+  }
 }
-} // namespace
 
 Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight, double& energy) const {
-  thread_local Neighbourhood nb;
   thread_local std::vector<double> jac;
   thread_local std::vector<Point_3d> sums;
-  nb.edge.clear();
-  nb.face.clear();
-  nb.diagonal.clear();
   jac.clear();
   sums.clear();
   weight = 0;
   energy = 0;
-  const Slot_table& t = tables();
   const double h = material_h(v);
   const double lambda = h > 0 ? lambda0 / (h * h * h * h) : 0;
   const Point_3d& x = mesh_.points[v];
@@ -776,11 +803,6 @@ Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight,
     const Index hc = vh_[i];
     const Hex& hex = mesh_.hexes[hc / 8];
     const int c = static_cast<int>(hc % 8);
-    for (int j = 0; j < 3; ++j) {
-      nb.edge.push_back(hex[corner_neighbors[c][j]]);
-      nb.face.push_back(hex[t.face_diagonal[c][j]]);
-    }
-    nb.diagonal.push_back(hex[opposite_corner[c]]);
     const Frame f = frame(mesh_.points, hex, c);
     jac.push_back(f.jacobian);
     sums.push_back(cross(f.e[1], f.e[2]) + cross(f.e[2], f.e[0]) + cross(f.e[0], f.e[1]));
@@ -788,22 +810,22 @@ Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight,
   }
   if (jac.empty()) return {{0, 0, 0}};
   jmean /= static_cast<double>(jac.size());
-  unique_sorted(nb.edge);
-  unique_sorted(nb.face);
+  const std::int32_t* list = nb_.data() + nb_offset_[v];
+  const std::size_t n_edge = nb_edge_end_[v], n_face_end = nb_face_end_[v], n_all = nb_offset_[v + 1] - nb_offset_[v];
   Point_3d g{{0, 0, 0}};
   double e1 = 0;
-  auto spring = [&](const std::vector<Index>& list, double rest) {
-    for (Index w : list) {
-      const Point_3d d = x - mesh_.points[w];
+  auto spring = [&](std::size_t from, std::size_t to, double rest) {
+    for (std::size_t k = from; k < to; ++k) {
+      const Point_3d d = x - mesh_.points[static_cast<std::size_t>(list[k])];
       const double len = norm(d);
       e1 += (len - rest) * (len - rest);
       if (len > 0) g += ((len - rest) / len) * d;
     }
   };
-  spring(nb.edge, h);
-  spring(nb.face, std::sqrt(2.0) * h);
-  spring(nb.diagonal, std::sqrt(3.0) * h);
-  weight = static_cast<double>(nb.edge.size() + nb.face.size() + nb.diagonal.size());
+  spring(0, n_edge, h);
+  spring(n_edge, n_face_end, std::sqrt(2.0) * h);
+  spring(n_face_end, n_all, std::sqrt(3.0) * h);
+  weight = static_cast<double>(n_all);
   double e2 = 0;
   for (std::size_t i = 0; i < jac.size(); ++i) {
     const double dj = jac[i] - jmean;
@@ -816,13 +838,19 @@ Point_3d Hex_optimizer::energy_gradient(Index v, double lambda0, double& weight,
 }
 
 double Hex_optimizer::energy(double lambda0) const {
-  double e = 0;
-  for (std::size_t v = 0; v < mesh_.points.size(); ++v)
-    if (mobility_[v] == free_3d) {
-      double w, ev;
-      energy_gradient(static_cast<Index>(v), lambda0, w, ev);
-      e += ev;
-    }
+  build_neighbourhoods();
+  const std::size_t n = mesh_.points.size();
+  std::vector<double> ev(n, 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      if (mobility_[v] == free_3d) {
+        double w;
+        energy_gradient(static_cast<Index>(v), lambda0, w, ev[v]);
+      }
+  });
+  double e = 0;  // summed in vertex order, whatever the threads did
+  for (std::size_t v = 0; v < n; ++v)
+    if (mobility_[v] == free_3d) e += ev[v];
   return e;
 }
 
@@ -830,15 +858,23 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
   const std::size_t n = mesh_.points.size();
   std::vector<Point_3d> step(n, Point_3d{{0, 0, 0}});
   double previous = infinity;
+  build_neighbourhoods();
+  std::vector<double> ev(n, 0.0);
   for (int it = 0; it < p.iterations; ++it) {
-    double e = 0;  // the energy at this iterate, summed while the gradients are formed
-    for (std::size_t v = 0; v < n; ++v) {  // explicit Euler: every gradient at the same positions
-      if (mobility_[v] != free_3d) continue;
-      double w = 0, ev = 0;
-      const Point_3d g = energy_gradient(static_cast<Index>(v), p.lambda, w, ev);
-      e += ev;
-      step[v] = w > 0 ? (-p.time_step / w) * g : Point_3d{{0, 0, 0}};
-    }
+    // Explicit Euler: every gradient at the same positions, so they are
+    // formed in parallel; the energy is summed in vertex order afterwards
+    // (the same result for any number of threads).
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t v = range.begin(); v != range.end(); ++v) {
+        if (mobility_[v] != free_3d) continue;
+        double w = 0;
+        const Point_3d g = energy_gradient(static_cast<Index>(v), p.lambda, w, ev[v]);
+        step[v] = w > 0 ? (-p.time_step / w) * g : Point_3d{{0, 0, 0}};
+      }
+    });
+    double e = 0;  // the energy at this iterate
+    for (std::size_t v = 0; v < n; ++v)
+      if (mobility_[v] == free_3d) e += ev[v];
     if (it == 0) r.energy_before = e;
     if (it > 0 && !(previous - e > p.relative_tolerance * previous)) break;  // converged
     previous = e;

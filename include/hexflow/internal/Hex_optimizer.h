@@ -103,6 +103,8 @@ private:
   /// `weight` the trace of its Gauss-Newton Hessian and `energy` the terms
   /// E1(x_v) / 2 + lambda E2(x_v).
   Point_3d energy_gradient(Index v, double lambda, double& weight, double& energy) const;
+  /// The neighbour lists of energy_gradient() (built on first use).
+  void build_neighbourhoods() const;
 
   Hex_mesh_data& mesh_;
   const Boundary_data& boundary_;
@@ -123,7 +125,11 @@ private:
   std::vector<double> scratch_length_;
   Index quad_cache_vertex_ = -1;        // evaluate_at: the vertex whose quad minimum before its move is cached
   double quad_cache_min_ = 0;
-  std::vector<char> lp_stuck_;          // vertices whose LP and deficit moves failed (lp_sweeps)
+  std::vector<char> lp_stuck_;
+  // energy_gradient's neighbours of each free vertex: [edge | face diagonal | hex diagonal]
+  mutable std::vector<std::size_t> nb_offset_;
+  mutable std::vector<std::uint32_t> nb_edge_end_, nb_face_end_;
+  mutable std::vector<std::int32_t> nb_;          // vertices whose LP and deficit moves failed (lp_sweeps)
 };
 
 } // namespace internal
