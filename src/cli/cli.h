@@ -57,6 +57,13 @@ struct Loaded_mesh {
 const std::vector<std::string>& load_valued_options();  // --material-array, --feature-angle
 const std::vector<std::string>& load_flag_options();    // --no-box-sides, --reorient
 
+/// Options shared by the subcommands that write a hex mesh: --binary (VTK
+/// legacy BINARY), --material-array NAME (VTK/VTU cell array), --gmsh-version
+/// 22|41 (.msh).
+const std::vector<std::string>& write_valued_options();  // --material-array, --gmsh-version
+const std::vector<std::string>& write_flag_options();    // --binary
+/// The writing options those flags select (throws Usage_error on a bad value).
+IO_options write_options(const Arguments& args);
 /// Reads, builds and decomposes `file` (throws Bad_input with the located message).
 std::unique_ptr<Loaded_mesh> load_mesh(const std::string& file, const Arguments& args);
 /// Builds and decomposes arrays already in memory.

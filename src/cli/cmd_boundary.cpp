@@ -19,6 +19,9 @@ int run_boundary(int argc, char** argv) {
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() > 1) throw Usage_error("boundary takes one mesh file");
   if (!args.has("-o")) throw Usage_error("boundary needs an output file: -o OUT.vtk");
+  const std::string out = args.value("-o");
+  if (out.size() < 4 || out.compare(out.size() - 4, 4, ".vtk") != 0)
+    throw Usage_error("boundary writes VTK legacy files: -o must end in .vtk, got '" + out + "'");
   std::unique_ptr<Loaded_mesh> m = args.positional().empty()
                                        ? load_arrays(embedded_default(), embedded_default_name(), args)
                                        : load_mesh(args.positional()[0], args);

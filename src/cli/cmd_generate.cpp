@@ -13,7 +13,7 @@ namespace cli {
 namespace {
 
 int run_generate(int argc, char** argv) {
-  Arguments args(argc, argv, 2, {"-o", "--n", "--grains", "--seed", "--perturb", "--radius"}, {"--binary", "--void"});
+  Arguments args(argc, argv, 2, {"-o", "--n", "--grains", "--seed", "--perturb", "--radius", "--material-array", "--gmsh-version"}, {"--binary", "--void"});
   if (args.positional().size() != 1)
     throw Usage_error("generate takes one kind: cube (Fig. 1, 8 materials), voronoi, spheres");
   if (!args.has("-o")) throw Usage_error("generate needs an output file: -o OUT");
@@ -37,9 +37,7 @@ int run_generate(int argc, char** argv) {
   const double a = args.number("--perturb", 0);
   if (a < 0) throw Usage_error("--perturb must be >= 0");
   if (a > 0) perturb_vertices(m, a, static_cast<std::uint64_t>(args.integer("--seed", 1)) + 1000);
-  IO_options io;
-  io.binary = args.has("--binary");
-  const IO_report r = write_hex_mesh(args.value("-o"), m, io);
+  const IO_report r = write_hex_mesh(args.value("-o"), m, write_options(args));
   if (!r.ok()) throw Bad_input(r.message);
   std::cout << kind << ": " << m.hexes.size() << " hexes, " << m.points.size() << " vertices -> " << args.value("-o")
             << "\n";

@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--plot", "--downsample", "--dtype", "--array"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     return o;
   }();
@@ -288,10 +288,7 @@ int run_pipeline(std::unique_ptr<Loaded_mesh> m, const Arguments& args, const st
   std::cout << m->name << "\n" << comparison(r);
   if (r.status == Status::invalid_input || r.status == Status::solver_failed) throw Bad_input(r.message);
   const Hex_mesh_data after = to_hex_mesh_data(m->mesh);
-  IO_options io;
-  io.binary = args.has("--binary");
-  if (args.has("--material-array")) io.material_array = args.value("--material-array");
-  const IO_report w = write_hex_mesh(out_mesh, after, io);
+  const IO_report w = write_hex_mesh(out_mesh, after, write_options(args));
   if (!w.ok()) throw Bad_input(w.message);
   std::cout << "-> " << out_mesh << "\n";
   if (!report_path.empty()) {
@@ -351,8 +348,13 @@ int run_demo(int argc, char** argv) {
                "boundaries with noise 0.05 (like the paper's octree meshes) -> "
             << (dir / "input.vtk").string() << "\n";
   auto m = load_arrays(std::move(input), (dir / "input.vtk").string(), args);
-  return run_pipeline(std::move(m), args, (dir / "output.vtk").string(), (dir / "report.json").string(),
-                      (dir / "plots").string());
+  const int rc = run_pipeline(std::move(m), args, (dir / "output.vtk").string(), (dir / "report.json").string(),
+                              (dir / "plots").string());
+  // The demo shows the method: once its files are written it exits 0, and
+  // the status line above says whether the targets were reached (`improve`
+  // exits 3 when they are not).
+  std::cout << "files: " << dir.string() << "/{input.vtk, output.vtk, report.json, truth.json, plots/}\n";
+  return rc == exit_target_missed ? exit_ok : rc;
 }
 
 const Register improve_registered({"improve", run_improve,
@@ -365,7 +367,8 @@ const Register improve_registered({"improve", run_improve,
     40});
 const Register demo_registered({"demo", run_demo,
     "  demo [DIR]                        the embedded default: a 52-grain snapped polycrystal (31^3) through\n"
-    "                                   the pipeline; input, output, report and plots in DIR (hexflow-demo)\n",
+    "                                   the pipeline; input, output, report and plots in DIR (hexflow-demo);\n"
+    "                                   exit 0 once written, the status line tells whether targets were met\n",
     5});
 
 } // namespace

@@ -115,7 +115,7 @@ namespace {
 int run_mesh(int argc, char** argv) {
   Multi m;
   std::vector<char*> rest = extract_multi(argc, argv, m);
-  Arguments args(static_cast<int>(rest.size()), rest.data(), 2, {"-o", "--downsample", "--dtype", "--array", "--material-array"},
+  Arguments args(static_cast<int>(rest.size()), rest.data(), 2, {"-o", "--downsample", "--dtype", "--array", "--material-array", "--gmsh-version"},
                  {"--binary"});
   if (args.positional().size() != 1) throw Usage_error("mesh takes one segmentation file");
   if (!args.has("-o")) throw Usage_error("mesh needs an output file: -o MESH");
@@ -123,10 +123,7 @@ int run_mesh(int argc, char** argv) {
   if (!is_segmentation_file(in))
     throw Usage_error("'" + in + "' is not a segmentation (.npy, .spn, .raw, .nrrd, .nhdr, .vti, .tesr)");
   const Hex_mesh_data mesh = segmentation_to_mesh_data(in, m, args, &std::cout);
-  IO_options io;
-  io.binary = args.has("--binary");
-  if (args.has("--material-array")) io.material_array = args.value("--material-array");
-  const IO_report w = write_hex_mesh(args.value("-o"), mesh, io);
+  const IO_report w = write_hex_mesh(args.value("-o"), mesh, write_options(args));
   if (!w.ok()) throw Bad_input(w.message);
   std::cout << "-> " << args.value("-o") << "\n";
   return exit_ok;

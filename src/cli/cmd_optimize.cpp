@@ -29,9 +29,9 @@ std::string row(const char* name, const Mesh_statistics& s) {
 
 int run_optimize(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
-  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes"}) valued.push_back(o);
+  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
-  for (const char* f : {"--no-untangle", "--no-optimize", "--no-threshold", "--fix-boundary"}) flags.push_back(f);
+  for (const char* f : {"--no-untangle", "--no-optimize", "--no-threshold", "--fix-boundary", "--binary"}) flags.push_back(f);
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() != 1) throw Usage_error("optimize takes one mesh file");
   if (!args.has("-o")) throw Usage_error("optimize needs an output file: -o OUT");
@@ -49,6 +49,7 @@ int run_optimize(int argc, char** argv) {
   if (passes < 0 || passes > 100000) throw Usage_error("--laplacian-passes must be >= 0");
   p.local.laplacian_passes = static_cast<int>(passes);
 
+  const IO_options io = write_options(args);  // checked before the work
   std::unique_ptr<Loaded_mesh> m = load_mesh(args.positional()[0], args);
   for (const auto& w : m->warnings) std::cerr << "warning: " << w << "\n";
   const Hex_optimization_report r = optimize_hex_mesh(m->data, m->boundary, p);
@@ -74,7 +75,7 @@ int run_optimize(int argc, char** argv) {
     if (!out) throw Bad_input("cannot write " + args.value("--report"));
   }
   if (r.status == Status::solver_failed) throw Bad_input(r.message);
-  const IO_report w = write_hex_mesh(args.value("-o"), m->data);
+  const IO_report w = write_hex_mesh(args.value("-o"), m->data, io);
   if (!w.ok()) throw Bad_input(w.message);
   return r.status == Status::success ? exit_ok : exit_target_missed;
 }
@@ -84,9 +85,8 @@ const Register registered({"optimize", run_optimize,
     "                                   boundary vertices slide on their patch/curve [--fix-boundary]\n"
     "                                   [--target-sj 0.2] [--no-untangle] [--no-optimize] [--no-threshold]\n"
     "                                   [--report r.json] [--min-quad-sj 0.2] [--min-edge-fraction 0.1]\n"
-    "                                   [--volume-tolerance 0.004] [--laplacian-passes 10]; exit 3 when\n"
-    "                                   the target is missed\n"
-    "                                   (the best mesh is still written)\n",
+    "                                   [--volume-tolerance 0.004] [--laplacian-passes 10] [--binary];\n"
+    "                                   exit 3 when the target is missed (the best mesh is still written)\n",
     40});
 
 } // namespace

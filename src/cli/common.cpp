@@ -67,6 +67,25 @@ const std::vector<std::string>& load_flag_options() {
   return o;
 }
 
+const std::vector<std::string>& write_valued_options() {
+  static const std::vector<std::string> o = {"--material-array", "--gmsh-version"};
+  return o;
+}
+const std::vector<std::string>& write_flag_options() {
+  static const std::vector<std::string> o = {"--binary"};
+  return o;
+}
+
+IO_options write_options(const Arguments& args) {
+  IO_options io;
+  io.binary = args.has("--binary");
+  if (args.has("--material-array")) io.material_array = args.value("--material-array");
+  const long v = args.integer("--gmsh-version", io.gmsh_version);
+  if (v != 22 && v != 41) throw Usage_error("--gmsh-version must be 22 (MSH 2.2) or 41 (MSH 4.1)");
+  io.gmsh_version = static_cast<int>(v);
+  return io;
+}
+
 std::unique_ptr<Loaded_mesh> load_arrays(Hex_mesh_data data, const std::string& name, const Arguments& args) {
   auto m = std::make_unique<Loaded_mesh>();
   m->name = name;

@@ -23,8 +23,15 @@ void print_usage(std::ostream& out) {
          "  --no-box-sides          do not give each side of the bounding box its own patch\n"
          "  --reorient              reorient hexes whose 8 corners are all negative instead of refusing them\n"
          "\n"
-         "formats (by extension): .vtk (legacy, ASCII/BINARY), .mesh (MEDIT; MFEM read), .msh (Gmsh 2.2/4.1)\n"
-         "exit codes: 0 ok, 1 bad input, 2 usage error, 3 quality target not reached\n";
+         "options of the commands that write a mesh:\n"
+         "  --binary                VTK legacy BINARY instead of ASCII\n"
+         "  --material-array NAME   VTK/VTU cell-data array for the material (default: material)\n"
+         "  --gmsh-version 22|41    .msh as MSH 2.2 or 4.1 (default: 41)\n"
+         "\n"
+         "mesh formats (by extension, read and write): .vtk (legacy, ASCII/BINARY), .vtu (VTK XML),\n"
+         "  .mesh (MEDIT; MFEM read only), .msh (Gmsh 2.2/4.1 ASCII), .inp (Abaqus), .e/.exo/.ex2 (Exodus II, when built with libexodusii)\n"
+         "segmentations (mesh, improve): .npy, .spn, .raw, .nrrd/.nhdr, .vti, .tesr\n"
+         "exit codes: 0 ok, 1 bad input, 2 usage error, 3 quality target not reached (improve, optimize)\n";
 }
 
 } // namespace

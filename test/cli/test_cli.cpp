@@ -6,6 +6,7 @@
 #include <hexflow/IO/write_hex_mesh.h>
 #include <hexflow/generators.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -141,4 +142,43 @@ TEST_CASE("cli: generate writes meshes that read back", "[cli]") {
   REQUIRE(hexflow::read_hex_mesh(out.string(), m).ok());
   CHECK(m.hexes.size() == 216);
   CHECK(run_cli("generate cube --n 3 -o " + out.string()).code == 2);  // odd n
+}
+
+TEST_CASE("cli: the writing options reach every writer, and bad ones are refused", "[cli]") {
+  const std::string f = write_cube("write_options.vtk");
+  const fs::path msh = scratch() / "cube22.msh", vtk = scratch() / "cube_binary.vtk",
+                 named = scratch() / "named.vtk";
+  // generate: Gmsh 2.2 on request (the default is 4.1).
+  Run r = run_cli("generate cube --n 4 -o " + msh.string() + " --gmsh-version 22");
+  REQUIRE(r.code == 0);
+  CHECK(slurp(msh).rfind("$MeshFormat\n2.2", 0) == 0);
+  // optimize: --binary and --material-array are honoured when writing.
+  r = run_cli("optimize " + f + " -o " + vtk.string() + " --binary");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(slurp(vtk), Catch::Contains("\nBINARY\n"));
+  // --material-array names the array on reading and on writing.
+  hexflow::IO_options io;
+  io.material_array = "grain";
+  const fs::path grain_in = scratch() / "grain_in.vtk";
+  REQUIRE(hexflow::write_hex_mesh(grain_in.string(), hexflow::make_eight_material_cube(4), io).ok());
+  r = run_cli("optimize " + grain_in.string() + " -o " + named.string() + " --material-array grain");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(slurp(named), Catch::Contains("SCALARS grain int"));
+  CHECK_THAT(r.err, !Catch::Contains("warning"));
+  hexflow::Hex_mesh_data back;
+  REQUIRE(hexflow::read_hex_mesh(named.string(), back, io).ok());
+  CHECK(back.hexes.size() == 64);
+  CHECK(*std::max_element(back.materials.begin(), back.materials.end()) == 7);
+  // Bad values: usage errors before any work, nothing written.
+  const fs::path never = scratch() / "never.msh";
+  r = run_cli("generate cube --n 4 -o " + never.string() + " --gmsh-version 3");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--gmsh-version must be 22"));
+  CHECK_FALSE(fs::exists(never));
+  // boundary writes legacy VTK only: another extension is refused, not mislabelled.
+  const fs::path vtu = scratch() / "boundary.vtu";
+  r = run_cli("boundary " + f + " -o " + vtu.string());
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("must end in .vtk"));
+  CHECK_FALSE(fs::exists(vtu));
 }
