@@ -188,20 +188,40 @@ std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_d
   return std::string();
 }
 
+namespace {
+// Calls compute(i, slot) for i in [0, n) in parallel, chunk by chunk, and
+// then reduce(i, slot) in index order: reductions (sums above all) come out
+// the same for any number of threads. The buffer holds one chunk.
+template <class T, class Compute, class Reduce>
+void chunked_map_reduce(std::size_t n, Compute compute, Reduce reduce) {
+  constexpr std::size_t chunk = std::size_t(1) << 15;
+  std::vector<T> buffer(std::min(n, chunk));
+  for (std::size_t first = 0; first < n; first += chunk) {
+    const std::size_t last = std::min(n, first + chunk);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(first, last, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) compute(i, buffer[i - first]);
+    });
+    for (std::size_t i = first; i < last; ++i) reduce(i, buffer[i - first]);
+  }
+}
+} // namespace
+
 Corner_summary summarize_corners(const Hex_mesh_data& mesh, double target) {
   Corner_summary s;
   double sum = 0, mn = infinity;
-  for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
-    const Hex_corners c = hex_corner_metrics(hex_points(mesh, static_cast<Index>(h)));
-    for (int k = 0; k < 8; ++k) {
-      const double sj = c.scaled_jacobian[k];
-      s.negative += c.jacobian[k] < 0;
-      s.non_positive += !(sj > 0);
-      s.below_target += sj < target;
-      mn = std::min(mn, sj);
-      sum += sj;
-    }
-  }
+  chunked_map_reduce<Hex_corners>(
+      mesh.hexes.size(),
+      [&](std::size_t h, Hex_corners& c) { c = hex_corner_metrics(hex_points(mesh, static_cast<Index>(h))); },
+      [&](std::size_t, const Hex_corners& c) {
+        for (int k = 0; k < 8; ++k) {
+          const double sj = c.scaled_jacobian[k];
+          s.negative += c.jacobian[k] < 0;
+          s.non_positive += !(sj > 0);
+          s.below_target += sj < target;
+          mn = std::min(mn, sj);
+          sum += sj;
+        }
+      });
   s.corners = 8 * mesh.hexes.size();
   s.min_scaled_jacobian = s.corners ? mn : 0;
   s.mean_scaled_jacobian = s.corners ? sum / static_cast<double>(s.corners) : 0;
@@ -210,11 +230,14 @@ Corner_summary summarize_corners(const Hex_mesh_data& mesh, double target) {
 
 std::vector<std::pair<int, double>> material_volumes(const Hex_mesh_data& mesh, const std::vector<Point_3d>& points) {
   std::map<int, double> v;
-  for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
-    std::array<Point_3d, 8> x;
-    for (int c = 0; c < 8; ++c) x[c] = points[mesh.hexes[h][c]];
-    v[mesh.materials[h]] += hex_volume(x);
-  }
+  chunked_map_reduce<double>(
+      mesh.hexes.size(),
+      [&](std::size_t h, double& vol) {
+        std::array<Point_3d, 8> x;
+        for (int c = 0; c < 8; ++c) x[c] = points[mesh.hexes[h][c]];
+        vol = hex_volume(x);
+      },
+      [&](std::size_t h, double vol) { v[mesh.materials[h]] += vol; });
   return {v.begin(), v.end()};
 }
 
@@ -251,8 +274,10 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
   }
 
   sj_.resize(8 * nh);
-  for (std::size_t h = 0; h < nh; ++h)
-    for (int k = 0; k < 8; ++k) sj_[8 * h + k] = corner_sj(mesh.points, mesh.hexes[h], k);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nh, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t h = r.begin(); h != r.end(); ++h)
+      for (int k = 0; k < 8; ++k) sj_[8 * h + k] = corner_sj(mesh.points, mesh.hexes[h], k);
+  });
 
   // Materials, their reference and current volumes, h = cbrt(mean |hex volume|).
   std::map<int, int> index;
@@ -269,19 +294,23 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
   h_.assign(nm, 0);
   std::vector<double> abs_volume(nm, 0);
   std::vector<std::size_t> count(nm, 0);
-  for (std::size_t h = 0; h < nh; ++h) {
-    std::array<Point_3d, 8> x, xr;
-    for (int c = 0; c < 8; ++c) {
-      x[c] = mesh.points[mesh.hexes[h][c]];
-      xr[c] = reference[mesh.hexes[h][c]];
-    }
-    const double v = hex_volume(x);
-    const int m = material_index_[h];
-    volume_[m] += v;
-    reference_volume_[m] += hex_volume(xr);
-    abs_volume[m] += std::fabs(v);
-    ++count[m];
-  }
+  chunked_map_reduce<std::array<double, 2>>(
+      nh,
+      [&](std::size_t h, std::array<double, 2>& vols) {
+        std::array<Point_3d, 8> x, xr;
+        for (int c = 0; c < 8; ++c) {
+          x[c] = mesh.points[mesh.hexes[h][c]];
+          xr[c] = reference[mesh.hexes[h][c]];
+        }
+        vols = {{hex_volume(x), hex_volume(xr)}};
+      },
+      [&](std::size_t h, const std::array<double, 2>& vols) {
+        const int m = material_index_[h];
+        volume_[m] += vols[0];
+        reference_volume_[m] += vols[1];
+        abs_volume[m] += std::fabs(vols[0]);
+        ++count[m];
+      });
   start_volume_ = volume_;
   for (std::size_t m = 0; m < nm; ++m) {
     const auto it = motion.reference_volumes.find(materials_[m]);

@@ -6,6 +6,9 @@
 
 #include <hexflow/interface_metrics.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -330,33 +333,49 @@ Interface_distance_report interface_distance(const Hex_mesh_data& reference, con
   }
 
   if (p.vertex_distances) p.vertex_distances->assign(nv, 0.0);
-  Sum sum;
-  std::vector<Material_pair> pairs;
+  for (std::size_t v = 0; v < nv; ++v)
+    if (boundary.vertex_class[v] != Vertex_class::interior && !is_finite(mesh.points[v]))
+      return refuse("mesh vertex " + std::to_string(v) + " has a non-finite coordinate");
+  if (!p.same_material_pair) whole_tree();
+  // The squared distances, in parallel (each vertex writes its own slot; the
+  // trees are only read). A vertex whose material pairs have no reference
+  // quads is searched in the whole reference afterwards (that tree is built
+  // on first use, so not under the threads).
+  std::vector<double> best2(nv, infinity);
+  std::vector<char> unmatched(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<Material_pair> pairs;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (boundary.vertex_class[v] == Vertex_class::interior) continue;
+      const Point_3d& x = mesh.points[v];
+      double best = infinity;
+      if (p.same_material_pair) {
+        pairs.clear();
+        for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) pairs.push_back(pair_of(boundary, boundary.quads[incident[k]]));
+        std::sort(pairs.begin(), pairs.end());
+        pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+        bool matched = false;
+        for (const Material_pair& mp : pairs) {
+          const auto it = trees.find(mp);
+          if (it == trees.end()) continue;
+          matched = true;
+          it->second.nearest(x, best);
+        }
+        if (!matched) unmatched[v] = 1;
+      } else {
+        whole->nearest(x, best);
+      }
+      best2[v] = best;
+    }
+  });
+  Sum sum;  // in vertex order, as before the loop was parallel
   for (std::size_t v = 0; v < nv; ++v) {
     if (boundary.vertex_class[v] == Vertex_class::interior) continue;
-    const Point_3d& x = mesh.points[v];
-    if (!is_finite(x)) return refuse("mesh vertex " + std::to_string(v) + " has a non-finite coordinate");
-    double best = infinity;
-    if (p.same_material_pair) {
-      pairs.clear();
-      for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) pairs.push_back(pair_of(boundary, boundary.quads[incident[k]]));
-      std::sort(pairs.begin(), pairs.end());
-      pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-      bool matched = false;
-      for (const Material_pair& mp : pairs) {
-        const auto it = trees.find(mp);
-        if (it == trees.end()) continue;
-        matched = true;
-        it->second.nearest(x, best);
-      }
-      if (!matched) {
-        ++r.unmatched;
-        whole_tree().nearest(x, best);
-      }
-    } else {
-      whole_tree().nearest(x, best);
+    if (unmatched[v]) {
+      ++r.unmatched;
+      whole_tree().nearest(mesh.points[v], best2[v]);
     }
-    const double d = std::sqrt(best);
+    const double d = std::sqrt(best2[v]);
     ++r.vertices;
     sum.add(d);
     if (d > r.max || r.max_vertex < 0) {

@@ -7,6 +7,8 @@
 #include <hexflow/quality.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <cassert>
 #include <cmath>
@@ -103,9 +105,18 @@ Hex_corners hex_corner_metrics(const std::array<Point_3d, 8>& x) {
 }
 
 std::map<int, double> material_volumes(const Hex_mesh_data& mesh) {
+  // Volumes in parallel, a chunk at a time, summed in hex order.
   std::map<int, double> v;
-  for (std::size_t h = 0; h < mesh.hexes.size(); ++h)
-    v[mesh.materials[h]] += hex_volume(hex_points(mesh, static_cast<Index>(h)));
+  const std::size_t nh = mesh.hexes.size();
+  constexpr std::size_t chunk = std::size_t(1) << 15;
+  std::vector<double> vol(std::min(nh, chunk));
+  for (std::size_t first = 0; first < nh; first += chunk) {
+    const std::size_t last = std::min(nh, first + chunk);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(first, last, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t h = r.begin(); h != r.end(); ++h) vol[h - first] = hex_volume(hex_points(mesh, static_cast<Index>(h)));
+    });
+    for (std::size_t h = first; h < last; ++h) v[mesh.materials[h]] += vol[h - first];
+  }
   return v;
 }
 
@@ -122,7 +133,9 @@ std::array<Point_3d, 8> hex_points(const Hex_mesh_data& mesh, Index h) {
 
 std::vector<Hex_corners> hex_corner_metrics(const Hex_mesh_data& mesh) {
   std::vector<Hex_corners> r(mesh.hexes.size());
-  for (std::size_t h = 0; h < r.size(); ++h) r[h] = hex_corner_metrics(hex_points(mesh, static_cast<Index>(h)));
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, r.size(), 256), [&](const tbb::blocked_range<std::size_t>& b) {
+    for (std::size_t h = b.begin(); h != b.end(); ++h) r[h] = hex_corner_metrics(hex_points(mesh, static_cast<Index>(h)));
+  });
   return r;
 }
 
@@ -203,14 +216,16 @@ std::vector<Quad_corners> quad_corner_metrics(const std::vector<Point_3d>& point
                                               const std::vector<Boundary_quad>& quads) {
   const std::vector<std::array<Point_3d, 4>> normals = quad_vertex_normals(points, quads);
   std::vector<Quad_corners> r(quads.size());
-  for (std::size_t i = 0; i < quads.size(); ++i)
-    for (int j = 0; j < 4; ++j) {
-      const Quad_frame f = quad_corner_frame(points, quads[i].vertices, j, normals[i][j]);
-      const double det = dot(cross(f.a, f.b), f.n);
-      const double la = std::sqrt(dot(f.a, f.a)), lb = std::sqrt(dot(f.b, f.b));
-      r[i].jacobian[j] = det;
-      r[i].scaled_jacobian[j] = (la > 0 && lb > 0 && !is_zero(f.n)) ? det / (la * lb) : -1.0;
-    }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, quads.size(), 512), [&](const tbb::blocked_range<std::size_t>& b) {
+    for (std::size_t i = b.begin(); i != b.end(); ++i)
+      for (int j = 0; j < 4; ++j) {
+        const Quad_frame f = quad_corner_frame(points, quads[i].vertices, j, normals[i][j]);
+        const double det = dot(cross(f.a, f.b), f.n);
+        const double la = std::sqrt(dot(f.a, f.a)), lb = std::sqrt(dot(f.b, f.b));
+        r[i].jacobian[j] = det;
+        r[i].scaled_jacobian[j] = (la > 0 && lb > 0 && !is_zero(f.n)) ? det / (la * lb) : -1.0;
+      }
+  });
   return r;
 }
 

@@ -4,6 +4,9 @@
 #include <hexflow/quality.h>
 #include <hexflow/statistics.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -141,16 +144,32 @@ Mesh_statistics compute_statistics(const Hex_mesh_data& mesh, const Boundary_dat
   std::vector<Sum> volume_by(nm);
   std::vector<std::size_t> hexes_by(nm, 0);
   Sum volume;
-  for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
-    const std::array<Point_3d, 8> x = hex_points(mesh, static_cast<Index>(h));
-    const Hex_corners c = hex_corner_metrics(x);
-    const double v = hex_volume(x);
-    const std::size_t m = material_index(mesh.materials[h]);
-    hex_all.add(c);
-    hex_by[m].add(c);
-    volume.add(v);
-    volume_by[m].add(v);
-    ++hexes_by[m];
+  // The corner metrics and volumes in parallel, a chunk at a time; the sums
+  // are then taken in hex order (the same figures for any number of threads).
+  struct Hex_values {
+    Hex_corners c;
+    double volume;
+  };
+  const std::size_t nh = mesh.hexes.size();
+  constexpr std::size_t chunk = std::size_t(1) << 15;
+  std::vector<Hex_values> values(std::min(nh, chunk));
+  for (std::size_t first = 0; first < nh; first += chunk) {
+    const std::size_t last = std::min(nh, first + chunk);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(first, last, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t h = r.begin(); h != r.end(); ++h) {
+        const std::array<Point_3d, 8> x = hex_points(mesh, static_cast<Index>(h));
+        values[h - first] = {hex_corner_metrics(x), hex_volume(x)};
+      }
+    });
+    for (std::size_t h = first; h < last; ++h) {
+      const Hex_values& hv = values[h - first];
+      const std::size_t m = material_index(mesh.materials[h]);
+      hex_all.add(hv.c);
+      hex_by[m].add(hv.c);
+      volume.add(hv.volume);
+      volume_by[m].add(hv.volume);
+      ++hexes_by[m];
+    }
   }
   s.hex = hex_all.result();
   s.volume = volume.value();

@@ -10,8 +10,12 @@
 /// the per-material volume guard.
 ///
 /// Every move is tried on the mesh itself and undone when refused, so the
-/// mesh is always consistent. Work is sequential, in vertex (or hex, corner)
-/// index order: two runs give bit-identical results.
+/// mesh is always consistent. The moves are sequential, in vertex (or hex,
+/// corner) index order. What runs in parallel (TBB) is only what reads one
+/// state and writes separate slots: the corner values at construction, the
+/// global flow's gradients, the corner summaries and volumes; their sums are
+/// taken in index order afterwards. So two runs give bit-identical results,
+/// whatever the number of threads.
 
 #include <hexflow/Boundary_data.h>
 #include <hexflow/Hex_mesh_data.h>
