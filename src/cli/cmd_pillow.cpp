@@ -5,6 +5,7 @@
 #include <hexflow/IO/write_hex_mesh.h>
 #include <hexflow/internal/json_writer.h>
 #include <hexflow/pillow.h>
+#include <hexflow/pillow_curves.h>
 
 #include <fstream>
 #include <iostream>
@@ -30,7 +31,7 @@ int run_pillow(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
   for (const char* o : {"-o", "--offset", "--materials", "--report"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
-  for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--binary"}) flags.push_back(o);
+  for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--binary", "--curves"}) flags.push_back(o);
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() > 1) throw Usage_error("pillow takes one mesh file");
   if (!args.has("-o") && !args.has("--dry-run")) throw Usage_error("pillow needs an output file: -o OUT");
@@ -54,6 +55,30 @@ int run_pillow(int argc, char** argv) {
             << "hexes with 2+ faces on one patch: " << r.hex_doublets_before << " -> " << r.hex_doublets_after << "\n"
             << "components pillowed: " << r.components_pillowed << " of " << r.components
             << ", outer-layer quads: " << r.outer_layer_quads << ", excluded hexes: " << r.excluded_hexes << "\n";
+  // --curves: curve pillowing after Algorithm 1 (on the pillowed mesh).
+  Pillow_curves_report c;
+  const bool curves = args.has("--curves");
+  if (curves) {
+    Pillow_curves_parameters cp;
+    cp.offset = p.offset;
+    cp.dry_run = p.dry_run;
+    cp.decomposition = p.decomposition;
+    // After a real pillow() `boundary` is the decomposition of the mesh; a
+    // dry run left the mesh as it was and decomposed nothing.
+    cp.use_given_boundary = !p.dry_run;
+    c = pillow_curves(m->mesh, m->boundary, cp);
+    if (!c.ok()) throw Bad_input(m->name + ": " + c.message);
+    std::cout << "curve pillowing: quads with 2+ edges on curves: " << c.quad_doublets_before << " -> "
+              << c.quad_doublets_after << ", hexes with 2+ faces on one patch: " << c.hex_doublets_before << " -> "
+              << c.hex_doublets_after << "\n"
+              << "patches pillowed: " << c.patches_pillowed << " of " << c.patches << ", sheet quads: " << c.layer_quads
+              << ", excluded hexes: " << c.excluded_hexes + c.unassigned_hexes << "\n";
+    if (!p.dry_run)
+      std::cout << "curve pillowing: new hexes: " << c.new_hexes << ", new vertices: " << c.new_vertices
+                << ", worst new corner (scaled Jacobian): " << c.min_scaled_jacobian_new_hexes
+                << ", flat or inverted new corners: " << c.new_nonpositive_corners
+                << ", largest material volume change: " << c.max_volume_change << ", time: " << c.seconds << " s\n";
+  }
   if (!p.dry_run) {
     std::cout << "new hexes: " << r.new_hexes << ", new vertices: " << r.new_vertices
               << ", worst new corner (scaled Jacobian): " << r.min_scaled_jacobian_new_hexes
@@ -73,7 +98,7 @@ int run_pillow(int argc, char** argv) {
     j.member("status", to_string(r.status));
     j.member("hex_doublets_before", r.hex_doublets_before);
     j.member("hex_doublets_after", r.hex_doublets_after);
-    j.member("quad_doublets", r.quad_doublets_after);
+    j.member("quad_doublets", curves ? c.quad_doublets_after : r.quad_doublets_after);
     j.member("components", r.components);
     j.member("components_pillowed", r.components_pillowed);
     j.member("outer_layer_quads", r.outer_layer_quads);
@@ -84,6 +109,24 @@ int run_pillow(int argc, char** argv) {
     j.member("new_nonpositive_corners", r.new_nonpositive_corners);
     j.member("max_volume_change", r.max_volume_change);
     j.member("seconds", r.seconds);
+    if (curves) {
+      j.key("curves").begin_object();
+      j.member("status", to_string(c.status));
+      j.member("quad_doublets_before", c.quad_doublets_before);
+      j.member("quad_doublets_after", c.quad_doublets_after);
+      j.member("hex_doublets_after", c.hex_doublets_after);
+      j.member("patches_pillowed", c.patches_pillowed);
+      j.member("layer_quads", c.layer_quads);
+      j.member("excluded_hexes", c.excluded_hexes + c.unassigned_hexes);
+      j.member("new_hexes", c.new_hexes);
+      j.member("new_vertices", c.new_vertices);
+      j.member("offset_reductions", c.offset_reductions);
+      j.member("min_scaled_jacobian_new_hexes", c.min_scaled_jacobian_new_hexes);
+      j.member("new_nonpositive_corners", c.new_nonpositive_corners);
+      j.member("max_volume_change", c.max_volume_change);
+      j.member("seconds", c.seconds);
+      j.end_object();
+    }
     j.end_object();
     std::ofstream out(args.value("--report"));
     out << j.str() << "\n";
@@ -95,7 +138,9 @@ int run_pillow(int argc, char** argv) {
 const Register registered({"pillow", run_pillow,
     "  pillow [MESH] -o OUT              insert a layer inside the components with doublets (hexes with 2+\n"
     "                                   faces on one patch; Algorithm 1): [--all | --materials 1,2]\n"
-    "                                   [--offset 0.25] [--exclude-saddles] [--dry-run] [--report r.json]\n",
+    "                                   [--offset 0.25] [--exclude-saddles] [--dry-run] [--report r.json];\n"
+    "                                   --curves then also pillows along the curves of the patches with quad\n"
+    "                                   doublets (boundary quads with 2+ curve edges; pillow_curves)\n",
     30});
 
 } // namespace

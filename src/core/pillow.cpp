@@ -11,6 +11,7 @@
 
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/doublets.h>
+#include <hexflow/internal/Region_pillower.h>
 #include <hexflow/internal/hex_ordering.h>
 #include <hexflow/internal/lcc_hex_darts.h>
 #include <hexflow/pillow.h>
@@ -19,6 +20,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <unordered_map>
@@ -140,9 +142,33 @@ public:
       if (id_of_root[static_cast<std::size_t>(r)] < 0) id_of_root[static_cast<std::size_t>(r)] = components_++;
       component_[h] = id_of_root[static_cast<std::size_t>(r)];
     }
+    label_ = component_;
+    labels_ = components_;
+  }
+
+  /// Region mode (`pillow_regions()`): the regions are `labels` (-1: none)
+  /// instead of the material components, faces on the outer skin are not
+  /// layer faces, and copies of the boundary vertices of `before` are placed
+  /// on the boundary.
+  void set_regions(std::vector<int> labels, const Boundary_data& before) {
+    if (labels.size() != data_.hexes.size()) throw Input_error("pillow: one region label per hex is needed");
+    region_mode_ = true;
+    label_ = std::move(labels);
+    labels_ = 0;
+    for (int l : label_) labels_ = std::max(labels_, l + 1);
+    before_ = &before;
+  }
+
+  /// Whether face f of shrink-set hex h is on the layer.
+  bool layer_face(std::size_t h, int f) const {
+    const Index g = nbr_[h][f];
+    if (g < 0) return !region_mode_;
+    return !in_s_[static_cast<std::size_t>(g)] || label_[static_cast<std::size_t>(g)] != label_[h];
   }
 
   std::size_t components() const { return static_cast<std::size_t>(components_); }
+  /// Number of region labels (components in Algorithm 1).
+  int labels() const { return labels_; }
 
   /// The components to pillow.
   std::vector<char> select(const Doublet_counts& doublets) const {
@@ -166,20 +192,17 @@ public:
     const std::size_t nh = data_.hexes.size();
     in_s_.assign(nh, 0);
     for (std::size_t h = 0; h < nh; ++h)
-      in_s_[h] = selected[static_cast<std::size_t>(component_[h])] && !(h < forced_out_.size() && forced_out_[h]);
+      in_s_[h] = (region_mode_ ? label_[h] >= 0 : selected[static_cast<std::size_t>(component_[h])] != 0) &&
+                 !(h < forced_out_.size() && forced_out_[h]);
     const std::uint64_t nv = data_.points.size() + 1;
     std::vector<std::pair<Index, int>> layer;
     for (int round = 0;; ++round) {
       layer.clear();
       for (std::size_t h = 0; h < nh; ++h) {
         if (!in_s_[h]) continue;
-        for (int f = 0; f < 6; ++f) {
-          const Index g = nbr_[h][f];
-          // Faces towards another component are on both components' layers.
-          if (g < 0 || !in_s_[static_cast<std::size_t>(g)] ||
-              component_[static_cast<std::size_t>(g)] != component_[h])
-            layer.emplace_back(static_cast<Index>(h), f);
-        }
+        for (int f = 0; f < 6; ++f)
+          // Faces towards another component (region) are on both layers.
+          if (layer_face(h, f)) layer.emplace_back(static_cast<Index>(h), f);
       }
       // Edges of the layer with more than two layer quads (per component).
       std::unordered_map<std::uint64_t, int> count;
@@ -189,10 +212,10 @@ public:
         const auto& fc = hex_faces[q.second];
         for (int k = 0; k < 4; ++k) fn(hx[fc[k]], hx[fc[(k + 1) % 4]]);
       };
-      const std::uint64_t nc = static_cast<std::uint64_t>(components_) + 1;
+      const std::uint64_t nc = static_cast<std::uint64_t>(labels_) + 1;
       for (const auto& q : layer)
         layer_edges(q, [&](Index a, Index b) {
-          ++count[edge_key(a, b, nv) * nc + static_cast<std::uint64_t>(component_[static_cast<std::size_t>(q.first)])];
+          ++count[edge_key(a, b, nv) * nc + static_cast<std::uint64_t>(label_[static_cast<std::size_t>(q.first)])];
         });
       std::vector<std::uint64_t> candidates;
       for (const auto& [k, c] : count) if (c > 2) candidates.push_back(k);
@@ -205,7 +228,7 @@ public:
         for (std::size_t i = 0; i < layer.size(); ++i)
           layer_edges(layer[i], [&](Index a, Index b) {
             const std::uint64_t k = edge_key(a, b, nv) * nc +
-                                    static_cast<std::uint64_t>(component_[static_cast<std::size_t>(layer[i].first)]);
+                                    static_cast<std::uint64_t>(label_[static_cast<std::size_t>(layer[i].first)]);
             if (std::binary_search(candidates.begin(), candidates.end(), k)) quads_at[k].push_back(i);
           });
       std::vector<std::uint64_t> bad;
@@ -230,7 +253,7 @@ public:
         if (!in_s_[h]) continue;
         const Hex& hx = data_.hexes[h];
         for (const auto& e : hex_edges) {
-          const std::uint64_t k = edge_key(hx[e[0]], hx[e[1]], nv) * nc + static_cast<std::uint64_t>(component_[h]);
+          const std::uint64_t k = edge_key(hx[e[0]], hx[e[1]], nv) * nc + static_cast<std::uint64_t>(label_[h]);
           if (std::binary_search(bad.begin(), bad.end(), k)) { in_s_[h] = 0; ++removed; break; }
         }
       }
@@ -287,7 +310,7 @@ public:
         for (int f = 0; f < 6; ++f) {
           const Index g = nbr_[static_cast<std::size_t>(h)][f];
           if (g < 0 || !in_s_[static_cast<std::size_t>(g)]) continue;
-          if (component_[static_cast<std::size_t>(g)] != component_[static_cast<std::size_t>(h)]) continue;
+          if (label_[static_cast<std::size_t>(g)] != label_[static_cast<std::size_t>(h)]) continue;
           bool has_v = false;
           for (int c : hex_faces[f]) has_v = has_v || data_.hexes[static_cast<std::size_t>(h)][c] == static_cast<Index>(v);
           if (!has_v) continue;
@@ -331,10 +354,22 @@ public:
     }
     std::vector<double> step(copies.size());
     std::vector<Point_3d> dir(copies.size());
+    // Region mode: copies of boundary vertices stay on the boundary. kind 1:
+    // on the boundary edge from the vertex to target[i][0], at the fraction
+    // step[i]; kind 2: inside the boundary quad (vertex, target 0, 2, 1) at
+    // its bilinear point (step[i], step[i]); kind 0: vertex + step * dir.
+    std::vector<int> kind(copies.size(), 0);
+    std::vector<std::array<Point_3d, 3>> target(copies.size());
+    std::unordered_map<Index, std::vector<std::size_t>> quads_at_vertex;
+    if (region_mode_)
+      for (std::size_t qi = 0; qi < before_->quads.size(); ++qi)
+        for (Index v : before_->quads[qi].vertices)
+          if (on_layer[static_cast<std::size_t>(v)] && before_->vertex_class[static_cast<std::size_t>(v)] != Vertex_class::interior)
+            quads_at_vertex[v].push_back(qi);
     for (std::size_t i = 0; i < copies.size(); ++i) {
       const Point_3d& x = data_.points[static_cast<std::size_t>(copies[i].original)];
       Point_3d d{{0, 0, 0}};
-      double len = 0;
+      double len = 0, shortest = 1e300;
       int edges = 0;
       for (Index h : copies[i].hexes) {
         const Hex& hx = data_.hexes[static_cast<std::size_t>(h)];
@@ -346,7 +381,9 @@ public:
           if (a != copies[i].original && bb != copies[i].original) continue;
           const Point_3d& p = data_.points[static_cast<std::size_t>(a)];
           const Point_3d& q = data_.points[static_cast<std::size_t>(bb)];
-          len += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+          const double l = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+          len += l;
+          shortest = std::min(shortest, l);
           ++edges;
         }
       }
@@ -385,13 +422,31 @@ public:
       // whatever the later stages do: such clusters leave the shrink set.
       // With `exclude_saddles`, flat staircase saddles (best about 0) too.
       const double needed = par_.exclude_saddles ? 0.2 : -0.1;
+      step[i] = par_.offset * (edges > 0 ? len / edges : 0);
+      if (region_mode_) {
+        // Inside a thin slab (the pillowed layers of Algorithm 1) the mean
+        // edge is long against the slab's thickness: stay within half of
+        // the shortest edge.
+        step[i] = std::min(step[i], 0.5 * shortest);
+        if (before_->vertex_class[static_cast<std::size_t>(copies[i].original)] != Vertex_class::interior)
+          best = place_on_boundary(copies[i].original, copies[i].hexes, ns, quads_at_vertex, kind[i], target[i], step[i]);
+      }
       if (ns.empty() || best < needed)
         unplaceable.insert(unplaceable.end(), copies[i].hexes.begin(), copies[i].hexes.end());
-      step[i] = par_.offset * (edges > 0 ? len / edges : 0);
     }
     auto place = [&](std::size_t i) {
       const Point_3d& x = data_.points[static_cast<std::size_t>(copies[i].original)];
-      for (int k = 0; k < 3; ++k) out.points[data_.points.size() + i][k] = x[k] + step[i] * dir[i][k];
+      Point_3d& y = out.points[data_.points.size() + i];
+      const double t = step[i];
+      const auto& tg = target[i];
+      if (kind[i] == 1) {
+        for (int k = 0; k < 3; ++k) y[k] = x[k] + t * (tg[0][k] - x[k]);
+      } else if (kind[i] == 2) {
+        for (int k = 0; k < 3; ++k)
+          y[k] = (1 - t) * (1 - t) * x[k] + t * (1 - t) * (tg[0][k] + tg[1][k]) + t * t * tg[2][k];
+      } else {
+        for (int k = 0; k < 3; ++k) y[k] = x[k] + step[i] * dir[i][k];
+      }
     };
     if (!unplaceable.empty()) {
       std::sort(unplaceable.begin(), unplaceable.end());
@@ -509,6 +564,7 @@ public:
   Hex_mesh_data release() {
     std::vector<std::array<Index, 6>>().swap(nbr_);
     std::vector<int>().swap(component_);
+    std::vector<int>().swap(label_);
     std::vector<char>().swap(in_s_);
     std::vector<char>().swap(forced_out_);
     return std::move(data_);
@@ -571,6 +627,65 @@ public:
   }
 
 private:
+  /// Region mode: where the copy of boundary vertex `v` for the cluster
+  /// `hexes` goes. Its fan is the boundary quads at v of the cluster's hexes
+  /// (not layer faces: the patch's own quads between the two sides of a
+  /// slab, or its skin quads). Candidates: the fan's inner edges at v (each
+  /// shared by two fan quads), and the bilinear point (t, t) of each fan
+  /// quad seen from v; the one whose direction best enters the layer quads
+  /// at v (largest smallest dot product with their inward `normals`) wins.
+  /// Returns that score (-2: no candidate), sets kind (1 edge, 2 quad),
+  /// target and the fraction t = offset.
+  double place_on_boundary(Index v, const std::vector<Index>& hexes, const std::vector<Point_3d>& normals,
+                           const std::unordered_map<Index, std::vector<std::size_t>>& quads_at_vertex, int& kind,
+                           std::array<Point_3d, 3>& target, double& t) const {
+    kind = 0;
+    t = std::min(par_.offset, 0.5);
+    const auto it = quads_at_vertex.find(v);
+    if (it == quads_at_vertex.end()) return -2;
+    auto in_cluster = [&](Index h) { return h >= 0 && std::find(hexes.begin(), hexes.end(), h) != hexes.end(); };
+    std::vector<std::array<Index, 4>> fan;  // rotated so that v comes first
+    for (std::size_t qi : it->second) {
+      const Boundary_quad& q = before_->quads[qi];
+      if (!in_cluster(q.hex) && !in_cluster(q.other_hex)) continue;
+      int k = 0;
+      while (q.vertices[static_cast<std::size_t>(k)] != v) ++k;
+      fan.push_back({{q.vertices[static_cast<std::size_t>(k)], q.vertices[static_cast<std::size_t>((k + 1) % 4)],
+                      q.vertices[static_cast<std::size_t>((k + 2) % 4)], q.vertices[static_cast<std::size_t>((k + 3) % 4)]}});
+    }
+    const Point_3d& x = data_.points[static_cast<std::size_t>(v)];
+    auto score = [&](const Point_3d& y) {
+      Point_3d c{{y[0] - x[0], y[1] - x[1], y[2] - x[2]}};
+      const double l = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+      if (!(l > 1e-300)) return -2.0;
+      double worst = 2;
+      for (const Point_3d& n : normals) worst = std::min(worst, (c[0] * n[0] + c[1] * n[1] + c[2] * n[2]) / l);
+      return worst;
+    };
+    double best = -2;
+    for (std::size_t a = 0; a < fan.size(); ++a) {
+      for (Index n : {fan[a][1], fan[a][3]}) {
+        int shared = 0;
+        for (const auto& q : fan) shared += q[1] == n || q[3] == n;
+        if (shared < 2) continue;
+        const Point_3d& y = data_.points[static_cast<std::size_t>(n)];
+        const double s = score(y);
+        if (s > best) { best = s; kind = 1; target[0] = y; }
+      }
+    }
+    for (const auto& q : fan) {
+      const Point_3d& p1 = data_.points[static_cast<std::size_t>(q[1])];
+      const Point_3d& p2 = data_.points[static_cast<std::size_t>(q[2])];
+      const Point_3d& p3 = data_.points[static_cast<std::size_t>(q[3])];
+      Point_3d y;
+      for (int k = 0; k < 3; ++k) y[k] = (1 - t) * (1 - t) * x[k] + t * (1 - t) * (p1[k] + p3[k]) + t * t * p2[k];
+      const double s = score(y);
+      // A fan inner edge wins ties: the split then follows the mesh lines.
+      if (s > best + 1e-9) { best = s; kind = 2; target[0] = p1; target[1] = p3; target[2] = p2; }
+    }
+    return best;
+  }
+
   /// Label of the cluster of shrink-set hex `h` around vertex `v`: the
   /// smallest hex id among the shrink-set hexes of its component that are
   /// connected to it around v through shrink-set faces containing v.
@@ -582,7 +697,7 @@ private:
       for (int f = 0; f < 6; ++f) {
         const Index g = nbr_[static_cast<std::size_t>(x)][f];
         if (g < 0 || !in_s_[static_cast<std::size_t>(g)] ||
-            component_[static_cast<std::size_t>(g)] != component_[static_cast<std::size_t>(h)])
+            label_[static_cast<std::size_t>(g)] != label_[static_cast<std::size_t>(h)])
           continue;
         bool has_v = false;
         for (int c : hex_faces[f]) has_v = has_v || data_.hexes[static_cast<std::size_t>(x)][c] == v;
@@ -600,13 +715,24 @@ private:
   std::vector<std::array<Index, 6>> nbr_;  ///< neighbour hex across each VTK face, -1 on the skin
   std::vector<int> component_;
   int components_ = 0;
+  std::vector<int> label_;  ///< region of each hex: its component, or the labels of set_regions()
+  int labels_ = 0;
+  bool region_mode_ = false;
+  const Boundary_data* before_ = nullptr;  ///< region mode: the decomposition before pillowing
   std::vector<char> in_s_;
   std::vector<char> forced_out_;
 };
 
-} // namespace internal
-
-Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pillow_parameters& par) {
+/// The common part of `pillow()` and `pillow_regions()` after the regions
+/// are known: prepares (checks the map), decomposes or checks the given
+/// boundary, lets `regions` set the labels, finds the shrink set, builds the
+/// layer (leaving unplaceable clusters out), rebuilds the map and decomposes
+/// it. `regions` receives the arrays, the decomposition before and the
+/// doublet counts; it returns the selected components (Algorithm 1) and may
+/// call `set_regions()` (region mode).
+Pillow_report run_pillower(
+    Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pillow_parameters& par,
+    const std::function<std::vector<char>(Hex_pillower&, const Boundary_data&, const Doublet_counts&, Pillow_report&)>& regions) {
   const auto t0 = std::chrono::steady_clock::now();
   Pillow_report report;
   auto finish = [&]() {
@@ -619,7 +745,7 @@ Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pi
     return finish();
   }
   try {
-    internal::Hex_pillower p(mesh, par);
+    Hex_pillower p(mesh, par);
     p.prepare();
     // The decomposition before pillowing: the caller's (checked), or a new one.
     Boundary_data computed;
@@ -634,8 +760,7 @@ Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pi
     report.hex_doublets_before = d0.hexes_with_two_faces_on_one_patch;
     report.quad_doublets_before = d0.quads_with_two_curve_edges;
     report.components = p.components();
-    const std::vector<char> selected = p.select(d0);
-    report.components_pillowed = static_cast<std::size_t>(std::count(selected.begin(), selected.end(), 1));
+    const std::vector<char> selected = regions(p, before, d0, report);
     std::vector<std::pair<Index, int>> layer = p.shrink_set(selected, report);
     report.outer_layer_quads = layer.size();
     // Nothing inserted: `boundary` gets the decomposition of the unchanged mesh.
@@ -689,6 +814,34 @@ Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pi
     report.message = e.what();
   }
   return finish();
+}
+
+Pillow_report pillow_regions(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Region_pillowing& setup) {
+  if (!setup.regions) {
+    Pillow_report r;
+    r.status = Status::invalid_input;
+    r.message = "pillow_regions: no region labelling given";
+    return r;
+  }
+  return run_pillower(mesh, boundary, setup.parameters,
+                      [&](Hex_pillower& p, const Boundary_data& before, const Doublet_counts&, Pillow_report& report) {
+                        std::vector<int> labels = setup.regions(p.data(), before);
+                        p.set_regions(std::move(labels), before);
+                        report.components_pillowed = static_cast<std::size_t>(p.labels());
+                        return std::vector<char>();
+                      });
+}
+
+} // namespace internal
+
+Pillow_report pillow(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Pillow_parameters& par) {
+  return internal::run_pillower(
+      mesh, boundary, par,
+      [](internal::Hex_pillower& p, const Boundary_data&, const Doublet_counts& d0, Pillow_report& report) {
+        std::vector<char> selected = p.select(d0);
+        report.components_pillowed = static_cast<std::size_t>(std::count(selected.begin(), selected.end(), 1));
+        return selected;
+      });
 }
 
 } // namespace hexflow

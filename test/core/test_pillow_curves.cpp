@@ -1,0 +1,216 @@
+#include <catch2/catch.hpp>
+
+#include <hexflow/Segmented_hex_mesh.h>
+#include <hexflow/boundary_decomposition.h>
+#include <hexflow/doublets.h>
+#include <hexflow/generators.h>
+#include <hexflow/pillow.h>
+#include <hexflow/pillow_curves.h>
+#include <hexflow/quality.h>
+
+#include <map>
+#include <memory>
+
+using namespace hexflow;
+
+namespace {
+
+struct Curved {
+  Segmented_hex_mesh mesh;
+  Boundary_data boundary;
+  Pillow_report pillow;
+  Pillow_curves_report curves;
+  Hex_mesh_data before;  ///< after Algorithm 1, before curve pillowing
+  Boundary_data boundary_before;
+};
+
+/// Algorithm 1 (on every component with `all`, else on those with hex
+/// doublets), then curve pillowing.
+std::unique_ptr<Curved> run(const Hex_mesh_data& data, Pillow_curves_parameters p = {}, bool all = false) {
+  auto r = std::make_unique<Curved>();
+  REQUIRE(build_segmented_hex_mesh(data, r->mesh).ok());
+  Pillow_parameters pp;
+  if (all) pp.selection = Pillow_selection::all;
+  r->pillow = pillow(r->mesh, r->boundary, pp);
+  REQUIRE(r->pillow.ok());
+  r->before = to_hex_mesh_data(r->mesh);
+  r->boundary_before = r->boundary;
+  p.use_given_boundary = true;
+  r->curves = pillow_curves(r->mesh, r->boundary, p);
+  return r;
+}
+
+std::size_t nonpositive(const Hex_mesh_data& d, std::size_t from) {
+  std::size_t n = 0;
+  for (std::size_t h = from; h < d.hexes.size(); ++h)
+    for (double j : hex_corner_metrics(hex_points(d, static_cast<Index>(h))).jacobian) n += j <= 0;
+  return n;
+}
+
+/// What every curve-pillowed mesh must satisfy; `volume_tolerance` is 1e-12
+/// on planar boundaries.
+void check_valid(const Curved& r, double volume_tolerance) {
+  REQUIRE(r.curves.ok());
+  CHECK(r.mesh.lcc().is_valid());
+  const Hex_mesh_data d = to_hex_mesh_data(r.mesh);
+  Segmented_hex_mesh again;
+  CHECK(build_segmented_hex_mesh(d, again).ok());
+  CHECK(r.curves.new_hexes == r.curves.layer_quads);
+  CHECK(d.hexes.size() == r.before.hexes.size() + r.curves.new_hexes);
+  CHECK(d.points.size() == r.before.points.size() + r.curves.new_vertices);
+  // The old vertices keep their places (they are the first ones).
+  for (std::size_t v = 0; v < r.before.points.size(); ++v) REQUIRE(d.points[v] == r.before.points[v]);
+  // Materials and their volumes.
+  const auto v0 = material_volumes(r.before), v1 = material_volumes(d);
+  REQUIRE(v0.size() == v1.size());
+  for (const auto& [m, vol] : v0) CHECK(v1.at(m) == Approx(vol).epsilon(volume_tolerance));
+  CHECK(r.curves.max_volume_change <= volume_tolerance);
+  // The reported signs of the new corners are the real ones (the new hexes come last).
+  CHECK(nonpositive(d, r.before.hexes.size()) == r.curves.new_nonpositive_corners);
+  // The decomposition handed back is the mesh's; doublets recounted.
+  Boundary_data fresh;
+  REQUIRE(decompose_boundary(r.mesh, fresh).ok());
+  CHECK(fresh.vertex_class == r.boundary.vertex_class);
+  const Doublet_counts c = count_doublets(d.hexes.size(), fresh);
+  CHECK(c.quads_with_two_curve_edges == r.curves.quad_doublets_after);
+  CHECK(c.hexes_with_two_faces_on_one_patch == r.curves.hex_doublets_after);
+  // Same patches, same curves: the boundary surfaces are kept.
+  CHECK(fresh.patches.size() == r.boundary_before.patches.size());
+  CHECK(fresh.curves.size() == r.boundary_before.curves.size());
+}
+
+/// Boundary area per material pair: kept when the boundary surfaces are.
+std::map<std::pair<int, int>, double> patch_areas(const Hex_mesh_data& d, const Boundary_data& b) {
+  std::map<std::pair<int, int>, double> a;
+  for (const Boundary_quad& q : b.quads) {
+    const Point_3d& x0 = d.points[static_cast<std::size_t>(q.vertices[0])];
+    const Point_3d& x1 = d.points[static_cast<std::size_t>(q.vertices[1])];
+    const Point_3d& x2 = d.points[static_cast<std::size_t>(q.vertices[2])];
+    const Point_3d& x3 = d.points[static_cast<std::size_t>(q.vertices[3])];
+    const double u[3] = {x2[0] - x0[0], x2[1] - x0[1], x2[2] - x0[2]};
+    const double w[3] = {x3[0] - x1[0], x3[1] - x1[1], x3[2] - x1[2]};
+    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    const Patch& p = b.patches[static_cast<std::size_t>(q.patch)];
+    a[{p.material, p.other_material}] += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+  return a;
+}
+
+} // namespace
+
+TEST_CASE("pillow_curves: a flat two-material interface in a cube: the corner doublets go, nothing else changes",
+          "[core][pillow_curves]") {
+  // 4x4x4, material 1 for x >= 2: the interface is a 4x4 square meeting the
+  // skin along its border; every patch has quads with two curve edges at
+  // its corners (90 degrees, pillowed). No hex has two faces on one patch:
+  // Algorithm 1 is asked to pillow both components, so that every hex has
+  // at most one boundary face.
+  auto r = run(make_grid(4, 4, 4, [](const Point_3d& c, Index, Index, Index) { return c[0] > 2 ? 1 : 0; }), {}, true);
+  check_valid(*r, 1e-12);
+  CHECK(r->curves.quad_doublets_before > 0);
+  CHECK(r->curves.quad_doublets_after == 0);
+  CHECK(r->curves.hex_doublets_after == 0);
+  CHECK(r->curves.new_nonpositive_corners == 0);
+  CHECK(r->curves.min_scaled_jacobian_new_hexes > 0.05);  // measured 0.084: thin hexes at the box edges
+  CHECK(r->curves.patches_pillowed == r->curves.patches);
+  const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
+  const auto a0 = patch_areas(r->before, r->boundary_before), a1 = patch_areas(d, r->boundary);
+  REQUIRE(a0.size() == a1.size());
+  for (const auto& [k, v] : a0) CHECK(a1.at(k) == Approx(v).epsilon(1e-12));
+  // All corners of the result are positive.
+  CHECK(nonpositive(d, 0) == 0);
+}
+
+TEST_CASE("pillow_curves: a three-material staircase: no quad doublet is left", "[core][pillow_curves]") {
+  // A diagonal staircase between materials 0 and 1, and a slab of material 2
+  // two cells thick on top.
+  const Hex_mesh_data grid = make_grid(6, 6, 5, [](const Point_3d& c, Index i, Index j, Index) {
+    if (c[2] > 3) return 2;
+    return i + j >= 6 ? 1 : 0;
+  });
+  auto r = run(grid, {}, true);
+  check_valid(*r, 1e-12);
+  CHECK(r->curves.quad_doublets_before == 72);
+  CHECK(r->curves.quad_doublets_after == 0);
+  CHECK(r->curves.unassigned_hexes == 0);
+  CHECK(r->curves.hex_doublets_after <= r->curves.hex_doublets_before);
+  const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
+  const auto a0 = patch_areas(r->before, r->boundary_before), a1 = patch_areas(d, r->boundary);
+  for (const auto& [k, v] : a0) CHECK(a1.at(k) == Approx(v).epsilon(1e-12));
+  // With Algorithm 1 on the components with hex doublets only, the slab of
+  // material 2 (none) keeps hexes with faces on two patches: they are in no
+  // slab, and the doublets of its box edges stay.
+  auto partial = run(grid);
+  check_valid(*partial, 1e-12);
+  CHECK(partial->curves.unassigned_hexes > 0);
+  CHECK(partial->curves.quad_doublets_after > 0);
+  CHECK(partial->curves.quad_doublets_after < partial->curves.quad_doublets_before);
+}
+
+TEST_CASE("pillow_curves: a snapped polycrystal (demo-style, 14^3, 8 grains)", "[core][pillow_curves]") {
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data input = make_voronoi_polycrystal(14, 8, 1, &seeds);
+  snap_to_voronoi_interfaces(input, seeds, 0.05, 2, 0.75);
+  auto r = run(input);
+  // Non-planar interface quads: the split changes the volumes a little.
+  check_valid(*r, 2e-3);
+  INFO("quad doublets " << r->curves.quad_doublets_before << " -> " << r->curves.quad_doublets_after
+                        << ", new non-positive corners " << r->curves.new_nonpositive_corners);
+  CHECK(r->curves.quad_doublets_before > 300);
+  CHECK(r->curves.quad_doublets_after * 10 <= r->curves.quad_doublets_before);
+  // What is left are the real corners (small angles, left out by design)
+  // and quads whose hexes had to leave the slab.
+  CHECK(r->curves.small_angle_quads > 0);
+  CHECK(r->curves.quad_doublets_after <= r->curves.small_angle_quads + r->curves.excluded_hexes);
+  CHECK(r->curves.hex_doublets_after <= r->curves.hex_doublets_before);
+  // Deterministic: the same input gives the same mesh.
+  auto again = run(input);
+  REQUIRE(again->curves.ok());
+  const Hex_mesh_data d1 = to_hex_mesh_data(r->mesh), d2 = to_hex_mesh_data(again->mesh);
+  CHECK(d1.points == d2.points);
+  CHECK(d1.hexes == d2.hexes);
+  CHECK(d1.materials == d2.materials);
+}
+
+TEST_CASE("pillow_curves: dry run and bad parameters leave the mesh untouched", "[core][pillow_curves]") {
+  const Hex_mesh_data grid = make_grid(4, 4, 4, [](const Point_3d& c, Index, Index, Index) { return c[1] > 2 ? 1 : 0; });
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(grid, mesh).ok());
+  Boundary_data b;
+  REQUIRE(pillow(mesh, b).ok());
+  const Hex_mesh_data d0 = to_hex_mesh_data(mesh);
+  SECTION("dry run") {
+    Pillow_curves_parameters p;
+    p.dry_run = true;
+    const Pillow_curves_report r = pillow_curves(mesh, b, p);
+    REQUIRE(r.ok());
+    CHECK(r.quad_doublets_before > 0);
+    CHECK(r.quad_doublets_after == r.quad_doublets_before);
+    CHECK(r.layer_quads > 0);
+    CHECK(r.new_hexes == 0);
+  }
+  SECTION("bad parameters") {
+    for (double offset : {0.0, -0.1, 0.6}) {
+      Pillow_curves_parameters p;
+      p.offset = offset;
+      CHECK(pillow_curves(mesh, b, p).status == Status::invalid_input);
+    }
+    for (double angle : {-1.0, 181.0}) {
+      Pillow_curves_parameters p;
+      p.small_angle = angle;
+      CHECK(pillow_curves(mesh, b, p).status == Status::invalid_input);
+    }
+  }
+  SECTION("a given boundary that does not fit") {
+    Boundary_data wrong = b;
+    wrong.quads.pop_back();
+    Pillow_curves_parameters p;
+    p.use_given_boundary = true;
+    const Pillow_curves_report r = pillow_curves(mesh, wrong, p);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(r.message.find("use_given_boundary") != std::string::npos);
+  }
+  const Hex_mesh_data d1 = to_hex_mesh_data(mesh);
+  CHECK(d1.points == d0.points);
+  CHECK(d1.hexes == d0.hexes);
+}
