@@ -8,8 +8,10 @@
 // `--flows-only` runs only the per-step timing of the four flows (for
 // profiling).
 //
-//   bench_fairing [RADIUS] [--table] [--poly N GRAINS] [--no-pillow] [--flows-only]
-//                                                        (defaults 73, off, 40 30)
+//   bench_fairing [RADIUS] [--table] [--poly N GRAINS] [--no-pillow] [--flows-only] [--flow NAME] [--steps N]
+//                                                        (defaults 73, off, 40 30, all flows, 20)
+// `--flow NAME` (mcf, amcf, sdf, wf) times only that flow in the per-step
+// stage (for profiling one flow); `--steps N` times N steps instead of 20.
 
 #include "bench_common.h"
 
@@ -39,6 +41,16 @@ double cpu_seconds() {
   timespec t;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// FNV-1a hash of the points' bytes: equal hashes say two runs gave bit-identical positions.
+unsigned long long point_hash(const Quad_surface& s) {
+  unsigned long long h = 1469598103934665603ull;
+  for (const Point_3d& p : s.points) {
+    const unsigned char* b = reinterpret_cast<const unsigned char*>(p.data());
+    for (std::size_t i = 0; i < sizeof(double) * 3; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  return h;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -80,13 +92,20 @@ void table(const char* name, const Quad_surface& input, const Improve_surface_pa
 
 int main(int argc, char** argv) {
   double radius = 73;
-  bool with_table = false, pillow = true, flows_only = false;
+  bool with_table = false, pillow = true, flows_only = false, one_flow = false;
+  Surface_flow only_flow = Surface_flow::sdf;
+  int timed_steps = 20;
   long poly_n = 40;
   int poly_grains = 30;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--table") == 0) with_table = true;
     else if (std::strcmp(argv[i], "--no-pillow") == 0) pillow = false;
     else if (std::strcmp(argv[i], "--flows-only") == 0) flows_only = true;
+    else if (std::strcmp(argv[i], "--flow") == 0 && i + 1 < argc) {
+      if (!parse_surface_flow(argv[++i], only_flow)) { std::fprintf(stderr, "unknown flow %s\n", argv[i]); return EXIT_FAILURE; }
+      one_flow = true;
+    }
+    else if (std::strcmp(argv[i], "--steps") == 0 && i + 1 < argc) timed_steps = std::max(1, std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--poly") == 0 && i + 2 < argc) { poly_n = std::atol(argv[++i]); poly_grains = std::atoi(argv[++i]); }
     else radius = std::atof(argv[i]);
   }
@@ -131,6 +150,7 @@ int main(int argc, char** argv) {
     // Each flow with the flow quad guard (the default) and without it.
     for (bool guard : {true, false})
     for (Surface_flow f : {Surface_flow::mcf, Surface_flow::amcf, Surface_flow::sdf, Surface_flow::wf}) {
+      if (one_flow && f != only_flow) continue;
       Improve_surface_parameters p;
       p.smoothing.flow = f;
       p.smoothing.moves.keep_quad_corners_positive = guard;
@@ -140,9 +160,10 @@ int main(int argc, char** argv) {
       p.record_history = false;
       double cpu[2] = {0, 0}, wall = 0;
       std::size_t certified = 0, moves = 0;
+      unsigned long long hash = 0;
       for (int run = 0; run < 2; ++run) {
         Quad_surface s = reg;
-        p.steps = run == 0 ? 0 : 20;
+        p.steps = run == 0 ? 0 : timed_steps;
         const double c0 = cpu_seconds();
         const Fairing_report r = improve_surface(s, p);
         cpu[run] = cpu_seconds() - c0;
@@ -150,15 +171,16 @@ int main(int argc, char** argv) {
           wall = r.seconds_flow;
           certified = r.quad_certified_moves;
           moves = r.moves;
+          hash = point_hash(s);
         }
       }
-      const double per_step = (cpu[1] - cpu[0]) / 20;
+      const double per_step = (cpu[1] - cpu[0]) / timed_steps;
       std::printf("  %-5s %-8s %6.1f ms/step wall, %6.1f ms/step CPU (%zu vertices: %.2f us/vertex); quad check skipped "
-                  "(certified) for %.1f %% of the moves\n",
-                  to_string(f), guard ? "guarded" : "unguard", 1e3 * wall / 20, 1e3 * per_step,
+                  "(certified) for %.1f %% of the moves; points hash %016llx\n",
+                  to_string(f), guard ? "guarded" : "unguard", 1e3 * wall / timed_steps, 1e3 * per_step,
                   reg.count(Vertex_class::surface),
                   1e6 * per_step / static_cast<double>(reg.count(Vertex_class::surface)),
-                  100.0 * static_cast<double>(certified) / static_cast<double>(std::max<std::size_t>(moves, 1)));
+                  100.0 * static_cast<double>(certified) / static_cast<double>(std::max<std::size_t>(moves, 1)), hash);
     }
   }
 

@@ -519,6 +519,25 @@ void Surface_fairer::slot_frame(std::size_t s, Point_3d& normal, double& ell) co
   ell = n > 0 ? len / n : 0;
 }
 
+/// The frame of an ordered ring gathered as g[0] = x, g[1..nn] the edge
+/// neighbours, g[nn+1..2nn] the opposite vertices (the same as slot_frame()
+/// up to the order of the sums): quad k is (x, nb_k, opp_k, nb_k+1), its
+/// area vector (opp_k - x) x (nb_k+1 - nb_k); every edge neighbour is on two
+/// of the quads, so the mean edge length is the mean of |nb_k - x|.
+static void ring_frame(const Point_3d* const* g, std::size_t nn, Point_3d& normal, double& ell) {
+  const P& xv = *g[0];
+  P sum{};
+  double len = 0;
+  for (std::size_t k = 0; k < nn; ++k) {
+    const P& a = *g[1 + k];
+    sum = sum + cross(*g[1 + nn + k] - xv, *g[1 + (k + 1) % nn] - a);
+    len += norm(a - xv);
+  }
+  const double l = norm(sum);
+  normal = l > 0 ? (1.0 / l) * sum : P{};
+  ell = nn > 0 ? len / static_cast<double>(nn) : 0;
+}
+
 void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out,
                               bool gauss) {
   const Index v = slot_vertex_[s];
@@ -530,22 +549,7 @@ void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool
   gather_.assign(1, &s_.points[static_cast<std::size_t>(v)]);
   for (std::size_t k = r0; k < r1; ++k) gather_.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
   if (ordered_[s]) {
-    // The frame from the gathered ring (the same as slot_frame() up to the
-    // order of the sums): quad k is (x, nb_k, opp_k, nb_k+1), its area vector
-    // (opp_k - x) x (nb_k+1 - nb_k); every edge neighbour is on two of the
-    // quads, so the mean edge length is the mean of |nb_k - x|.
-    const std::size_t nn = (r1 - r0) / 2;
-    const P& xv = *gather_[0];
-    P sum{};
-    double len = 0;
-    for (std::size_t k = 0; k < nn; ++k) {
-      const P& a = *gather_[1 + k];
-      sum = sum + cross(*gather_[1 + nn + k] - xv, *gather_[1 + (k + 1) % nn] - a);
-      len += norm(a - xv);
-    }
-    const double l = norm(sum);
-    n0p = l > 0 ? (1.0 / l) * sum : P{};
-    ell = nn > 0 ? len / static_cast<double>(nn) : 0;
+    ring_frame(gather_.data(), (r1 - r0) / 2, n0p, ell);
   } else {
     slot_frame(s, n0p, ell);
   }
@@ -641,15 +645,19 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
                                          : 0);
     W.assign(w_first[ns], 0.0);
   }
+  const bool gauss = f != Surface_flow::mcf;  // MCF needs only the mean curvature vector
+  auto store = [&](std::size_t s, double ell, const Quadric_fit_result& fit) {
+    L[s] = ell;
+    H[s] = fit.H;
+    K[s] = fit.K;
+    N[s] = to_point(fit.normal);
+    Hv[s] = to_point(fit.mean_curvature_vector);
+    bad[s] = fit.kind == Fit_kind::planar || fit.kind == Fit_kind::failed;
+  };
   Slot_geometry g;
-  for (std::size_t s : surface_slots_) {
-    fit_slot(s, p.geometry, fourth, g, f != Surface_flow::mcf);  // MCF needs only the mean curvature vector
-    L[s] = g.ell;
-    H[s] = g.fit.H;
-    K[s] = g.fit.K;
-    N[s] = to_point(g.fit.normal);
-    Hv[s] = to_point(g.fit.mean_curvature_vector);
-    bad[s] = g.fit.kind == Fit_kind::planar || g.fit.kind == Fit_kind::failed;
+  auto fit_one = [&](std::size_t s) {
+    fit_slot(s, p.geometry, fourth, g, gauss);
+    store(s, g.ell, g.fit);
     if (fourth) {
       if (g.fit.kind == Fit_kind::second_ring) {
         wide[s] = g.wide_ring;
@@ -658,7 +666,63 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
         std::copy(scratch_w_.begin(), scratch_w_.end(), W.begin() + static_cast<std::ptrdiff_t>(w_first[s]));
       }
     }
+  };
+  // The first-ring fits of the common ring shapes run batch_lanes at a
+  // time (Quadric_fitter::fit_batch(): the same bits as one by one, in less
+  // time); every fit depends only on the step's start positions, so the
+  // order does not matter. A fit that fails in the batch (rank deficient)
+  // is redone by fit_slot(), which then takes the wider ring as before.
+  constexpr int lanes = Quadric_fitter::batch_lanes;
+  constexpr int max_m = 13;  // the largest batchable ring + 1
+  std::size_t bucket[max_m + 1][lanes];
+  int fill[max_m + 1] = {0};
+  auto run_batch = [&](int m) {
+    const int n = fill[m];
+    fill[m] = 0;
+    const Point_3d* pts[lanes][max_m];
+    const Point_3d* const* pp[lanes];
+    Vec3 n0[lanes];
+    double ell[lanes];
+    double* wD[lanes];
+    std::size_t slot[lanes];
+    int k = 0;
+    for (int i = 0; i < n; ++i) {
+      const std::size_t s = bucket[m][i];
+      const std::size_t r0 = ring_first_[s];
+      pts[k][0] = &s_.points[static_cast<std::size_t>(slot_vertex_[s])];
+      for (int j = 1; j < m; ++j) pts[k][j] = &s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + static_cast<std::size_t>(j) - 1]])];
+      P n0p;
+      ring_frame(pts[k], static_cast<std::size_t>(m - 1) / 2, n0p, ell[k]);
+      n0[k] = to_vec(n0p);
+      if (n0[k].squaredNorm() == 0 || !(ell[k] > 0)) {  // no frame: fit_slot() gives the failed fit
+        fit_one(s);
+        continue;
+      }
+      pp[k] = pts[k];
+      wD[k] = fourth ? W.data() + w_first[s] : nullptr;
+      slot[k] = s;
+      ++k;
+    }
+    if (k == 0) return;
+    Quadric_fit_result res[lanes];
+    bool ok[lanes];
+    fitter_->fit_batch(k, pp, m, n0, ell, p.geometry, res, ok, fourth ? wD : nullptr, nullptr, gauss || fourth);
+    for (int i = 0; i < k; ++i) {
+      if (ok[i]) store(slot[i], ell[i], res[i]);
+      else fit_one(slot[i]);
+    }
+  };
+  for (std::size_t s : surface_slots_) {
+    const int m = static_cast<int>(ring_first_[s + 1] - ring_first_[s]) + 1;
+    if (!ordered_[s] || m > max_m || !Quadric_fitter::batchable(m, 6, p.geometry)) {
+      fit_one(s);
+      continue;
+    }
+    bucket[m][fill[m]++] = s;
+    if (fill[m] == lanes) run_batch(m);
   }
+  for (int m = 0; m <= max_m; ++m)
+    if (fill[m] > 0) run_batch(m);
   if (fourth)
     for (std::size_t s = 0; s < ns; ++s)
       if (need[s] && s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] != Vertex_class::surface) {

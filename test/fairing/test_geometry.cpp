@@ -5,7 +5,11 @@
 #include <hexflow/discrete_geometry.h>
 #include <hexflow/surface_generators.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
 
 using namespace hexflow;
 
@@ -176,4 +180,113 @@ TEST_CASE("Quadric_fitter: without the Gaussian terms (MCF) the mean curvature v
     ++n;
   }
   CHECK(n > 100);
+}
+
+TEST_CASE("Quadric_fitter: a batch of fits gives the bits of the fits one by one", "[fairing][geometry]") {
+  // fit_batch() runs the QR of up to batch_lanes systems interleaved; each
+  // lane must give exactly the result, the weights and the failure of fit().
+  // A staircase ball has rings of valence 3 to 6; a ring whose points lie on
+  // the two tangent axes (u v = 0 at every point) is rank deficient.
+  Quad_surface s = make_voxel_ball_surface(14, 5.0);
+  std::uint64_t seed = 7;
+  for (Point_3d& p : s.points)
+    for (double& c : p) {
+      seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+      c += 0.05 * (static_cast<double>(seed >> 11) / 9007199254740992.0 - 0.5);
+    }
+  const std::vector<Vertex_geometry> gs = compute_discrete_geometry(s, Geometry_parameters());
+  std::vector<std::vector<Point_3d>> rings;  // copies: the degenerate ones are edited
+  std::vector<internal::Vec3> normals;
+  for (const Vertex_geometry& g : gs) {
+    if (g.kind != Fit_kind::first_ring || g.ring.size() % 2 == 0) continue;
+    std::vector<Point_3d> r;
+    for (Index v : g.ring) r.push_back(s.points[static_cast<std::size_t>(v)]);
+    rings.push_back(r);
+    normals.push_back(internal::to_vec(g.normal));
+    if (rings.size() % 5 == 0) {  // a degenerate copy: each ring point moved onto the nearer tangent axis
+      const internal::Vec3 n = normals.back();
+      internal::Vec3 a = std::fabs(n[0]) < 0.9 ? internal::Vec3(1, 0, 0) : internal::Vec3(0, 1, 0);
+      const internal::Vec3 e1 = (a - a.dot(n) * n).normalized(), e2 = n.cross(e1);
+      const internal::Vec3 x0 = internal::to_vec(r[0]);
+      for (std::size_t k = 1; k < r.size(); ++k) {
+        const internal::Vec3 d = internal::to_vec(r[k]) - x0;
+        const double u = d.dot(e1), v = d.dot(e2);
+        r[k] = internal::to_point(x0 + (std::fabs(u) > std::fabs(v) ? u * e1 : v * e2) + 0.1 * n);
+      }
+      rings.push_back(r);
+      normals.push_back(n);
+    }
+  }
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  auto same_vec = [&](const internal::Vec3& a, const internal::Vec3& b) {
+    return same(a[0], b[0]) && same(a[1], b[1]) && same(a[2], b[2]);
+  };
+  internal::Quadric_fitter one, batch;
+  const Geometry_parameters gp;
+  constexpr int L = internal::Quadric_fitter::batch_lanes;
+  std::size_t compared = 0, failed = 0, shapes_seen[14] = {0};
+  for (int gauss = 0; gauss < 2; ++gauss)
+    for (int with_weights = 0; with_weights < 2; ++with_weights)
+      for (int m : {7, 9, 11, 13}) {
+        REQUIRE(internal::Quadric_fitter::batchable(m, 6, gp));
+        std::vector<std::size_t> idx;
+        for (std::size_t i = 0; i < rings.size(); ++i)
+          if (static_cast<int>(rings[i].size()) == m) idx.push_back(i);
+        shapes_seen[m] += idx.size();
+        // batches of 1, 2, ..., L lanes in turn
+        for (std::size_t i0 = 0, n = 1; i0 < idx.size(); i0 += n, n = n % L + 1) {
+          const int k = static_cast<int>(std::min(n, idx.size() - i0));
+          std::vector<const Point_3d*> pts[L];
+          const Point_3d* const* pp[L];
+          internal::Vec3 n0[L];
+          double ell[L];
+          std::vector<double> wd[L], wb[L];
+          double* wD[L];
+          double* wB[L];
+          for (int l = 0; l < k; ++l) {
+            const std::vector<Point_3d>& r = rings[idx[i0 + l]];
+            for (const Point_3d& q : r) pts[l].push_back(&q);
+            pp[l] = pts[l].data();
+            n0[l] = normals[idx[i0 + l]];
+            ell[l] = 0.9 + 0.05 * l;
+            wd[l].assign(r.size(), -7.0);
+            wb[l].assign(r.size(), -7.0);
+            wD[l] = wd[l].data();
+            wB[l] = l % 2 ? wb[l].data() : nullptr;  // weights may be asked for some lanes only
+          }
+          internal::Quadric_fit_result res[L];
+          bool ok[L];
+          batch.fit_batch(k, pp, m, n0, ell, gp, res, ok, with_weights ? wD : nullptr, with_weights ? wB : nullptr,
+                          gauss == 1);
+          for (int l = 0; l < k; ++l) {
+            std::vector<double> wd1(static_cast<std::size_t>(m), -7.0), wb1(static_cast<std::size_t>(m), -7.0);
+            internal::Quadric_fit_result r1;
+            const bool ok1 = one.fit(pp[l], m, n0[l], ell[l], 6, gp, r1, with_weights ? wd1.data() : nullptr,
+                                     with_weights && wB[l] ? wb1.data() : nullptr, gauss == 1);
+            REQUIRE(ok[l] == ok1);
+            ++compared;
+            if (!ok1) {
+              if (gauss == 1 || !with_weights) ++failed;  // (weights without the Gaussian terms: always refused)
+              CHECK(res[l].rank == r1.rank);
+              continue;
+            }
+            CHECK(res[l].kind == r1.kind);
+            CHECK(res[l].rank == r1.rank);
+            CHECK(same_vec(res[l].normal, r1.normal));
+            CHECK(same_vec(res[l].mean_curvature_vector, r1.mean_curvature_vector));
+            CHECK(same_vec(res[l].gauss_vector, r1.gauss_vector));
+            CHECK(same(res[l].H, r1.H));
+            CHECK(same(res[l].K, r1.K));
+            if (with_weights)
+              for (int j = 0; j < m; ++j) {
+                CHECK(same(wd[l][static_cast<std::size_t>(j)], wd1[static_cast<std::size_t>(j)]));
+                if (wB[l]) CHECK(same(wb[l][static_cast<std::size_t>(j)], wb1[static_cast<std::size_t>(j)]));
+              }
+          }
+        }
+      }
+  for (int m : {7, 9, 11}) CHECK(shapes_seen[m] > 0);
+  CHECK(compared > 400);
+  CHECK(failed > 10);               // the degenerate rings are refused in the batch as one by one
+  CHECK(failed < compared / 2);
 }

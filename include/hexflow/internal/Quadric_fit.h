@@ -164,8 +164,139 @@ private:
   double beta_[6] = {0, 0, 0, 0, 0, 0}, diag_[6] = {0, 0, 0, 0, 0, 0};
 };
 
+/// The same Householder QR with column pivoting as `Small_qr`, for `L`
+/// systems of one fixed shape (M rows, N columns) at once, stored lane-
+/// innermost: every operation of one system is the operation `Small_qr`
+/// does, in the same order, so each lane's result is bit-identical to
+/// `Small_qr`'s. The lanes are independent chains of operations that the
+/// processor overlaps (and the compiler vectorizes): one system alone is
+/// bound by the latency of its sums, square roots and divisions.
+template <int M, int N, int L>
+class Batch_qr {
+  static_assert(M >= N && N <= 6 && L >= 1, "shape");
+
+public:
+  double& at(int lane, int i, int j) { return a_[j][i][lane]; }
+
+  /// Factorizes every lane; rank[l] as `Small_qr::compute()`.
+  void compute(double tol, int* rank) {
+    double norms[N][L], first_norms[N][L];
+    for (int j = 0; j < N; ++j) {
+      double s[L];
+      for (int l = 0; l < L; ++l) {
+        perm_[j][l] = j;
+        s[l] = 0;
+      }
+      for (int i = 0; i < M; ++i)
+        for (int l = 0; l < L; ++l) s[l] += a_[j][i][l] * a_[j][i][l];
+      for (int l = 0; l < L; ++l) norms[j][l] = first_norms[j][l] = s[l];
+    }
+    for (int k = 0; k < N; ++k) {
+      for (int l = 0; l < L; ++l) {
+        int best = k;
+        for (int j = k + 1; j < N; ++j)
+          if (norms[j][l] > norms[best][l]) best = j;
+        if (best != k) {
+          std::swap(perm_[k][l], perm_[best][l]);
+          std::swap(norms[k][l], norms[best][l]);
+          std::swap(first_norms[k][l], first_norms[best][l]);
+          for (int i = 0; i < M; ++i) std::swap(a_[k][i][l], a_[best][i][l]);
+        }
+      }
+      double sk[L], alpha[L], vv[L];
+      for (int l = 0; l < L; ++l) sk[l] = 0;
+      for (int i = k; i < M; ++i)
+        for (int l = 0; l < L; ++l) sk[l] += a_[k][i][l] * a_[k][i][l];
+      for (int l = 0; l < L; ++l) {
+        const double norm = std::sqrt(sk[l]);
+        alpha[l] = a_[k][k][l] > 0 ? -norm : norm;
+        vv[l] = 0;
+      }
+      for (int i = k; i < M; ++i)
+        for (int l = 0; l < L; ++l) {
+          v_[k][i][l] = i == k ? a_[k][i][l] - alpha[l] : a_[k][i][l];
+          vv[l] += v_[k][i][l] * v_[k][i][l];
+        }
+      for (int l = 0; l < L; ++l) beta_[k][l] = vv[l] > 0 ? 2.0 / vv[l] : 0.0;
+      for (int j = k + 1; j < N; ++j) {
+        apply_reflector(k, a_[j]);
+        for (int l = 0; l < L; ++l) {
+          norms[j][l] -= a_[j][k][l] * a_[j][k][l];
+          if (!(norms[j][l] > 1e-8 * first_norms[j][l])) {  // cancellation: recompute
+            double s = 0;
+            for (int i = k + 1; i < M; ++i) s += a_[j][i][l] * a_[j][i][l];
+            norms[j][l] = s;
+          }
+        }
+      }
+      for (int l = 0; l < L; ++l) {
+        a_[k][k][l] = alpha[l];
+        diag_[k][l] = alpha[l];
+      }
+    }
+    for (int l = 0; l < L; ++l) {
+      const double first = std::fabs(diag_[0][l]);
+      int r = 0;
+      for (int k = 0; k < N; ++k) r += first > 0 && std::fabs(diag_[k][l]) > tol * first;
+      rank[l] = r;
+    }
+  }
+
+  /// x[l] (N entries) = the least-squares solution of lane l for b[l] (M entries).
+  void solve(const double (*b)[M], double (*x)[6], int offset) {
+    double t[M][L];
+    for (int i = 0; i < M; ++i)
+      for (int l = 0; l < L; ++l) t[i][l] = b[l][i];
+    for (int k = 0; k < N; ++k) apply_reflector(k, t);
+    double z[N][L];
+    for (int k = N - 1; k >= 0; --k)
+      for (int l = 0; l < L; ++l) {
+        double s = t[k][l];
+        for (int j = k + 1; j < N; ++j) s -= a_[j][k][l] * z[j][l];
+        z[k][l] = s / a_[k][k][l];
+      }
+    for (int k = 0; k < N; ++k)
+      for (int l = 0; l < L; ++l) x[l][offset + perm_[k][l]] = z[k][l];
+  }
+
+  /// w[l] (M entries) = Q [R^-T P^T g[l]; 0] of lane l, as `Small_qr::weights()`.
+  void weights(const double (*g)[6], double (*w)[M]) const {
+    double z[N][L];
+    for (int k = 0; k < N; ++k)
+      for (int l = 0; l < L; ++l) {
+        double s = g[l][perm_[k][l]];
+        for (int j = 0; j < k; ++j) s -= a_[k][j][l] * z[j][l];
+        z[k][l] = s / a_[k][k][l];
+      }
+    double t[M][L];
+    for (int i = 0; i < M; ++i)
+      for (int l = 0; l < L; ++l) t[i][l] = i < N ? z[i][l] : 0.0;
+    for (int k = N - 1; k >= 0; --k) apply_reflector(k, t);
+    for (int i = 0; i < M; ++i)
+      for (int l = 0; l < L; ++l) w[l][i] = t[i][l];
+  }
+
+private:
+  void apply_reflector(int k, double (*x)[L]) const {
+    double d[L];
+    for (int l = 0; l < L; ++l) d[l] = 0;
+    for (int i = k; i < M; ++i)
+      for (int l = 0; l < L; ++l) d[l] += v_[k][i][l] * x[i][l];
+    for (int l = 0; l < L; ++l) d[l] *= beta_[k][l];
+    for (int i = k; i < M; ++i)
+      for (int l = 0; l < L; ++l) x[i][l] -= d[l] * v_[k][i][l];
+  }
+
+  double a_[N][M][L], v_[N][M][L];
+  int perm_[N][L];
+  double beta_[N][L], diag_[N][L];
+};
+
 class Quadric_fitter {
 public:
+  /// Lanes of `fit_batch()`.
+  static constexpr int batch_lanes = 4;
+
   /// Fits `m` points `p[0..m)` (p[0] is the vertex) around `p[0]` with the
   /// normal guess `n0` (unit) and length scale `ell` > 0. With `basis` = 6
   /// the quadric, with 3 the plane {1, u, v}. Returns false when the system
@@ -178,43 +309,17 @@ public:
            const Geometry_parameters& gp, Quadric_fit_result& r, double* wD, double* wB, bool gauss = true) {
     r = Quadric_fit_result();
     if (m < basis || !(ell > 0)) return false;
-    // Tangent frame of the guess.
-    Vec3 a = Vec3::Zero();
-    int axis = 0;
-    for (int i = 1; i < 3; ++i)
-      if (std::fabs(n0[i]) < std::fabs(n0[axis])) axis = i;
-    a[axis] = 1;
-    Vec3 e1 = a - a.dot(n0) * n0;
-    e1.normalize();
-    const Vec3 e2 = n0.cross(e1);
-
-    // Interpolating fit: the quadric passes through x_i, the constant term
-    // is dropped and only the ring rows are fitted; else the paper's plain
-    // least squares over all m points with the basis {1, u, v, ...}.
-    const bool interp = gp.interpolate_vertex;
-    const int skip = interp ? 1 : 0;  // basis functions dropped (the constant)
-    const int cols = basis - skip;    // unknowns
-    const int row0 = interp ? 1 : 0;  // first fitted point
-    const int rows = m - row0;
-    if (rows < cols) return false;
-    // Only the height h = <x - x_i, n0> is fitted: the tangential components
-    // of (x - x_i) / ell are u and v themselves, which the basis reproduces
-    // exactly, so x(u, v) = x_i + ell (u e1 + v e2 + h(u, v) n0).
-    qr_.resize(rows, cols);
-    X_.resize(static_cast<std::size_t>(rows));
-    const Vec3 x0 = to_vec(*p[0]);
-    const double inv = 1.0 / ell;
-    for (int k = row0; k < m; ++k) {
-      const Vec3 d = (to_vec(*p[k]) - x0) * inv;
-      const double u = d.dot(e1), v = d.dot(e2);
-      const double all[6] = {1, u, v, 0.5 * u * u, u * v, 0.5 * v * v};
-      for (int j = 0; j < cols; ++j) qr_.at(k - row0, j) = all[j + skip];
-      X_[static_cast<std::size_t>(k - row0)] = d.dot(n0);
-    }
+    const Shape sh(m, basis, gp);
+    if (sh.rows < sh.cols) return false;
+    const Frame fr(n0, ell);
+    qr_.resize(sh.rows, sh.cols);
+    X_.resize(static_cast<std::size_t>(sh.rows));
+    fill_rows(p, m, fr, sh, [&](int i, int j, double a) { qr_.at(i, j) = a; }, X_.data());
 
     // hc[l] = coefficient of basis function l in h (0 for the constant when interpolating).
     double hc[6] = {0, 0, 0, 0, 0, 0};
     const bool use_qr = gp.fit_method == Quadric_fit_method::qr;
+    const int rows = sh.rows, cols = sh.cols, skip = sh.skip;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> M(cols, cols);
     Eigen::LDLT<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>> ldlt;
     if (use_qr) {
@@ -244,34 +349,151 @@ public:
       const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> sol = ldlt.solve(Bth);
       for (int j = 0; j < cols; ++j) hc[j + skip] = sol[j];
     }
+    double gD[6], gB[6];
+    const int c = curvatures(hc, fr, basis, gauss, r, gD, gB);
+    if (c == failed) return false;
+    if (c == planar) {
+      if (wD) for (int k = 0; k < m; ++k) wD[k] = 0;
+      if (wB) for (int k = 0; k < m; ++k) wB[k] = 0;
+      return true;
+    }
+    if (c == mean_only) return !(wD || wB);  // weights are not supported without the Gaussian terms
+
+    // Weights of the fitted rows: w = (B^+)^T g (QR: Q R^-T P^T g; normal
+    // equations: B M^-1 g). Physical units: w^D ~ 1/length^2, w^B ~
+    // 1/length^3 (b carries one more 1/length). When interpolating, the
+    // vertex's own weight is minus the sum of the others (the Laplacian of a
+    // constant vanishes).
+    for (int which = 0; which < 2; ++which) {
+      double* out = which == 0 ? wD : wB;
+      if (!out) continue;
+      double g[6];
+      for (int j = 0; j < cols; ++j) g[j] = which == 0 ? gD[j + skip] : gB[j + skip];
+      w_.assign(static_cast<std::size_t>(rows), 0.0);
+      if (use_qr) {
+        qr_.weights(g, w_.data());
+      } else {
+        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> gv(cols);
+        for (int j = 0; j < cols; ++j) gv[j] = g[j];
+        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y = ldlt.solve(gv);
+        for (int k = 0; k < rows; ++k) {
+          double sum = 0;
+          for (int j = 0; j < cols; ++j) sum += qr_.at(k, j) * y[j];
+          w_[static_cast<std::size_t>(k)] = sum;
+        }
+      }
+      scale_weights(w_.data(), fr, sh, which, out);
+    }
+    return true;
+  }
+
+  /// True when `fit_batch()` takes this shape: the interpolating QR quadric
+  /// (basis 6) of a first ring of valence 3 to 6 (`m` = 7, 9, 11, 13).
+  static bool batchable(int m, int basis, const Geometry_parameters& gp) {
+    return basis == 6 && gp.interpolate_vertex && gp.fit_method == Quadric_fit_method::qr &&
+           (m == 7 || m == 9 || m == 11 || m == 13);
+  }
+
+  /// `n` (1 to batch_lanes) fits of one batchable shape (`m` points each) at
+  /// once: ok[l] and r[l] (and the weights wD[l], wB[l] of size m, each
+  /// array or entry may be null) exactly as `fit(p[l], m, n0[l], ell[l], 6,
+  /// gp, r[l], wD[l], wB[l], gauss)` would give them, bit for bit, in less
+  /// time.
+  void fit_batch(int n, const Point_3d* const* const* p, int m, const Vec3* n0, const double* ell,
+                 const Geometry_parameters& gp, Quadric_fit_result* r, bool* ok, double* const* wD,
+                 double* const* wB, bool gauss) {
+    switch (m) {
+      case 7: batch_with(b6_, n, p, m, n0, ell, gp, r, ok, wD, wB, gauss); break;
+      case 9: batch_with(b8_, n, p, m, n0, ell, gp, r, ok, wD, wB, gauss); break;
+      case 11: batch_with(b10_, n, p, m, n0, ell, gp, r, ok, wD, wB, gauss); break;
+      case 13: batch_with(b12_, n, p, m, n0, ell, gp, r, ok, wD, wB, gauss); break;
+      default:
+        for (int l = 0; l < n; ++l)
+          ok[l] = fit(p[l], m, n0[l], ell[l], 6, gp, r[l], wD ? wD[l] : nullptr, wB ? wB[l] : nullptr, gauss);
+    }
+  }
+
+private:
+  enum { failed = -1, planar = 0, mean_only = 1, full = 2 };
+
+  /// The unknowns of a fit. Interpolating fit: the quadric passes through
+  /// x_i, the constant term is dropped and only the ring rows are fitted;
+  /// else the paper's plain least squares over all m points with the basis
+  /// {1, u, v, ...}.
+  struct Shape {
+    bool interp;
+    int skip, cols, row0, rows;  // basis functions dropped (the constant), unknowns, first fitted point, rows
+    Shape(int m, int basis, const Geometry_parameters& gp)
+        : interp(gp.interpolate_vertex), skip(interp ? 1 : 0), cols(basis - skip), row0(interp ? 1 : 0),
+          rows(m - row0) {}
+  };
+
+  /// Tangent frame of the normal guess.
+  struct Frame {
+    Vec3 n0, e1, e2;
+    double inv = 0;
+    Frame() = default;
+    Frame(const Vec3& n, double ell) : n0(n), inv(1.0 / ell) {
+      Vec3 a = Vec3::Zero();
+      int axis = 0;
+      for (int i = 1; i < 3; ++i)
+        if (std::fabs(n0[i]) < std::fabs(n0[axis])) axis = i;
+      a[axis] = 1;
+      e1 = a - a.dot(n0) * n0;
+      e1.normalize();
+      e2 = n0.cross(e1);
+    }
+  };
+
+  /// The rows of the system: set(row, column, value) and the right-hand
+  /// side X. Only the height h = <x - x_i, n0> is fitted: the tangential
+  /// components of (x - x_i) / ell are u and v themselves, which the basis
+  /// reproduces exactly, so x(u, v) = x_i + ell (u e1 + v e2 + h(u, v) n0).
+  template <class Set>
+  static void fill_rows(const Point_3d* const* p, int m, const Frame& fr, const Shape& sh, Set set, double* X) {
+    const Vec3 x0 = to_vec(*p[0]);
+    for (int k = sh.row0; k < m; ++k) {
+      const Vec3 d = (to_vec(*p[k]) - x0) * fr.inv;
+      const double u = d.dot(fr.e1), v = d.dot(fr.e2);
+      const double all[6] = {1, u, v, 0.5 * u * u, u * v, 0.5 * v * v};
+      for (int j = 0; j < sh.cols; ++j) set(k - sh.row0, j, all[j + sh.skip]);
+      X[k - sh.row0] = d.dot(fr.n0);
+    }
+  }
+
+  /// From the height coefficients hc: the normal, and with the quadric the
+  /// mean curvature vector (with `gauss` also K and the Gauss vector) and
+  /// the weight coefficients gD, gB (Sec. 4.4) in r. Returns failed, planar,
+  /// mean_only (gauss false) or full.
+  static int curvatures(const double* hc, const Frame& fr, int basis, bool gauss, Quadric_fit_result& r, double* gD,
+                        double* gB) {
+    const Vec3& n0 = fr.n0;
+    const double inv = fr.inv;
     Eigen::Matrix<double, 6, 3> c;
     for (int l = 0; l < 6; ++l) c.row(l) = (hc[l] * n0).transpose();
-    c.row(1) += e1.transpose();
-    c.row(2) += e2.transpose();
+    c.row(1) += fr.e1.transpose();
+    c.row(2) += fr.e2.transpose();
 
     const Vec3 xu = c.row(1).transpose(), xv = c.row(2).transpose();
     Vec3 n = xu.cross(xv);
     const double nn = n.norm();
-    if (!(nn > 0) || !std::isfinite(nn)) return false;
+    if (!(nn > 0) || !std::isfinite(nn)) return failed;
     n /= nn;
     if (n.dot(n0) < 0) n = -n;
     r.normal = n;
     if (basis < 6) {
       r.kind = Fit_kind::planar;
-      if (wD) for (int k = 0; k < m; ++k) wD[k] = 0;
-      if (wB) for (int k = 0; k < m; ++k) wB[k] = 0;
-      return true;
+      return planar;
     }
     const Vec3 xuu = c.row(3).transpose(), xuv = c.row(4).transpose(), xvv = c.row(5).transpose();
     const double g11 = xu.dot(xu), g12 = xu.dot(xv), g22 = xv.dot(xv);
     const double g = g11 * g22 - g12 * g12;
-    if (!(g > 0)) return false;
+    if (!(g > 0)) return failed;
     const double b11 = xuu.dot(n), b12 = xuv.dot(n), b22 = xvv.dot(n);
     const double g111 = xu.dot(xuu), g112 = xu.dot(xuv), g122 = xu.dot(xvv);
     const double g211 = xv.dot(xuu), g212 = xv.dot(xuv), g222 = xv.dot(xvv);
     const double gg = g * g;
     // The paper's coefficients (Sec. 4.4), g^D and g^B, per basis function.
-    double gD[6], gB[6];
     gD[0] = gB[0] = 0;
     gD[1] = -(g11 * (g22 * g122 - g12 * g222) + 2 * g12 * (g12 * g212 - g22 * g112) +
               g22 * (g22 * g111 - g12 * g211)) / gg;
@@ -286,8 +508,7 @@ public:
       r.mean_curvature_vector = Hs * inv;
       r.H = -r.mean_curvature_vector.dot(n);
       r.kind = Fit_kind::first_ring;
-      if (wD || wB) return false;  // not supported without the Gaussian terms
-      return true;
+      return mean_only;
     }
     gB[1] = -(b11 * (g22 * g122 - g12 * g222) + 2 * b12 * (g12 * g212 - g22 * g112) +
               b22 * (g22 * g111 - g12 * g211)) / gg;
@@ -308,43 +529,97 @@ public:
     r.H = -r.mean_curvature_vector.dot(n);
     r.K = r.gauss_vector.dot(n);
     r.kind = Fit_kind::first_ring;
-
-    // Weights of the fitted rows: w = (B^+)^T g (QR: Q R^-T P^T g; normal
-    // equations: B M^-1 g). Physical units: w^D ~ 1/length^2, w^B ~
-    // 1/length^3 (b carries one more 1/length). When interpolating, the
-    // vertex's own weight is minus the sum of the others (the Laplacian of a
-    // constant vanishes).
-    for (int which = 0; which < 2; ++which) {
-      double* out = which == 0 ? wD : wB;
-      if (!out) continue;
-      const double scale = which == 0 ? inv * inv : inv * inv * inv;
-      double g[6];
-      for (int j = 0; j < cols; ++j) g[j] = which == 0 ? gD[j + skip] : gB[j + skip];
-      w_.assign(static_cast<std::size_t>(rows), 0.0);
-      if (use_qr) {
-        qr_.weights(g, w_.data());
-      } else {
-        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> gv(cols);
-        for (int j = 0; j < cols; ++j) gv[j] = g[j];
-        const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> y = ldlt.solve(gv);
-        for (int k = 0; k < rows; ++k) {
-          double sum = 0;
-          for (int j = 0; j < cols; ++j) sum += qr_.at(k, j) * y[j];
-          w_[static_cast<std::size_t>(k)] = sum;
-        }
-      }
-      double sum = 0;
-      for (int k = 0; k < rows; ++k) {
-        out[k + row0] = w_[static_cast<std::size_t>(k)] * scale;
-        sum += out[k + row0];
-      }
-      if (interp) out[0] = -sum;
-    }
-    return true;
+    return full;
   }
 
-private:
+  /// The fitted rows' weights w (rows entries) in physical units into out
+  /// (m entries; `which` 0: w^D, 1: w^B).
+  static void scale_weights(const double* w, const Frame& fr, const Shape& sh, int which, double* out) {
+    const double inv = fr.inv;
+    const double scale = which == 0 ? inv * inv : inv * inv * inv;
+    double sum = 0;
+    for (int k = 0; k < sh.rows; ++k) {
+      out[k + sh.row0] = w[k] * scale;
+      sum += out[k + sh.row0];
+    }
+    if (sh.interp) out[0] = -sum;
+  }
+
+  template <int M>
+  void batch_with(Batch_qr<M, 5, batch_lanes>& qr, int n, const Point_3d* const* const* p, int m, const Vec3* n0,
+                  const double* ell, const Geometry_parameters& gp, Quadric_fit_result* r, bool* ok,
+                  double* const* wD, double* const* wB, bool gauss) {
+    constexpr int L = batch_lanes;
+    const Shape sh(m, 6, gp);  // rows M, cols 5, skip 1
+    // Lanes without a valid input (and the unused ones) get a copy of the
+    // first valid lane's system; their results are dropped.
+    bool live[L];
+    int src = -1;
+    double X[L][M];
+    Frame fr[L];
+    for (int l = 0; l < L; ++l) {
+      live[l] = false;
+      if (l >= n) continue;
+      r[l] = Quadric_fit_result();
+      ok[l] = false;
+      if (!(ell[l] > 0)) continue;
+      fr[l] = Frame(n0[l], ell[l]);
+      fill_rows(p[l], m, fr[l], sh, [&](int i, int j, double a) { qr.at(l, i, j) = a; }, X[l]);
+      live[l] = true;
+      if (src < 0) src = l;
+    }
+    if (src < 0) return;
+    for (int l = 0; l < L; ++l)
+      if (!live[l]) {
+        for (int i = 0; i < M; ++i) {
+          for (int j = 0; j < 5; ++j) qr.at(l, i, j) = qr.at(src, i, j);
+          X[l][i] = X[src][i];
+        }
+      }
+    int rank[L];
+    qr.compute(gp.rank_tolerance, rank);
+    double hc[L][6];
+    for (int l = 0; l < L; ++l)
+      for (int j = 0; j < 6; ++j) hc[l][j] = 0;
+    qr.solve(X, hc, 1);
+    double gD[L][6], gB[L][6];
+    bool need_w = false;
+    for (int l = 0; l < n; ++l) {
+      if (!live[l]) continue;
+      r[l].rank = rank[l] + 1;
+      if (r[l].rank < 6) continue;
+      const int c = curvatures(hc[l], fr[l], 6, gauss, r[l], gD[l], gB[l]);
+      const bool want_w = (wD && wD[l]) || (wB && wB[l]);
+      if (c == failed) continue;
+      if (c == mean_only) {
+        ok[l] = !want_w;
+        continue;
+      }
+      ok[l] = true;  // full
+      need_w = need_w || want_w;
+    }
+    if (need_w)
+      for (int which = 0; which < 2; ++which) {
+        double* const* outs = which == 0 ? wD : wB;
+        if (!outs) continue;
+        double g[L][6];
+        for (int l = 0; l < L; ++l)
+          for (int j = 0; j < 6; ++j) g[l][j] = 0;
+        for (int l = 0; l < n; ++l)
+          if (ok[l] && outs[l])
+            for (int j = 0; j < 5; ++j) g[l][j] = which == 0 ? gD[l][j + 1] : gB[l][j + 1];
+        double w[L][M];
+        qr.weights(g, w);
+        for (int l = 0; l < n; ++l)
+          if (ok[l] && outs[l]) scale_weights(w[l], fr[l], sh, which, outs[l]);
+      }
+  }
+
   Small_qr qr_;
+  Batch_qr<6, 5, batch_lanes> b6_;
+  Batch_qr<8, 5, batch_lanes> b8_;
+  Batch_qr<10, 5, batch_lanes> b10_;
+  Batch_qr<12, 5, batch_lanes> b12_;
   std::vector<double> X_, w_;
 };
 
