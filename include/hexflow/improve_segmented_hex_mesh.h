@@ -11,6 +11,7 @@
 #include <hexflow/fairing_parameters.h>
 #include <hexflow/optimization_parameters.h>
 #include <hexflow/pillow.h>
+#include <hexflow/pillow_curves.h>
 #include <hexflow/statistics.h>
 
 #include <functional>
@@ -46,6 +47,21 @@ struct Improve_parameters {
   /// Its goal: every material within this relative change of its input
   /// volume (at most 4 Newton steps). Default: 1e-4.
   double volume_tolerance = 1e-4;
+  /// Stage 3c, after the volumes are restored: curve pillowing
+  /// (`pillow_curves()`), a sheet along the curves of every patch with
+  /// boundary quads that have two or more edges on curves (flat corners no
+  /// vertex motion can open). Runs only when `pillow` is on too (it needs
+  /// the pillowed mesh; with `pillow` off nothing is inserted). Default:
+  /// off, by measurement: on the demo input (31^3, 52 snapped grains) it
+  /// removes 2,551 of the 3,008 quad doublets but the pipeline then ends
+  /// with 501 negative hex corners instead of 277 (232 instead of 231
+  /// negative quad corners), 1.76x the hexes and twice the time: the sheet
+  /// splits hexes that are still inverted there (5,341 flat or inverted new
+  /// corners). Right after pillowing it was worse still (809 negative
+  /// corners, the guarded fairing blocked, 3.9 % volume change). See
+  /// `doc/tutorials/03_pillowing.md`.
+  bool pillow_curves = false;
+  Pillow_curves_parameters curve_pillowing;  ///< its parameters (patches with quad doublets, offset 0.25)
   bool untangle = true;                  ///< stage 4: local max-min LP. Default: on
   bool optimize = true;                  ///< stage 5: global energy (20). Default: on
   bool threshold = true;                 ///< stage 6: lift corners below the target. Default: on

@@ -267,6 +267,44 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   }
 
   {
+    // After fairing and volume restoration: the thin hexes of the sheet
+    // would block the guarded fairing (measured: 3x more refused moves and
+    // the volumes no longer restored when it ran right after pillowing).
+    Stage_report& s = stage("pillow curves");
+    if (par.pillow && par.pillow_curves) {
+      const auto ts = Clock::now();
+      Segmented_hex_mesh curved;
+      if (!build_segmented_hex_mesh(data, curved).ok()) {
+        s.status = report.status = Status::solver_failed;
+        s.message = report.message = "pillow curves: the faired mesh could not be rebuilt";
+        return finish();
+      }
+      Pillow_curves_parameters cp = par.curve_pillowing;
+      // bw is still the decomposition of `data` (the fairing moves vertices
+      // only), made with the pillowing's options: reuse it when they agree.
+      const Decomposition_options& a = cp.decomposition;
+      const Decomposition_options& b = par.pillowing.decomposition;
+      if (a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
+          a.feature_angle == b.feature_angle)
+        cp.use_given_boundary = true;
+      const Pillow_curves_report cr = pillow_curves(curved, bw, cp);
+      s.ran = true;
+      s.seconds = since(ts);
+      s.status = cr.status;
+      s.message = std::to_string(cr.quad_doublets_before) + " -> " + std::to_string(cr.quad_doublets_after) +
+                  " boundary quads with 2+ curve edges, " + std::to_string(cr.new_hexes) + " hexes inserted, " +
+                  std::to_string(cr.new_nonpositive_corners) + " flat or inverted new corners";
+      if (!cr.ok()) {
+        report.status = cr.status;
+        report.message = "pillow curves: " + cr.message;
+        return finish();
+      }
+      data = to_hex_mesh_data(curved);
+    }
+    measure(data, input_volumes, s);
+  }
+
+  {
     Stage_report& s = stage("optimize interior");
     if (par.untangle || par.optimize || par.threshold) {
       const auto ts = Clock::now();

@@ -177,7 +177,7 @@ Improve_parameters fewer_steps(int steps) {
 
 Improve_parameters everything_off() {
   Improve_parameters p;
-  p.pillow = p.fair_curves = p.fair_surfaces = p.restore_volumes = false;
+  p.pillow = p.pillow_curves = p.fair_curves = p.fair_surfaces = p.restore_volumes = false;
   p.untangle = p.optimize = p.threshold = false;
   return p;
 }
@@ -193,6 +193,36 @@ TEST_CASE("improve: staircase sphere in a box reaches the target", "[core][impro
   CHECK(r->report.after.quad.negative == 0);
   // Pillowing added a layer on both sides of the sphere.
   CHECK(r->output.hexes.size() > r->input.hexes.size());
+}
+
+TEST_CASE("improve: the curve pillowing stage (off by default) inserts its sheet and keeps the guarantees",
+          "[core][improve]") {
+  // A staircase sphere and a slab of a third material: boundary quads with
+  // two curve edges along the slab's box edges and the sphere's staircase.
+  const Hex_mesh_data d = make_grid(8, 8, 8, [](const Point_3d& c, Index, Index, Index) {
+    if (c[2] > 6) return 2;
+    const double x = c[0] - 4, y = c[1] - 4, z = c[2] - 3.5;
+    return x * x + y * y + z * z < 2.6 * 2.6 ? 1 : 0;
+  });
+  CHECK_FALSE(Improve_parameters().pillow_curves);
+  Improve_parameters p = fewer_steps(40);
+  auto off = run("curves off", d, p);
+  p.pillow_curves = true;
+  auto on = run("curves on", d, p);
+  check_guarantees(*on);
+  const auto stage = [](const Run& r, const std::string& name) {
+    for (const Stage_report& s : r.report.stages)
+      if (s.name == name) return s;
+    FAIL("no stage " << name);
+    return Stage_report();
+  };
+  CHECK_FALSE(stage(*off, "pillow curves").ran);
+  const Stage_report s = stage(*on, "pillow curves");
+  CHECK(s.ran);
+  CHECK(s.status == Status::success);
+  CHECK(s.hexes_after > stage(*on, "restore volumes").hexes_after);
+  CHECK(on->output.hexes.size() > off->output.hexes.size());
+  CHECK(on->report.after.hexes == on->output.hexes.size());
 }
 
 TEST_CASE("improve: the Fig. 1 cube, perturbed, is untangled and reaches the target", "[core][improve]") {
