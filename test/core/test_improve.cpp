@@ -197,13 +197,9 @@ TEST_CASE("improve: staircase sphere in a box reaches the target", "[core][impro
 
 TEST_CASE("improve: the curve pillowing stage (off by default) inserts its sheet and keeps the guarantees",
           "[core][improve]") {
-  // A staircase sphere and a slab of a third material: boundary quads with
-  // two curve edges along the slab's box edges and the sphere's staircase.
-  const Hex_mesh_data d = make_grid(8, 8, 8, [](const Point_3d& c, Index, Index, Index) {
-    if (c[2] > 6) return 2;
-    const double x = c[0] - 4, y = c[1] - 4, z = c[2] - 3.5;
-    return x * x + y * y + z * z < 2.6 * 2.6 ? 1 : 0;
-  });
+  // A staircase sphere in a box: the box sides have boundary quads with two
+  // curve edges at the box edges (measured: 24, all removed).
+  const Hex_mesh_data d = make_nested_spheres(10, {3.6});
   CHECK_FALSE(Improve_parameters().pillow_curves);
   Improve_parameters p = fewer_steps(40);
   auto off = run("curves off", d, p);
@@ -221,6 +217,9 @@ TEST_CASE("improve: the curve pillowing stage (off by default) inserts its sheet
   CHECK(s.ran);
   CHECK(s.status == Status::success);
   CHECK(s.hexes_after > stage(*on, "restore volumes").hexes_after);
+  CHECK(s.message.find("24 -> 0 boundary quads with 2+ curve edges") == 0);
+  CHECK(on->report.after.hex.negative == 0);
+  CHECK(on->report.after.quad.negative == 0);
   CHECK(on->output.hexes.size() > off->output.hexes.size());
   CHECK(on->report.after.hexes == on->output.hexes.size());
 }
