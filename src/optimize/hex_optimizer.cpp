@@ -368,8 +368,15 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
     for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
       const Hex& hex = mesh_.hexes[vh_[i] / 8];
       for (int j = 0; j < 3; ++j, ++e) {
-        const double len = distance(p, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]);
-        if (len < std::min(scratch_length_[e], shortest)) return false;
+        // len < c, decided on the squares when they are clearly apart (a
+        // relative band of 1e-14, far above the rounding of the squares), by
+        // the rounded square root itself otherwise: the same answer as
+        // comparing the rounded length, without its square root.
+        const Point_3d d = p - mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]];
+        const double d2 = dot(d, d);
+        const double c = std::min(scratch_length_[e], shortest), c2 = c * c;
+        if (d2 < c2 * (1 - 1e-14)) return false;
+        if (!(d2 > c2 * (1 + 1e-14)) && std::sqrt(d2) < c) return false;
       }
     }
   }
