@@ -204,14 +204,23 @@ Hex_optimization_report optimize_hex_mesh(Hex_mesh_data& mesh, const Boundary_da
     mesh.points = input;
     r.status = Status::solver_failed;
     r.message = "stage " + r.stages.back().stage + ": " + r.stages.back().message + "; input positions restored";
-  } else {
-    const Corner_summary now = internal::summarize_corners(mesh, p.target);
+  }
+  if (ok) {
+    // The last stage's own summary is that of the mesh now when it was taken
+    // with the same target (the threshold pass: t.target = p.target).
+    const bool reuse = !r.stages.empty() && r.stages.back().stage == "improve_jacobians" &&
+                       r.stages.back().status != Status::invalid_input;
+    const Corner_summary now = reuse ? r.stages.back().after : internal::summarize_corners(mesh, p.target);
     if (better(best_summary, now)) {
       mesh.points = best;
       r.restored_best = true;
+      r.corners_after = internal::summarize_corners(mesh, p.target);
+    } else {
+      r.corners_after = now;
     }
+  } else {
+    r.corners_after = internal::summarize_corners(mesh, p.target);
   }
-  r.corners_after = internal::summarize_corners(mesh, p.target);
   // Volumes against the input.
   {
     auto ref = internal::material_volumes(mesh, *motion.reference_points);
