@@ -12,6 +12,7 @@
 #include <hexflow/untangle.h>
 
 #include <catch2/catch.hpp>
+#include <tbb/global_control.h>
 
 #include <cmath>
 #include <limits>
@@ -357,6 +358,36 @@ TEST_CASE("optimize_hex_mesh: two runs are bit-identical", "[optimize][determini
     CHECK(ra.stages[i].lps_solved == rc.stages[i].lps_solved);
   }
   CHECK(a.points != m.points);
+}
+
+TEST_CASE("optimize_hex_mesh: one thread and all threads give bit-identical results", "[optimize][determinism][threads]") {
+  // 8,000 hexes: enough for the parallel loops (corner values, gradients,
+  // summaries, volumes, statistics) to split into several tasks.
+  Hex_mesh_data m = make_voronoi_polycrystal(20, 6, 2);
+  const Boundary_data b = boundary_of(m);
+  perturb_vertices(m, 0.35, 3);
+  perturb_interior(m, b, 0.3, 4);
+  Hex_mesh_data a = m, c = m;
+  Hex_optimization_report ra;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    ra = optimize_hex_mesh(a, b);
+  }
+  const Hex_optimization_report rc = optimize_hex_mesh(c, b);
+  CHECK(ra.corners_before.non_positive > 0);
+  CHECK(a.points != m.points);
+  CHECK(a.points == c.points);
+  CHECK(ra.corners_after.mean_scaled_jacobian == rc.corners_after.mean_scaled_jacobian);
+  CHECK(ra.after.hex.mean == rc.after.hex.mean);
+  CHECK(ra.after.quad.mean == rc.after.quad.mean);
+  REQUIRE(ra.stages.size() == rc.stages.size());
+  for (std::size_t i = 0; i < ra.stages.size(); ++i) {
+    CHECK(ra.stages[i].energy_before == rc.stages[i].energy_before);
+    CHECK(ra.stages[i].energy_after == rc.stages[i].energy_after);
+    CHECK(ra.stages[i].moves_accepted == rc.stages[i].moves_accepted);
+    CHECK(ra.stages[i].lps_solved == rc.stages[i].lps_solved);
+    CHECK(ra.stages[i].lps_skipped == rc.stages[i].lps_skipped);
+  }
 }
 
 TEST_CASE("optimize_hex_mesh: a mesh scaled by 2^10 or 2^-10 is optimised to the same mesh scaled",

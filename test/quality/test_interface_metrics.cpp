@@ -8,12 +8,16 @@
 #include <hexflow/boundary_decomposition.h>
 #include <hexflow/generators.h>
 #include <hexflow/interface_metrics.h>
+#include <hexflow/quality.h>
+#include <hexflow/statistics.h>
 
 #include <catch2/catch.hpp>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <utility>
 
@@ -343,4 +347,52 @@ TEST_CASE("patch_dihedral_angles: box edges count unless they are curves", "[qua
   REQUIRE(rc.ok());
   CHECK(rc.count == 24);
   CHECK(rc.max == 0);
+}
+
+TEST_CASE("interface_distance and compute_statistics: one thread and all threads agree bit for bit",
+          "[quality][interface][threads]") {
+  // Large enough (17,576 hexes, 7,000+ boundary vertices) for the parallel
+  // loops to split into several tasks.
+  const Decomposed ref = decompose(make_voronoi_polycrystal(26, 12, 3));
+  Hex_mesh_data input = ref.data;
+  perturb_vertices(input, 0.45, 17);
+  const Decomposed mesh = decompose(input);
+  std::vector<double> d1, dn;
+  Interface_distance_parameters p1, pn;
+  p1.vertex_distances = &d1;
+  pn.vertex_distances = &dn;
+  Interface_distance_report r1;
+  Mesh_statistics s1;
+  std::map<int, double> v1;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    r1 = interface_distance(ref.data, ref.boundary, mesh.data, mesh.boundary, p1);
+    s1 = compute_statistics(mesh.data, mesh.boundary);
+    v1 = material_volumes(mesh.data);
+  }
+  const Interface_distance_report rn = interface_distance(ref.data, ref.boundary, mesh.data, mesh.boundary, pn);
+  const Mesh_statistics sn = compute_statistics(mesh.data, mesh.boundary);
+  REQUIRE(r1.ok());
+  REQUIRE(rn.ok());
+  CHECK(r1.max > 0.05);
+  CHECK(d1 == dn);
+  CHECK(r1.mean == rn.mean);
+  CHECK(r1.max == rn.max);
+  CHECK(r1.max_vertex == rn.max_vertex);
+  CHECK(r1.vertices == rn.vertices);
+  CHECK(s1.hex.negative > 0);  // the perturbation inverts corners: a real distribution
+  CHECK(s1.hex.mean == sn.hex.mean);
+  CHECK(s1.hex.min == sn.hex.min);
+  CHECK(s1.hex.condition_max == sn.hex.condition_max);
+  CHECK(s1.hex.bins.counts == sn.hex.bins.counts);
+  CHECK(s1.quad.mean == sn.quad.mean);
+  CHECK(s1.quad.negative == sn.quad.negative);
+  CHECK(s1.volume == sn.volume);
+  CHECK(s1.volume_by_material == sn.volume_by_material);
+  CHECK(v1 == material_volumes(mesh.data));
+  for (std::size_t m = 0; m < s1.per_material.size(); ++m) {
+    CHECK(s1.per_material[m].hex.mean == sn.per_material[m].hex.mean);
+    CHECK(s1.per_material[m].quad.mean == sn.per_material[m].quad.mean);
+    CHECK(s1.per_material[m].boundary_area == sn.per_material[m].boundary_area);
+  }
 }
