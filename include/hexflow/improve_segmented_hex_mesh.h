@@ -53,13 +53,12 @@ struct Improve_parameters {
   /// vertex motion can open). Runs only when `pillow` is on too (it needs
   /// the pillowed mesh; with `pillow` off nothing is inserted). Default:
   /// off, by measurement: on the demo input (31^3, 52 snapped grains) it
-  /// removes 2,551 of the 3,008 quad doublets but the pipeline then ends
-  /// with 501 negative hex corners instead of 277 (232 instead of 231
-  /// negative quad corners), 1.76x the hexes and twice the time: the sheet
-  /// splits hexes that are still inverted there (5,341 flat or inverted new
-  /// corners). Right after pillowing it was worse still (809 negative
-  /// corners, the guarded fairing blocked, 3.9 % volume change). See
-  /// `doc/tutorials/03_pillowing.md`.
+  /// removes most of the quad doublets, but the pipeline then ends with
+  /// 443 negative hex corners instead of 277 (220 instead of 231 negative
+  /// quad corners), with 1.7x the hexes and more time. The sheet splits
+  /// hexes that are still inverted at that point. Right after pillowing it
+  /// was worse still (809 negative corners; the guarded fairing was blocked
+  /// and the volume change was 3.9 %). See `doc/tutorials/03_pillowing.md`.
   bool pillow_curves = false;
   Pillow_curves_parameters curve_pillowing;  ///< its parameters (patches with quad doublets, offset 0.25)
   bool untangle = true;                  ///< stage 4: local max-min LP. Default: on

@@ -78,7 +78,9 @@ struct Pillow_curves_report {
 /// materials A and B the A-hexes and the B-hexes of P's quads (two-sided), on
 /// the outer skin the inner hexes (one-sided). Left out: the hexes of quads
 /// whose two curve edges meet at less than `small_angle` (real corners), of
-/// hexes with faces on two or more patches, and, iteratively, those around
+/// hexes with faces on two or more patches (as at the edges of a component
+/// `pillow()` left alone: run it with `Pillow_selection::all` to cover every
+/// component), and, iteratively, those around
 /// edges where the sheet would be non-manifold. One layer is inserted inside
 /// every region along its faces towards hexes outside it (other regions'
 /// hexes included), except its faces on the outer skin, where the sheet
@@ -89,8 +91,11 @@ struct Pillow_curves_report {
 /// curve: the new quads (v, w, w', v') of P have one curve edge and the old
 /// doublet quads no longer touch the curve. New hexes get the material of the
 /// hex they were cut from. Copies of boundary vertices are placed on the
-/// boundary (on a boundary edge, or at a bilinear point of a boundary quad),
-/// the original vertices do not move: the interfaces, the skin and the
+/// boundary quads of their cluster that get no layer (on a boundary edge,
+/// or at a bilinear point of such a quad; a cluster whose best slide still
+/// makes more than ~84 degrees with a layer face's inward normal is left
+/// out; a copy whose boundary quads all get a layer moves inward as in
+/// `pillow()`), the original vertices do not move: the interfaces, the skin and the
 /// material volumes are kept exactly where the boundary quads are planar (on
 /// non-planar quads the change is second order; `max_volume_change` reports
 /// it). Offsets that would make a new or reconnected hex corner non-positive

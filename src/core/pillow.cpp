@@ -428,8 +428,21 @@ public:
         // edge is long against the slab's thickness: stay within half of
         // the shortest edge.
         step[i] = std::min(step[i], 0.5 * shortest);
-        if (before_->vertex_class[static_cast<std::size_t>(copies[i].original)] != Vertex_class::interior)
-          best = place_on_boundary(copies[i].original, copies[i].hexes, ns, quads_at_vertex, kind[i], target[i], step[i]);
+        if (before_->vertex_class[static_cast<std::size_t>(copies[i].original)] != Vertex_class::interior) {
+          // A boundary vertex whose cluster keeps boundary quads that are
+          // not layer faces stays on them; one whose boundary quads are all
+          // layer faces moves inward as in Algorithm 1.
+          double t = step[i];
+          const double on_boundary =
+              place_on_boundary(copies[i].original, copies[i].hexes, ns, quads_at_vertex, kind[i], target[i], t);
+          if (on_boundary > -2.5) {
+            best = on_boundary;
+            step[i] = t;
+            // Sliding along the boundary cannot open a new hex whose layer
+            // face is (nearly) parallel to the slide: leave such clusters out.
+            if (best < 0.1) best = -2;
+          }
+        }
       }
       if (ns.empty() || best < needed)
         unplaceable.insert(unplaceable.end(), copies[i].hexes.begin(), copies[i].hexes.end());
@@ -634,20 +647,28 @@ private:
   /// shared by two fan quads), and the bilinear point (t, t) of each fan
   /// quad seen from v; the one whose direction best enters the layer quads
   /// at v (largest smallest dot product with their inward `normals`) wins.
-  /// Returns that score (-2: no candidate), sets kind (1 edge, 2 quad),
-  /// target and the fraction t = offset.
+  /// Returns that score (-2: no candidate; -3: no fan, the copy is placed
+  /// as in Algorithm 1), sets kind (1 edge, 2 quad), target and the
+  /// fraction t = offset.
   double place_on_boundary(Index v, const std::vector<Index>& hexes, const std::vector<Point_3d>& normals,
                            const std::unordered_map<Index, std::vector<std::size_t>>& quads_at_vertex, int& kind,
                            std::array<Point_3d, 3>& target, double& t) const {
     kind = 0;
     t = std::min(par_.offset, 0.5);
     const auto it = quads_at_vertex.find(v);
-    if (it == quads_at_vertex.end()) return -2;
+    if (it == quads_at_vertex.end()) return -3;
     auto in_cluster = [&](Index h) { return h >= 0 && std::find(hexes.begin(), hexes.end(), h) != hexes.end(); };
     std::vector<std::array<Index, 4>> fan;  // rotated so that v comes first
     for (std::size_t qi : it->second) {
       const Boundary_quad& q = before_->quads[qi];
       if (!in_cluster(q.hex) && !in_cluster(q.other_hex)) continue;
+      // Only the quads that stay: not layer faces (a quad towards a hex
+      // outside the region is one; the skin is not).
+      const Index h = in_cluster(q.hex) ? q.hex : q.other_hex;
+      const Index g = h == q.hex ? q.other_hex : q.hex;
+      if (g >= 0 && (!in_s_[static_cast<std::size_t>(g)] ||
+                     label_[static_cast<std::size_t>(g)] != label_[static_cast<std::size_t>(h)]))
+        continue;
       int k = 0;
       while (q.vertices[static_cast<std::size_t>(k)] != v) ++k;
       fan.push_back({{q.vertices[static_cast<std::size_t>(k)], q.vertices[static_cast<std::size_t>((k + 1) % 4)],
@@ -662,6 +683,7 @@ private:
       for (const Point_3d& n : normals) worst = std::min(worst, (c[0] * n[0] + c[1] * n[1] + c[2] * n[2]) / l);
       return worst;
     };
+    if (fan.empty()) return -3;  // no quad stays: placed as in Algorithm 1
     double best = -2;
     for (std::size_t a = 0; a < fan.size(); ++a) {
       for (Index n : {fan[a][1], fan[a][3]}) {

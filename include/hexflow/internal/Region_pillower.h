@@ -36,9 +36,11 @@ struct Region_pillowing {
 /// Inserts a layer inside every region along its faces towards hexes outside
 /// the region (other regions included), except the faces on the outer skin
 /// (where the sheet ends). Copies of boundary vertices are placed on the
-/// boundary (along a boundary edge, or inside a boundary quad at its
-/// bilinear point), so the boundary and every material's volume are kept
-/// exactly where the boundary quads are planar. Other copies are placed as
+/// boundary quads of their cluster that are not layer faces (along a
+/// boundary edge, or inside such a quad at its bilinear point), so the
+/// boundary and every material's volume are kept exactly where the boundary
+/// quads are planar; a copy with no such quad moves inward as in
+/// `pillow()`. Other copies are placed as
 /// in `pillow()`, at most half the shortest region edge at the vertex from
 /// it. `boundary` is updated as in `pillow()`. Throws nothing: errors are in
 /// the report (`invalid_input`, mesh untouched).
