@@ -73,7 +73,9 @@ int run_pillow(int argc, char** argv) {
               << c.hex_doublets_after << "\n"
               << "patches pillowed: " << c.patches_pillowed << " of " << c.patches << ", sheet quads: " << c.layer_quads
               << ", excluded hexes: " << c.excluded_hexes + c.unassigned_hexes << "\n";
-    if (!p.dry_run)
+    if (p.dry_run)
+      std::cout << "(counted on the input: a dry run inserts nothing, so Algorithm 1's layer is not there)\n";
+    else
       std::cout << "curve pillowing: new hexes: " << c.new_hexes << ", new vertices: " << c.new_vertices
                 << ", worst new corner (scaled Jacobian): " << c.min_scaled_jacobian_new_hexes
                 << ", flat or inverted new corners: " << c.new_nonpositive_corners
