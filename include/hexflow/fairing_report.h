@@ -47,7 +47,8 @@ struct Fairing_report {
   std::size_t quad_refused_moves = 0;    ///< regularization moves refused: every halving still folded a quad corner
   std::size_t flow_quad_shortened_moves = 0;  ///< flow moves (curves, surfaces) halved to keep the quad corners positive
   std::size_t flow_quad_refused_moves = 0;    ///< flow moves refused: every halving still folded a quad corner
-  std::size_t quad_certified_moves = 0;  ///< flow moves whose quad check a per-step bound made unnecessary
+  std::size_t quad_certified_moves = 0;  ///< guarded moves (flows and regularization) whose quad check a per-step bound made unnecessary
+  std::size_t hex_certified_moves = 0;   ///< moves whose attached-hex check a per-step bound made unnecessary
   std::size_t wider_ring_fits = 0; ///< quadric fits redone over the 2-ring (rank deficient 1-ring)
   std::size_t planar_fits = 0;     ///< fits left with the basis {1, u, v}
 

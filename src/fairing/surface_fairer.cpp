@@ -151,6 +151,11 @@ void Surface_fairer::build_topology() {
   // Vertex -> (hex, corner) of the attached mesh.
   vh_first_.clear();
   vh_.clear();
+  hex_hint_.assign(hex_ ? nv : 0, 0);
+  move_sum_.assign(nv, 0.0);
+  quad_rho_.assign(nv, -1.0);
+  quad_ref_self_.assign(nv, 0.0);
+  quad_ref_.assign(ring_.size(), 0.0);
   if (hex_) {
     vh_first_.assign(nv + 1, 0);
     for (const Hex& h : hex_->hexes)
@@ -264,28 +269,40 @@ double Surface_fairer::local_length(Index v, int patch) const {
   return n > 0 ? sum / n : 0;
 }
 
-bool Surface_fairer::hex_move_ok(Index v, const Point_3d& target) const {
+bool Surface_fairer::hex_move_ok(Index v, const Point_3d& target) {
   // Only the sign of each corner Jacobian that depends on x_v (the corner at
   // v and at its three hex-edge neighbours) is needed: `hex_corner_positive()`
   // decides it from the determinant alone when the static filter certifies
   // it, with hex_corner_metric()'s exact sign otherwise. The old corner is
-  // evaluated only when the new one is not positive.
+  // evaluated only when the new one is not positive. The answer is "no
+  // positive corner turns non-positive", whatever the order of the corners:
+  // the corner that refused v's last move (hex_hint_) is tried first, since
+  // a refused move is usually retried shorter and in the next steps.
   const auto& hx = hex_->points;
-  for (std::size_t k = vh_first_[static_cast<std::size_t>(v)]; k < vh_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+  const std::size_t k0 = vh_first_[static_cast<std::size_t>(v)], k1 = vh_first_[static_cast<std::size_t>(v) + 1];
+  auto fails = [&](std::size_t k, int j) {  // corner j (0: at v, 1-3: its neighbours) of incidence k
     const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
     const Hex& hv = hex_->hexes[h];
     auto at = [&](int i) -> const P& {
       return static_cast<std::size_t>(i) == c ? target : hx[static_cast<std::size_t>(hv[static_cast<std::size_t>(i)])];
     };
     auto old_at = [&](int i) -> const P& { return hx[static_cast<std::size_t>(hv[static_cast<std::size_t>(i)])]; };
-    const int corners[4] = {static_cast<int>(c), corner_neighbors[c][0], corner_neighbors[c][1], corner_neighbors[c][2]};
-    for (int i : corners) {
-      const auto& nb = corner_neighbors[static_cast<std::size_t>(i)];
-      if (hex_corner_positive(at(i), at(nb[0]), at(nb[1]), at(nb[2]))) continue;
-      if (hex_corner_positive(old_at(i), old_at(nb[0]), old_at(nb[1]), old_at(nb[2])))
-        return false;  // would turn a positive corner non-positive
-    }
+    const int i = j == 0 ? static_cast<int>(c) : corner_neighbors[c][static_cast<std::size_t>(j - 1)];
+    const auto& nb = corner_neighbors[static_cast<std::size_t>(i)];
+    if (hex_corner_positive(at(i), at(nb[0]), at(nb[1]), at(nb[2]))) return false;
+    return hex_corner_positive(old_at(i), old_at(nb[0]), old_at(nb[1]), old_at(nb[2]));  // positive turned non-positive
+  };
+  const unsigned hint = hex_hint_[static_cast<std::size_t>(v)];
+  if (hint != 0) {
+    const std::size_t k = k0 + ((hint - 1) >> 2);
+    if (k < k1 && fails(k, static_cast<int>((hint - 1) & 3))) return false;
   }
+  for (std::size_t k = k0; k < k1; ++k)
+    for (int j = 0; j < 4; ++j)
+      if (fails(k, j)) {
+        hex_hint_[static_cast<std::size_t>(v)] = static_cast<unsigned>(((k - k0) << 2) + static_cast<std::size_t>(j)) + 1;
+        return false;
+      }
   return true;
 }
 
@@ -302,7 +319,7 @@ void Surface_fairer::quad_corner_signs(Index v, std::vector<double>& out) {
     const int patch = slot_patch_[t];
     for (std::size_t k = ring_first_[t]; k <= ring_first_[t + 1]; ++k) {
       const Index w = k == ring_first_[t + 1] ? v : slot_vertex_[ring_[k]];
-      // A vertex certified safe for this step (certify_quad_moves()): no
+      // A vertex certified safe for this step (certify_quad_corners()): no
       // configuration of the step can fold its corners, skip them (before
       // and after alike, so that the lists stay aligned).
       if (!cert_safe_.empty() && cert_safe_[static_cast<std::size_t>(w)]) continue;
@@ -350,7 +367,187 @@ bool Surface_fairer::quad_move_ok(Index v, const Point_3d& target, bool& have_be
   return true;
 }
 
-void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, double>>& lengths) {
+void Surface_fairer::certify_moves(const std::vector<std::pair<Index, double>>& lengths, bool quad) {
+  const std::size_t nv = s_.points.size();
+  cert_delta_.assign(nv, 0.0);
+  for (const auto& l : lengths) cert_delta_[static_cast<std::size_t>(l.first)] += l.second;  // (a vertex listed twice moves by at most the sum)
+  if (quad) certify_quad_corners();
+  if (hex_) certify_hex_corners(lengths);
+}
+
+void Surface_fairer::hex_safe_corners(std::size_t h, double dl, unsigned char* masks) const {
+  // Corner i of hex h, J = e1 . (e2 x e3) with e_k = x_{n_k} - x_i: with
+  // each of its four points moved by at most r, |de_k| <= d = 2 r, and
+  // expanding the determinant
+  //   |J' - J| <= d (|e2||e3| + |e1||e3| + |e1||e2|) + d^2 (|e1| + |e2| + |e3|) + d^3.
+  // J larger than (an upper bound of) that, with a relative margin of 1e-9
+  // far above the rounding of J and of the bound, keeps the exact sign
+  // positive. masks[k]: the corners that pass for r = 8, 4, 2, 1 times dl
+  // (k = 0..3).
+  static const double ladder[4] = {8, 4, 2, 1};
+  const Hex& hv = hex_->hexes[h];
+  const auto& x = hex_->points;
+  for (int k = 0; k < 4; ++k) masks[k] = 0;
+  if (!std::isfinite(dl)) return;
+  for (int i = 0; i < 8; ++i) {
+    const auto& nb = corner_neighbors[static_cast<std::size_t>(i)];
+    const P& xi = x[static_cast<std::size_t>(hv[static_cast<std::size_t>(i)])];
+    const P e1 = x[static_cast<std::size_t>(hv[static_cast<std::size_t>(nb[0])])] - xi;
+    const P e2 = x[static_cast<std::size_t>(hv[static_cast<std::size_t>(nb[1])])] - xi;
+    const P e3 = x[static_cast<std::size_t>(hv[static_cast<std::size_t>(nb[2])])] - xi;
+    const double J = dot(e1, cross(e2, e3));
+    // With Q = |e1|^2 + |e2|^2 + |e3|^2: the sum of the pairwise products
+    // is at most Q, |e1| + |e2| + |e3| at most sqrt(3 Q), |e1||e2||e3| at
+    // most Q^(3/2) (one square root instead of three).
+    const double Q = dot(e1, e1) + dot(e2, e2) + dot(e3, e3);
+    if (!(J > 2 * dl * Q)) continue;
+    const double sq = std::sqrt(Q);
+    for (int k = 3; k >= 0; --k) {  // from the smallest r up: once one fails, the larger fail too
+      const double d = 2 * ladder[k] * dl;
+      const double bound = d * Q + d * d * std::sqrt(3.0) * sq + d * d * d;
+      if (!(J > bound * (1 + 1e-9) + 1e-9 * Q * sq)) break;
+      masks[k] = static_cast<unsigned char>(masks[k] | (1u << i));
+    }
+  }
+}
+
+void Surface_fairer::refresh_hex(std::size_t h) {
+  // The masks at the current positions for this step's largest move near h.
+  const Hex& hv = hex_->hexes[h];
+  hex_safe_corners(h, hex_dl_[h], &hex_masks_[4 * h]);
+  hex_rho_[h] = hex_dl_[h];
+  double reach = 0;
+  for (std::size_t i = 0; i < 8; ++i) {
+    const std::size_t ui = static_cast<std::size_t>(hv[i]);
+    hex_ref_[8 * h + i] = move_sum_[ui];
+    reach = std::max(reach, cert_delta_[ui]);
+  }
+  hex_reach_[h] = reach;
+  hex_fresh_[h] = 1;
+}
+
+unsigned char Surface_fairer::hex_mask_for(std::size_t h) const {
+  // The corners of h certified for this step: the mask of the smallest
+  // kept radius that covers how far its points can be from where the masks
+  // were computed (none beyond 8 times).
+  static const double ladder[4] = {8, 4, 2, 1};
+  const double reach = hex_reach_[h], rho = hex_rho_[h];
+  if (!(rho > 0)) return 0;
+  for (int k = 3; k >= 0; --k)
+    if (reach <= ladder[k] * rho) return hex_masks_[4 * h + static_cast<std::size_t>(k)];
+  return 0;
+}
+
+void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, double>>& lengths) {
+  // A vertex v is certified when every hex corner that depends on x_v (the
+  // corner at v and at its three hex-edge neighbours, in each hex at v) is
+  // safe by hex_safe_corners(): then hex_move_ok() would accept v's move
+  // (and every halving of it) in any configuration the step can reach, so
+  // move() skips it. Each hex near a moving vertex is bounded once per step.
+  const std::size_t nv = s_.points.size(), nh = hex_->hexes.size();
+  if (hex_stamp_.size() != nh) {
+    hex_stamp_.assign(nh, 0);
+    hex_safe_.assign(nh, 0);
+    hex_fresh_.assign(nh, 0);
+    hex_rho_.assign(nh, -1.0);
+    hex_dl_.assign(nh, 0.0);
+    hex_reach_.assign(nh, 0.0);
+    hex_ref_.assign(8 * nh, 0.0);
+    hex_masks_.assign(4 * nh, 0);
+    stamp_ = 0;
+  }
+  ++stamp_;
+  cert_hex_.assign(nv, 0);
+  for (const auto& l : lengths) {
+    const std::size_t v = static_cast<std::size_t>(l.first);
+    const double dv = cert_delta_[v];
+    if (!(dv > 0) || !std::isfinite(dv)) continue;  // a zero or refused move checks nothing
+    bool ok = true;
+    for (std::size_t k = vh_first_[v]; ok && k < vh_first_[v + 1]; ++k) {
+      const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
+      if (hex_stamp_[h] != stamp_) {
+        // Kept between steps as the quad bound is (certify_quad_corners()):
+        // hex_masks_[h][k] holds for configurations within ladder[k] *
+        // hex_rho_[h] of the positions they were computed at; evaluated
+        // again when the kept masks no longer certify what is needed.
+        hex_stamp_[h] = stamp_;
+        hex_fresh_[h] = 0;
+        const Hex& hv = hex_->hexes[h];
+        double dl = 0, reach = 0;  // reach: how far a point of h can be from where the masks were computed
+        for (std::size_t i = 0; i < 8; ++i) {
+          const std::size_t ui = static_cast<std::size_t>(hv[i]);
+          dl = std::max(dl, cert_delta_[ui]);
+          reach = std::max(reach, move_sum_[ui] - hex_ref_[8 * h + i] + cert_delta_[ui]);
+        }
+        hex_reach_[h] = reach;
+        hex_dl_[h] = dl;
+        if (!(hex_rho_[h] > 0 && reach <= 8 * hex_rho_[h])) refresh_hex(h);
+        hex_safe_[h] = hex_mask_for(h);
+      }
+      {
+        const auto& nb = corner_neighbors[c];
+        const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
+        if ((hex_safe_[h] & need) != need && !hex_fresh_[h]) {  // a stale bound: evaluate it at this step
+          refresh_hex(h);
+          hex_safe_[h] = hex_mask_for(h);
+        }
+      }
+      const auto& nb = corner_neighbors[c];
+      const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
+      ok = (hex_safe_[h] & need) == need;
+    }
+    cert_hex_[v] = ok;
+  }
+}
+
+double Surface_fairer::quad_corners_radius(std::size_t w, double dl) const {
+  // The bound of certify_quad_corners() for every corner at w, each point of
+  // w's rings moved by at most r, for r = 8, 4, 2, 1 times dl: the largest r
+  // at which every corner passes, or -1 when none does.
+  static const double ladder[4] = {8, 4, 2, 1};
+  int level = 0;  // the largest ladder entry still passing for all corners so far
+  const auto& x = s_.points;
+  const P& xw = x[w];
+  for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t) {
+    const int patch = slot_patch_[t];
+    P n{};
+    double diag = 0;
+    int kq = 0;
+    for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1]; ++j) {
+      const auto& qv = s_.quads[vq_[j]].vertices;
+      if (s_.quads[vq_[j]].patch != patch) continue;
+      const P a = x[qv[2]] - x[qv[0]], b = x[qv[3]] - x[qv[1]];
+      n = n + cross(a, b);
+      diag += norm(a) + norm(b);
+      ++kq;
+    }
+    const double nl = norm(n);
+    if (!(nl > 0) || !std::isfinite(nl)) return -1;
+    const P nh = (1.0 / nl) * n;
+    for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1]; ++j) {
+      const auto& qv = s_.quads[vq_[j]].vertices;
+      if (s_.quads[vq_[j]].patch != patch) continue;
+      int i = 0;
+      while (static_cast<std::size_t>(qv[i]) != w) ++i;
+      const P e1 = x[qv[(i + 1) % 4]] - xw, e3 = x[qv[(i + 3) % 4]] - xw;
+      const P c = cross(e1, e3);
+      const double J = dot(c, nh), cl = norm(c);
+      const double cperp = std::sqrt(std::max(0.0, cl * cl - J * J));
+      const double el = norm(e1) + norm(e3);
+      while (level < 4) {
+        const double r = ladder[level] * dl;
+        const double eps = std::min(2.0, 2 * (2 * r * diag + 4 * kq * r * r) / nl);
+        const double bound = 2 * r * el + 4 * r * r + cperp * eps + 0.5 * cl * eps * eps;
+        if (J > bound * (1 + 1e-9) + 1e-9 * cl) break;
+        ++level;
+      }
+      if (level == 4) return -1;
+    }
+  }
+  return ladder[level] * dl;
+}
+
+void Surface_fairer::certify_quad_corners() {
   // A sufficient condition, from the step's start positions, under which no
   // move of this step can fold a quad corner near v, so that move() may skip
   // the exact check there. Every vertex moves at most once per step, by at
@@ -367,50 +564,37 @@ void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, doubl
   // relative margin of 1e-9 for rounding). w is safe when every corner at w
   // passes at delta_1(w); v is certified when v and every vertex of its ring
   // are safe.
+  //
+  // The bound is kept between steps: w's corners were shown safe for every
+  // configuration within rho_w of the positions at some earlier step T_w;
+  // every vertex u has since moved by at most the sum of its applied move
+  // lengths (move_sum_, counted in move()) minus that sum at T_w, so this
+  // step's configurations are within rho_w while the largest such
+  // difference plus delta_u over w and its ring stays below rho_w. Otherwise the
+  // bound is evaluated again at the current positions, for 8, 4, 2 and 1
+  // times this step's delta (the largest passing is kept: it lasts for a
+  // few steps).
   const std::size_t nv = s_.points.size();
-  const auto& x = s_.points;
-  cert_delta_.assign(nv, 0.0);
-  for (const auto& l : lengths) cert_delta_[static_cast<std::size_t>(l.first)] += l.second;  // (a vertex listed twice moves by at most the sum)
   cert_safe_.assign(nv, 1);
   for (std::size_t w = 0; w < nv; ++w) {
-    double dl = cert_delta_[w];
+    // dl: this step's largest move near w; reach: how far a point near w
+    // can be from where the kept bound was computed.
+    double dl = cert_delta_[w], reach = move_sum_[w] - quad_ref_self_[w] + cert_delta_[w];
+    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
+      for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k) {
+        const std::size_t u = static_cast<std::size_t>(slot_vertex_[ring_[k]]);
+        dl = std::max(dl, cert_delta_[u]);
+        reach = std::max(reach, move_sum_[u] - quad_ref_[k] + cert_delta_[u]);
+      }
+    if (dl == 0) continue;  // nothing near w moves: its corners cannot change
+    if (quad_rho_[w] >= 0 && reach <= quad_rho_[w]) continue;  // still within the kept bound
+    const double rho = std::isfinite(dl) ? quad_corners_radius(w, dl) : -1;
+    quad_rho_[w] = rho;
+    quad_ref_self_[w] = move_sum_[w];
     for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
       for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k)
-        dl = std::max(dl, cert_delta_[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
-    if (dl == 0) continue;  // nothing near w moves: its corners cannot change
-    bool safe = std::isfinite(dl);
-    const P& xw = x[w];
-    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1] && safe; ++t) {
-      const int patch = slot_patch_[t];
-      P n{};
-      double diag = 0;
-      int kq = 0;
-      for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1]; ++j) {
-        const auto& qv = s_.quads[vq_[j]].vertices;
-        if (s_.quads[vq_[j]].patch != patch) continue;
-        const P a = x[qv[2]] - x[qv[0]], b = x[qv[3]] - x[qv[1]];
-        n = n + cross(a, b);
-        diag += norm(a) + norm(b);
-        ++kq;
-      }
-      const double nl = norm(n);
-      if (!(nl > 0) || !std::isfinite(nl)) { safe = false; break; }
-      const P nh = (1.0 / nl) * n;
-      const double eps = std::min(2.0, 2 * (2 * dl * diag + 4 * kq * dl * dl) / nl);
-      for (std::size_t j = vq_first_[w]; j < vq_first_[w + 1] && safe; ++j) {
-        const auto& qv = s_.quads[vq_[j]].vertices;
-        if (s_.quads[vq_[j]].patch != patch) continue;
-        int i = 0;
-        while (static_cast<std::size_t>(qv[i]) != w) ++i;
-        const P e1 = x[qv[(i + 1) % 4]] - xw, e3 = x[qv[(i + 3) % 4]] - xw;
-        const P c = cross(e1, e3);
-        const double J = dot(c, nh), cl = norm(c);
-        const double cperp = std::sqrt(std::max(0.0, cl * cl - J * J));
-        const double bound = 2 * dl * (norm(e1) + norm(e3)) + 4 * dl * dl + cperp * eps + 0.5 * cl * eps * eps;
-        safe = J > bound * (1 + 1e-9) + 1e-9 * cl;
-      }
-    }
-    cert_safe_[w] = safe;
+        quad_ref_[k] = move_sum_[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
+    cert_safe_[w] = rho >= dl;
   }
   cert_.assign(nv, 0);
   for (std::size_t v = 0; v < nv; ++v) {
@@ -426,6 +610,7 @@ void Surface_fairer::certify_quad_moves(const std::vector<std::pair<Index, doubl
 void Surface_fairer::begin_step() {
   cert_.clear();
   cert_safe_.clear();
+  cert_hex_.clear();
   step_attempts_ = 0;
   step_outliers_ = 0;
   step_first_outlier_ = -1;
@@ -458,8 +643,10 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
   }
   if (len == 0) return true;
   const double cap = mp.max_move_fraction * ell;
+  double applied = len;  // the length of the move as applied (for the kept certificates)
   if (cap > 0 && len > cap) {
     d = (cap / len) * d;
+    applied = cap;
     ++report_.clamped_moves;
   }
   P& x = s_.points[static_cast<std::size_t>(v)];
@@ -467,19 +654,27 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     quad_guard = false;  // certified for this step: no corner near v can fold
     ++report_.quad_certified_moves;
   }
-  if (!hex_ && !quad_guard) {
+  bool hex_guard = hex_ != nullptr;
+  if (hex_guard && !cert_hex_.empty() && cert_hex_[static_cast<std::size_t>(v)]) {
+    hex_guard = false;  // certified for this step: no hex corner at v can turn non-positive
+    ++report_.hex_certified_moves;
+  }
+  if (!hex_guard && !quad_guard) {
     x = x + d;
+    if (hex_) hex_->points[static_cast<std::size_t>(v)] = x;
+    move_sum_[static_cast<std::size_t>(v)] += applied * (1 + 1e-12);
     ++report_.moves;
     return true;
   }
   bool hex_failed = false, quad_failed = false, have_before = false;
   for (int k = 0; k <= mp.halvings; ++k) {
     const P target = x + d;
-    const bool hex_ok = !hex_ || hex_move_ok(v, target);
+    const bool hex_ok = !hex_guard || hex_move_ok(v, target);
     const bool quad_ok = hex_ok && (!quad_guard || quad_move_ok(v, target, have_before));
     if (hex_ok && quad_ok) {
       x = target;
       if (hex_) hex_->points[static_cast<std::size_t>(v)] = target;
+      move_sum_[static_cast<std::size_t>(v)] += applied * (1 + 1e-12);
       ++report_.moves;
       if (hex_failed) ++report_.shortened_moves;
       else if (quad_failed) ++(flow ? report_.flow_quad_shortened_moves : report_.quad_shortened_moves);
@@ -488,6 +683,7 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     if (!hex_ok) hex_failed = true;
     else quad_failed = true;
     d = 0.5 * d;
+    applied *= 0.5;
   }
   if (hex_failed) ++report_.refused_moves;
   else ++(flow ? report_.flow_quad_refused_moves : report_.quad_refused_moves);
@@ -788,11 +984,11 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
     d[i] = tau * vel;
   }
   begin_step();
-  if (p.moves.keep_quad_corners_positive) {
+  if (p.moves.keep_quad_corners_positive || hex_) {
     cert_lengths_.clear();
     for (std::size_t i = 0; i < surface_slots_.size(); ++i)
       cert_lengths_.push_back({slot_vertex_[surface_slots_[i]], move_bound(d[i], ells[i], p.moves)});
-    certify_quad_moves(cert_lengths_);
+    certify_moves(cert_lengths_, p.moves.keep_quad_corners_positive);
   }
   for (std::size_t i = 0; i < surface_slots_.size(); ++i)
     move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves, p.moves.keep_quad_corners_positive, true);
@@ -863,11 +1059,11 @@ void Surface_fairer::curve_diffusion_step(const Curve_fairing_parameters& p) {
     }
   }
   begin_step();
-  if (p.moves.keep_quad_corners_positive) {
+  if (p.moves.keep_quad_corners_positive || hex_) {
     cert_lengths_.clear();
     for (std::size_t k = 0; k < moves.size(); ++k)
       cert_lengths_.push_back({moves[k].first, move_bound(moves[k].second, ells[k], p.moves)});
-    certify_quad_moves(cert_lengths_);
+    certify_moves(cert_lengths_, p.moves.keep_quad_corners_positive);
   }
   for (std::size_t k = 0; k < moves.size(); ++k)
     move(moves[k].first, moves[k].second, ells[k], p.moves, p.moves.keep_quad_corners_positive, true);
@@ -896,10 +1092,15 @@ void Surface_fairer::curve_regularization(const Regularization_parameters& p) {
       ells.push_back(0.5 * (lp + lm));
     }
   }
+  const bool quad = p.keep_quad_corners_positive && p.moves.keep_quad_corners_positive;
   begin_step();
-  for (std::size_t k = 0; k < moves.size(); ++k)
-    move(moves[k].first, moves[k].second, ells[k], p.moves,
-         p.keep_quad_corners_positive && p.moves.keep_quad_corners_positive, false);
+  if (quad || hex_) {  // the moves are known in advance here too: certify them
+    cert_lengths_.clear();
+    for (std::size_t k = 0; k < moves.size(); ++k)
+      cert_lengths_.push_back({moves[k].first, move_bound(moves[k].second, ells[k], p.moves)});
+    certify_moves(cert_lengths_, quad);
+  }
+  for (std::size_t k = 0; k < moves.size(); ++k) move(moves[k].first, moves[k].second, ells[k], p.moves, quad, false);
   end_step(p.moves);
 }
 
@@ -961,11 +1162,16 @@ void Surface_fairer::patch_regularization(const Regularization_parameters& p) {
     const P tangential = grad - dot(grad, n) * n;  // Eq. (18): both tangent directions
     d[i] = (-p.time_step) * tangential;
   }
+  const bool quad = p.keep_quad_corners_positive && p.moves.keep_quad_corners_positive;
   begin_step();
+  if (quad || hex_) {  // the moves are known in advance here too: certify them
+    cert_lengths_.clear();
+    for (std::size_t i = 0; i < surface_slots_.size(); ++i)
+      if (ells[i] > 0) cert_lengths_.push_back({slot_vertex_[surface_slots_[i]], move_bound(d[i], ells[i], p.moves)});
+    certify_moves(cert_lengths_, quad);
+  }
   for (std::size_t i = 0; i < surface_slots_.size(); ++i)
-    if (ells[i] > 0)
-      move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves,
-           p.keep_quad_corners_positive && p.moves.keep_quad_corners_positive, false);
+    if (ells[i] > 0) move(slot_vertex_[surface_slots_[i]], d[i], ells[i], p.moves, quad, false);
   end_step(p.moves);
 }
 
@@ -985,6 +1191,9 @@ void Surface_fairer::record_history() {
 void Surface_fairer::restore() {
   s_.points = start_points_;
   if (hex_) hex_->points = start_hex_points_;
+  // The kept certificates are for the positions before the restore.
+  std::fill(quad_rho_.begin(), quad_rho_.end(), -1.0);
+  std::fill(hex_rho_.begin(), hex_rho_.end(), -1.0);
 }
 
 void Surface_fairer::finish() {

@@ -295,7 +295,8 @@ std::string to_json(const Fairing_report& r, int indent) {
   w.member("quad_guard_shortened", r.quad_shortened_moves).member("quad_guard_refused", r.quad_refused_moves);
   w.member("flow_quad_guard_shortened", r.flow_quad_shortened_moves)
       .member("flow_quad_guard_refused", r.flow_quad_refused_moves)
-      .member("flow_quad_guard_certified", r.quad_certified_moves);
+      .member("quad_guard_certified", r.quad_certified_moves)
+      .member("hex_guard_certified", r.hex_certified_moves);
   w.end_object();
   w.key("fits").begin_object();
   w.member("second_ring", r.wider_ring_fits).member("planar", r.planar_fits);

@@ -108,6 +108,7 @@ TEST_CASE("improve_surface: fixed vertices never move; attached hexes do not inv
       inverted += corners_before[h].jacobian[c] > 0 && !(corners_after[h].jacobian[c] > 0);
   CHECK(inverted == 0);
   CHECK(r.moves > 0);
+  CHECK(r.hex_certified_moves > r.moves / 2);  // most hex checks were spared by the per-step bound
   CHECK(r.after.jacobian.min > r.before.jacobian.min);
 
   // Without the hex mesh the same run moves the same vertices, unguarded.
@@ -144,6 +145,7 @@ TEST_CASE("smooth_surface_patches: moves that would invert an attached hex are s
   CHECK(newly_inverted(before, guarded.data) == 0);
   CHECK(r.shortened_moves > 0);
   CHECK(r.refused_moves > 0);
+  CHECK(r.hex_certified_moves > 0);  // the per-step hex bound spared some exact checks, and no corner folded
   // Unguarded, the same steps invert corners.
   Decomposed unguarded = decompose(ball, false);
   const Fairing_report ru = smooth_surface_patches(unguarded.surface, p);

@@ -78,14 +78,26 @@ private:
   /// Bracket the moves of one step: a step with more than
   /// max_outlier_fraction outlier moves has diverged.
   void begin_step();
-  /// After begin_step(), for a flow step whose moves (vertex, longest
-  /// distance it can move) are known in advance: marks the vertices whose
-  /// move cannot fold a positive quad corner whatever the step's other moves
-  /// do (a bound from the start positions); move() then skips their exact
-  /// quad check (counted in quad_certified_moves).
-  void certify_quad_moves(const std::vector<std::pair<Index, double>>& lengths);
+  /// After begin_step(), for a step whose moves (vertex, longest distance
+  /// it can move) are known in advance (the flows and the regularization):
+  /// marks the vertices whose move cannot fold a positive quad corner
+  /// (`quad`) or turn a positive corner of an attached hex non-positive,
+  /// whatever the step's other moves do (bounds from the start positions);
+  /// move() then skips those exact checks (counted in quad_certified_moves,
+  /// hex_certified_moves). Results are the same as with every check done.
+  void certify_moves(const std::vector<std::pair<Index, double>>& lengths, bool quad);
+  void certify_quad_corners();
+  /// The largest r of 8, 4, 2, 1 times dl such that every quad corner at w
+  /// stays positive when each point of its rings moves by at most r; -1: none.
+  double quad_corners_radius(std::size_t w, double dl) const;
+  void certify_hex_corners(const std::vector<std::pair<Index, double>>& lengths);
+  /// masks[k], bit i set: corner i of hex h stays positive when each of its
+  /// points moves by at most (8, 4, 2, 1)[k] times dl.
+  void hex_safe_corners(std::size_t h, double dl, unsigned char* masks) const;
+  unsigned char hex_mask_for(std::size_t h) const;
+  void refresh_hex(std::size_t h);
   void end_step(const Move_parameters& mp);
-  bool hex_move_ok(Index v, const Point_3d& target) const;
+  bool hex_move_ok(Index v, const Point_3d& target);
   /// The fit at slot s (patch-local ring, 2-ring fallback, planar fallback).
   /// `gauss` = false: K is not computed (left 0), for MCF.
   void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out, bool gauss = true);
@@ -130,6 +142,19 @@ private:
   std::vector<double> cert_delta_;
   std::vector<char> cert_safe_;
   std::vector<std::pair<Index, double>> cert_lengths_;
+  std::vector<char> cert_hex_;              // empty: no hex certificate for this step
+  std::vector<unsigned> hex_stamp_;         // hex_safe_[h] is for this step when hex_stamp_[h] == stamp_
+  std::vector<unsigned char> hex_safe_;
+  unsigned stamp_ = 0;
+  std::vector<double> hex_rho_, hex_dl_;      // kept hex certificate: base radius; this step's largest move at h
+  std::vector<double> hex_ref_;               // 8 per hex: move_sum_ of its points when the masks were computed
+  std::vector<double> hex_reach_;             // this step: how far a point of h can be from where the masks were computed
+  std::vector<unsigned char> hex_masks_;      // 4 per hex: safe corners at 8, 4, 2, 1 times hex_rho_
+  std::vector<char> hex_fresh_;               // the masks were computed at this step
+  std::vector<double> move_sum_;              // vertex: sum of the lengths of its applied moves
+  std::vector<double> quad_rho_;               // kept quad certificate of each vertex (radius < 0: none)
+  std::vector<double> quad_ref_self_, quad_ref_;  // move_sum_ of the vertex / of each ring_ entry when it was computed
+  std::vector<unsigned> hex_hint_;          // 1 + (incidence << 2 | corner) that last refused a move of v, 0: none
   std::size_t step_attempts_ = 0, step_outliers_ = 0, run_outliers_ = 0, max_attempts_ = 0;
   Index step_first_outlier_ = -1;
 };
