@@ -3,7 +3,7 @@
 // default) decomposed, pillowed, faired with the hex guard and volume-restored
 // as improve_segmented_hex_mesh() does with its defaults.
 //
-//   bench_pipeline_stages [N [GRAINS]] [--cache FILE] [--out FILE] [--repeat R]
+//   bench_pipeline_stages [N [GRAINS]] [--cache FILE] [--out FILE] [--repeat R] [--threads T]
 //
 // --cache FILE: the state before "optimize interior" (points, hexes,
 // materials, the boundary decomposition, the input volumes) is read from FILE
@@ -11,7 +11,8 @@
 // 20 s of fairing and every run starts from the same input (the fairing code
 // changes under other work). --out FILE: the optimised points, raw doubles, to
 // compare two builds bit for bit (`cmp`). --repeat R: the stages R times (min
-// reported).
+// reported). --threads T: at most T threads for the library's parallel loops
+// (tbb::global_control; default: all cores).
 //
 // "check" repeats the pipeline's guarantee work on the result: the rebuilt
 // map, its decomposition, compute_statistics(), material volumes,
@@ -32,7 +33,10 @@
 #include <hexflow/quality.h>
 #include <hexflow/statistics.h>
 
+#include <tbb/global_control.h>
+
 #include <algorithm>
+#include <memory>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -185,7 +189,7 @@ std::uint64_t hash_points(const std::vector<Point_3d>& p) {
 } // namespace
 
 int main(int argc, char** argv) {
-  int n = 31, grains = 52, repeat = 1;
+  int n = 31, grains = 52, repeat = 1, threads = 0;
   std::string cache, out;
   std::vector<int> positional;
   for (int i = 1; i < argc; ++i) {
@@ -193,12 +197,16 @@ int main(int argc, char** argv) {
     if (a == "--cache" && i + 1 < argc) cache = argv[++i];
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--threads" && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
     else if (a[0] != '-') positional.push_back(std::atoi(argv[i]));
     else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return EXIT_FAILURE; }
   }
   if (positional.size() > 0) n = positional[0];
   if (positional.size() > 1) grains = positional[1];
 
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
   State s;
   if (cache.empty() || !load(cache, s)) {
     std::printf("preparing the input (decompose, pillow, fair, restore volumes): %d^3, %d grains\n", n, grains);
