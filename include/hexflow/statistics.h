@@ -64,7 +64,9 @@ struct Mesh_statistics {
   std::vector<Material_statistics> per_material;  ///< in `materials` order
 };
 
-/// Computes all statistics of `mesh` whose boundary is `boundary`.
+/// Computes all statistics of `mesh` whose boundary is `boundary`. The
+/// corner metrics and volumes are computed in parallel (TBB), the sums in
+/// hex and quad order: the same figures for any number of threads.
 Mesh_statistics compute_statistics(const Hex_mesh_data& mesh, const Boundary_data& boundary);
 
 /// JSON object with (at least) the keys `vertices`, `hexes`, `materials`,
