@@ -417,7 +417,7 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
 
 void Hex_optimizer::keep(Index v, const Point_3d& p, int foot) {
   mesh_.points[v] = p;
-  quad_cache_vertex_ = -1;
+  quad_cache_vertex_ = volume_cache_vertex_ = -1;
   if (!lp_stuck_.empty())  // every star that depends on v may have changed
     for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
       for (Index u : mesh_.hexes[vh_[i] / 8]) lp_stuck_[u] = 0;
@@ -433,9 +433,16 @@ bool Hex_optimizer::volume_allows(Index v, const Point_3d& p, std::vector<double
   if (mobility_[v] != on_surface && mobility_[v] != on_curve) return true;
   Hex_mesh_data& mesh = mesh_;
   const Point_3d old = mesh.points[v];
+  // The volumes before the move: the same for every trial of v until a vertex
+  // moves (keep() and the pre-smoothing forget them).
+  if (volume_cache_vertex_ != v) {
+    volume_cache_.clear();
+    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) volume_cache_.push_back(hex_volume(hex_points(mesh, vh_[i] / 8)));
+    volume_cache_vertex_ = v;
+  }
   for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
     const Index h = vh_[i] / 8;
-    const double before = hex_volume(hex_points(mesh, h));
+    const double before = volume_cache_[i - vh_offset_[v]];
     mesh.points[v] = p;
     const double after = hex_volume(hex_points(mesh, h));
     mesh.points[v] = old;
@@ -733,7 +740,7 @@ bool Hex_optimizer::laplacian_presmoothing(int passes, int rings, Optimization_r
   if (moving.empty()) return false;
   std::vector<Point_3d> saved(moving.size()), next(moving.size());
   for (std::size_t i = 0; i < moving.size(); ++i) saved[i] = mesh_.points[moving[i]];
-  quad_cache_vertex_ = -1;
+  quad_cache_vertex_ = volume_cache_vertex_ = -1;
   std::vector<Index> nb;
   for (int pass = 0; pass < passes; ++pass) {
     for (std::size_t i = 0; i < moving.size(); ++i) {

@@ -129,6 +129,8 @@ private:
   std::vector<double> scratch_length_;
   Index quad_cache_vertex_ = -1;        // evaluate_at: the vertex whose quad minimum before its move is cached
   double quad_cache_min_ = 0;
+  mutable Index volume_cache_vertex_ = -1;      // volume_allows: the vertex whose hex volumes before its move are cached
+  mutable std::vector<double> volume_cache_;
   std::vector<char> lp_stuck_;
   // energy_gradient's neighbours of each free vertex: [edge | face diagonal | hex diagonal]
   mutable std::vector<std::size_t> nb_offset_;
