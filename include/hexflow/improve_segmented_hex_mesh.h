@@ -47,19 +47,20 @@ struct Improve_parameters {
   /// Its goal: every material within this relative change of its input
   /// volume (at most 4 Newton steps). Default: 1e-4.
   double volume_tolerance = 1e-4;
-  /// Stage 3c, after the volumes are restored: curve pillowing
-  /// (`pillow_curves()`), a sheet along the curves of every patch with
-  /// boundary quads that have two or more edges on curves (flat corners no
-  /// vertex motion can open). Runs only when `pillow` is on too (it needs
-  /// the pillowed mesh; with `pillow` off nothing is inserted). Default:
-  /// off, by measurement: on the demo input (31^3, 52 snapped grains) it
-  /// removes most of the quad doublets, but the pipeline then ends with
-  /// 443 negative hex corners instead of 277 (220 instead of 231 negative
-  /// quad corners), with 1.7x the hexes and more time. The sheet splits
-  /// hexes that are still inverted at that point. Right after pillowing it
-  /// was worse still (809 negative corners; the guarded fairing was blocked
-  /// and the volume change was 3.9 %). See `doc/tutorials/03_pillowing.md`.
-  bool pillow_curves = false;
+  /// Stage 4b, after the optimiser: curve pillowing (`pillow_curves()`), a
+  /// sheet along the curves of every patch with boundary quads that have two
+  /// or more edges on curves (flat corners no vertex motion can open), then
+  /// stages 4-6 once more on the result. The result is kept only if it has
+  /// no more negative hex corners, nor hex and boundary-quad corners
+  /// together, and no worse worst hex corner than before the stage
+  /// (otherwise the stage's message says "not kept"). Runs only when
+  /// `pillow` is on too (it needs the pillowed mesh). Default: on, by
+  /// measurement on the demo input (31^3, 52 snapped grains): 253 instead
+  /// of 277 negative hex corners, 172 instead of 231 negative boundary-quad
+  /// corners, the same worst corner and volume change, at the price of 1.7x
+  /// the hexes and 20-60 s more. Earlier in the pipeline it made the result
+  /// worse (see `doc/tutorials/03_pillowing.md`).
+  bool pillow_curves = true;
   Pillow_curves_parameters curve_pillowing;  ///< its parameters (patches with quad doublets, offset 0.25)
   bool untangle = true;                  ///< stage 4: local max-min LP. Default: on
   bool optimize = true;                  ///< stage 5: global energy (20). Default: on

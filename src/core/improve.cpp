@@ -266,56 +266,21 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     measure(data, input_volumes, s);
   }
 
-  {
-    // After fairing and volume restoration: the thin hexes of the sheet
-    // would block the guarded fairing (measured: 3x more refused moves and
-    // the volumes no longer restored when it ran right after pillowing).
-    Stage_report& s = stage("pillow curves");
-    if (par.pillow && par.pillow_curves) {
-      const auto ts = Clock::now();
-      Segmented_hex_mesh curved;
-      if (!build_segmented_hex_mesh(data, curved).ok()) {
-        s.status = report.status = Status::solver_failed;
-        s.message = report.message = "pillow curves: the faired mesh could not be rebuilt";
-        return finish();
-      }
-      Pillow_curves_parameters cp = par.curve_pillowing;
-      // bw is still the decomposition of `data` (the fairing moves vertices
-      // only), made with the pillowing's options: reuse it when they agree.
-      const Decomposition_options& a = cp.decomposition;
-      const Decomposition_options& b = par.pillowing.decomposition;
-      if (a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
-          a.feature_angle == b.feature_angle)
-        cp.use_given_boundary = true;
-      const Pillow_curves_report cr = pillow_curves(curved, bw, cp);
-      s.ran = true;
-      s.seconds = since(ts);
-      s.status = cr.status;
-      s.message = std::to_string(cr.quad_doublets_before) + " -> " + std::to_string(cr.quad_doublets_after) +
-                  " boundary quads with 2+ curve edges, " + std::to_string(cr.new_hexes) + " hexes inserted, " +
-                  std::to_string(cr.new_nonpositive_corners) + " flat or inverted new corners";
-      if (!cr.ok()) {
-        report.status = cr.status;
-        report.message = "pillow curves: " + cr.message;
-        return finish();
-      }
-      data = to_hex_mesh_data(curved);
-    }
-    measure(data, input_volumes, s);
-  }
-
+  auto optimization = [&]() {
+    Hex_optimization_parameters o = par.optimization;
+    o.untangle = par.untangle;
+    o.optimize = par.optimize;
+    o.threshold = par.threshold;
+    o.target = par.target_scaled_jacobian;
+    // The volume guard measures from the input, the sliding from the faired interface.
+    if (o.motion.reference_volumes.empty()) o.motion.reference_volumes = input_volumes;
+    return o;
+  };
   {
     Stage_report& s = stage("optimize interior");
     if (par.untangle || par.optimize || par.threshold) {
       const auto ts = Clock::now();
-      Hex_optimization_parameters o = par.optimization;
-      o.untangle = par.untangle;
-      o.optimize = par.optimize;
-      o.threshold = par.threshold;
-      o.target = par.target_scaled_jacobian;
-      // The volume guard measures from the input, the sliding from the faired interface.
-      if (o.motion.reference_volumes.empty()) o.motion.reference_volumes = input_volumes;
-      const Hex_optimization_report orp = optimize_hex_mesh(data, bw, o);
+      const Hex_optimization_report orp = optimize_hex_mesh(data, bw, optimization());
       s.ran = true;
       s.seconds = since(ts);
       s.status = orp.status;
@@ -332,6 +297,84 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         report.message = "optimize interior: " + orp.message;
         return finish();
       }
+    }
+    measure(data, input_volumes, s);
+  }
+
+  {
+    // After the optimiser, then the optimiser once more: inserted earlier,
+    // the sheet's thin hexes blocked the guarded fairing, or split hexes
+    // that were still inverted (measured on the demo input, see
+    // doc/tutorials/03_pillowing.md).
+    Stage_report& s = stage("pillow curves");
+    if (par.pillow && par.pillow_curves) {
+      const auto ts = Clock::now();
+      // Kept only when it leaves no more negative hex corners, nor hex and
+      // boundary-quad corners together, nor a worse worst hex corner, than
+      // the optimiser did without it (on clean meshes the sheet only makes
+      // thinner hexes at the 90-degree corners of the box).
+      Hex_mesh_data kept = data;
+      Boundary_data kept_boundary = bw;
+      const Mesh_statistics before_curves = compute_statistics(data, bw);
+      Pillow_curves_report cr;
+      {
+        Segmented_hex_mesh curved;
+        if (!build_segmented_hex_mesh(data, curved).ok()) {
+          s.status = report.status = Status::solver_failed;
+          s.message = report.message = "pillow curves: the optimised mesh could not be rebuilt";
+          return finish();
+        }
+        Pillow_curves_parameters cp = par.curve_pillowing;
+        // bw is still the decomposition of `data` (the stages since pillowing
+        // move vertices only), made with the pillowing's options: reuse it
+        // when they agree.
+        const Decomposition_options& a = cp.decomposition;
+        const Decomposition_options& b = par.pillowing.decomposition;
+        if (a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
+            a.feature_angle == b.feature_angle)
+          cp.use_given_boundary = true;
+        cr = pillow_curves(curved, bw, cp);
+        if (cr.ok() && cr.new_hexes > 0) data = to_hex_mesh_data(curved);
+      }
+      s.ran = true;
+      s.status = cr.status;
+      std::ostringstream m;
+      m << cr.quad_doublets_before << " -> " << cr.quad_doublets_after << " boundary quads with 2+ curve edges, "
+        << cr.new_hexes << " hexes inserted, " << cr.new_nonpositive_corners << " flat or inverted new corners";
+      if (!cr.ok()) {
+        s.seconds = since(ts);
+        s.message = m.str();
+        report.status = cr.status;
+        report.message = "pillow curves: " + cr.message;
+        return finish();
+      }
+      if (cr.new_hexes > 0 && (par.untangle || par.optimize || par.threshold)) {
+        const Hex_optimization_report orp = optimize_hex_mesh(data, bw, optimization());
+        m << "; optimised again: " << orp.message;
+        if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
+          s.seconds = since(ts);
+          s.message = m.str();
+          s.status = report.status = Status::solver_failed;
+          report.message = "pillow curves: optimising again: " + orp.message;
+          return finish();
+        }
+      }
+      if (cr.new_hexes > 0) {
+        const Mesh_statistics after_curves = compute_statistics(data, bw);
+        if (after_curves.hex.negative > before_curves.hex.negative ||
+            after_curves.hex.negative + after_curves.quad.negative >
+                before_curves.hex.negative + before_curves.quad.negative ||
+            after_curves.hex.min < before_curves.hex.min) {
+          m << "; not kept: " << after_curves.hex.negative << " negative hex and " << after_curves.quad.negative
+            << " negative quad corners, worst hex corner " << after_curves.hex.min << ", against "
+            << before_curves.hex.negative << ", " << before_curves.quad.negative << " and " << before_curves.hex.min
+            << " without it";
+          data = std::move(kept);
+          bw = std::move(kept_boundary);
+        }
+      }
+      s.seconds = since(ts);
+      s.message = m.str();
     }
     measure(data, input_volumes, s);
   }

@@ -195,13 +195,14 @@ TEST_CASE("improve: staircase sphere in a box reaches the target", "[core][impro
   CHECK(r->output.hexes.size() > r->input.hexes.size());
 }
 
-TEST_CASE("improve: the curve pillowing stage (off by default) inserts its sheet and keeps the guarantees",
+TEST_CASE("improve: the curve pillowing stage inserts its sheet and keeps the guarantees",
           "[core][improve]") {
   // A staircase sphere in a box: the box sides have boundary quads with two
   // curve edges at the box edges (measured: 24, all removed).
   const Hex_mesh_data d = make_nested_spheres(10, {3.6});
-  CHECK_FALSE(Improve_parameters().pillow_curves);
+  CHECK(Improve_parameters().pillow_curves);
   Improve_parameters p = fewer_steps(40);
+  p.pillow_curves = false;
   auto off = run("curves off", d, p);
   p.pillow_curves = true;
   auto on = run("curves on", d, p);
@@ -216,12 +217,22 @@ TEST_CASE("improve: the curve pillowing stage (off by default) inserts its sheet
   const Stage_report s = stage(*on, "pillow curves");
   CHECK(s.ran);
   CHECK(s.status == Status::success);
-  CHECK(s.hexes_after > stage(*on, "restore volumes").hexes_after);
+  CHECK(s.hexes_after > stage(*on, "optimize interior").hexes_after);
   CHECK(s.message.find("24 -> 0 boundary quads with 2+ curve edges") == 0);
   CHECK(on->report.after.hex.negative == 0);
   CHECK(on->report.after.quad.negative == 0);
   CHECK(on->output.hexes.size() > off->output.hexes.size());
   CHECK(on->report.after.hexes == on->output.hexes.size());
+  // On a clean box the sheet would only thin the hexes at the box corners
+  // (worst corner 1 -> lower): the stage's result is not kept.
+  auto box = run("box, curves on", make_grid(6, 6, 6, [](const Point_3d&, Index, Index, Index) { return 0; }),
+                 fewer_steps(40));
+  check_guarantees(*box);
+  const Stage_report b = stage(*box, "pillow curves");
+  CHECK(b.ran);
+  CHECK(b.message.find("hexes inserted") != std::string::npos);
+  CHECK(b.message.find("not kept") != std::string::npos);
+  CHECK(box->output.hexes == box->input.hexes);
 }
 
 TEST_CASE("improve: the Fig. 1 cube, perturbed, is untangled and reaches the target", "[core][improve]") {
@@ -354,6 +365,9 @@ TEST_CASE("improve: with every fairing stage off it is an untangler (boundary ve
   perturb_vertices(d, 0.45, 3);
   Improve_parameters p;
   p.fair_curves = p.fair_surfaces = false;
+  // The curve sheet would pillow the box's corner quads (two curve edges
+  // at 90 degrees); here only the untangling is looked at.
+  p.pillow_curves = false;
   auto r = run("single material, fairing off", d, p);
   REQUIRE(r->negative_in > 0);
   check_guarantees(*r);
