@@ -59,7 +59,7 @@ const std::vector<std::string>& improve_valued() {
 const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
-    for (const char* x : {"--no-pillow", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
+    for (const char* x : {"--no-pillow", "--no-pillow-curves", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
                           "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--quiet", "--binary"})
       o.push_back(x);
     return o;
@@ -73,6 +73,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.decomposition.feature_angle = args.number("--feature-angle", 0);
   p.pillowing.decomposition = p.decomposition;
   p.pillow = !args.has("--no-pillow");
+  p.pillow_curves = !args.has("--no-pillow-curves");
   p.fair_curves = !args.has("--no-fair-curves");
   p.fair_surfaces = !args.has("--no-fair-surfaces");
   p.untangle = !args.has("--no-untangle");
@@ -360,9 +361,10 @@ int run_demo(int argc, char** argv) {
 const Register improve_registered({"improve", run_improve,
     "  improve MESH -o OUT               the whole method: pillow, fair curves and surfaces (SDF), untangle,\n"
     "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
-    "                                   [--steps 400] [--no-pillow] [--no-fair-curves] [--no-fair-surfaces]\n"
-    "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
-    "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
+    "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
+    "                                   [--no-fair-surfaces] [--no-untangle] [--no-optimize] [--no-threshold]\n"
+    "                                   [--report r.json]"
+    " [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});
 const Register demo_registered({"demo", run_demo,

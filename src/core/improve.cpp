@@ -272,6 +272,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     o.optimize = par.optimize;
     o.threshold = par.threshold;
     o.target = par.target_scaled_jacobian;
+    o.statistics = false;  // the pipeline measures each stage itself (measure(), compute_statistics)
     // The volume guard measures from the input, the sliding from the faired interface.
     if (o.motion.reference_volumes.empty()) o.motion.reference_volumes = input_volumes;
     return o;
