@@ -159,6 +159,19 @@ struct Surface_smoothing_parameters {
   /// Time step factor c: tau_i = c l_i^2 (MCF, AMCF) or c l_i^4 (SDF, WF); 0
   /// takes the flow's default `default_time_step(flow)`. Default: 0.
   double time_step = 0;
+  /// Willmore flow only: the cubic term 2H(H^2 - K) of Eq. (13) is applied
+  /// where its magnitude is at most 2 m^3 / l_i^3 (its value at |H| l_i = m,
+  /// K = 0; m this limit) and dropped beyond (the vertex then moves by
+  /// Laplace-Beltrami of H alone, half the SDF speed), counted in the report's
+  /// willmore_limited_moves. Reason: a one-ring quadric fit does not resolve
+  /// curvatures near 1/l_i, and for |H| l_i above about 1.6 with K ~ 0 (a
+  /// one-voxel staircase fin) the cubic term grows faster than the damping,
+  /// whatever the time step: the fin runs away along its normal (measured:
+  /// clipping the term to the bound instead still let fins grow, one grain
+  /// of the 16^3/30-grain polycrystal by 18 %). The term vanishes on a
+  /// sphere (H^2 = K), and on a resolved surface it is far below the bound.
+  /// 0 or less: no limit (the paper's flow). Default: 0.5.
+  double willmore_curvature_limit = 0.5;
   Geometry_parameters geometry;
   Move_parameters moves;
 };

@@ -43,6 +43,7 @@ struct Fairing_report {
   std::size_t refused_moves = 0;   ///< dropped: every halving still inverted a hex corner
   std::size_t clamped_moves = 0;   ///< longer than `max_move_fraction` l_i, shortened
   std::size_t outlier_moves = 0;   ///< non-finite or longer than 10 l_i: refused for that vertex
+  std::size_t willmore_limited_moves = 0;  ///< WF moves whose cubic term was clipped (`Surface_smoothing_parameters::willmore_curvature_limit`)
   std::size_t quad_shortened_moves = 0;  ///< regularization moves halved to keep the quad corners positive
   std::size_t quad_refused_moves = 0;    ///< regularization moves refused: every halving still folded a quad corner
   std::size_t flow_quad_shortened_moves = 0;  ///< flow moves (curves, surfaces) halved to keep the quad corners positive

@@ -43,6 +43,7 @@ std::string check(const Regularization_parameters& p) {
 std::string check(const Surface_smoothing_parameters& p) {
   if (p.steps < 0) return "smoothing steps must be >= 0";
   if (!(p.time_step >= 0) || !std::isfinite(p.time_step)) return "the flow time step must be >= 0 (0: the default)";
+  if (std::isnan(p.willmore_curvature_limit)) return "willmore_curvature_limit must be a number (0 or less: no limit)";
   std::string m = check(p.geometry);
   return m.empty() ? check(p.moves) : m;
 }

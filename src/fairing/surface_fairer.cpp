@@ -978,7 +978,19 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
       case Surface_flow::mcf: vel = 2.0 * Hv[s]; break;
       case Surface_flow::amcf: vel = -(H[s] - hbar[static_cast<std::size_t>(slot_patch_[s])]) * N[s]; break;
       case Surface_flow::sdf: vel = (2.0 * lapH) * N[s]; break;
-      case Surface_flow::wf: vel = (lapH + 2.0 * H[s] * (H[s] * H[s] - K[s])) * N[s]; break;
+      case Surface_flow::wf: {
+        // The cubic term only where the fit resolves it
+        // (willmore_curvature_limit m): beyond 2 m^3 / l_i^3 it is dropped,
+        // so an unresolved fin gets no force that outgrows the damping.
+        double cubic = 2.0 * H[s] * (H[s] * H[s] - K[s]);
+        const double m = p.willmore_curvature_limit;
+        if (m > 0 && ell > 0 && !bad[s] && std::fabs(cubic) > 2.0 * m * m * m / (ell * ell * ell)) {
+          cubic = 0;
+          ++report_.willmore_limited_moves;
+        }
+        vel = (lapH + cubic) * N[s];
+        break;
+      }
     }
     if (bad[s]) vel = P{};
     d[i] = tau * vel;

@@ -292,6 +292,7 @@ std::string to_json(const Fairing_report& r, int indent) {
   w.key("moves").begin_object();
   w.member("applied", r.moves).member("shortened", r.shortened_moves).member("refused", r.refused_moves);
   w.member("clamped", r.clamped_moves).member("outliers_refused", r.outlier_moves);
+  w.member("willmore_limited", r.willmore_limited_moves);
   w.member("quad_guard_shortened", r.quad_shortened_moves).member("quad_guard_refused", r.quad_refused_moves);
   w.member("flow_quad_guard_shortened", r.flow_quad_shortened_moves)
       .member("flow_quad_guard_refused", r.flow_quad_refused_moves)

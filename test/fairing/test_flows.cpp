@@ -44,6 +44,7 @@ TEST_CASE("smooth_surface_patches: a sphere under Willmore flow barely moves", "
   REQUIRE(r.ok());
   CHECK(r.flow_steps == 100);
   CHECK(r.max_displacement < 1e-4);  // measured 2e-5 (H^2 = K and Laplacian(H) = 0 up to the fit's error)
+  CHECK(r.willmore_limited_moves == 0);  // the curvature limit of the cubic term is never reached on a resolved sphere
   CHECK(relative_change(r.after.volume, r.before.volume) < 1e-5);
   CHECK(r.area_history.size() == 101);
   // Mean curvature flow on the same sphere shrinks it: dr/dt = -2/r.

@@ -277,6 +277,54 @@ TEST_CASE("improve_surface: the flows fold no quad corner on a pillowed polycrys
   CHECK(compute_surface_statistics(u).jacobian.negative > 0);
 }
 
+TEST_CASE("improve_surface: Willmore flow completes on a polycrystal with one-voxel fins", "[fairing][hex][pillow]") {
+  // make_voronoi_polycrystal(16, 30, 1), pillowed as `hexflow improve-surface`
+  // does, default WF run (400 steps, regularized every 100). Its staircase
+  // has one-voxel fins (K ~ 0, |H| l_i > 1.6) where the cubic term
+  // 2H(H^2 - K) outgrows the damping: with the term unlimited (the paper's
+  // flow, willmore_curvature_limit = 0, the behaviour before the limit) a fin
+  // runs away until the outliers end the run (solver_failed, points
+  // restored). With the default limit the term is dropped there, the run
+  // completes with no outlier, bounded moves and grain volumes kept about
+  // as well as by SDF (measured on the same input: SDF 1.85 %, WF 1.58 %
+  // largest grain change; with the term clipped to the bound instead of
+  // dropped, WF changed one grain by 18 %).
+  const Decomposed d = decompose(make_voronoi_polycrystal(16, 30, 1));
+  Quad_surface pillowed = d.surface;
+  REQUIRE(pillow_quad_surface(pillowed).ok());
+  const Surface_statistics before = compute_surface_statistics(pillowed);
+  Improve_surface_parameters p;
+  p.smoothing.flow = Surface_flow::wf;
+  CHECK(p.smoothing.willmore_curvature_limit == 0.5);
+  Quad_surface u = pillowed;
+  p.smoothing.willmore_curvature_limit = 0;
+  const Fairing_report ru = improve_surface(u, p);
+  CHECK(ru.status == Status::solver_failed);
+  CHECK(ru.willmore_limited_moves == 0);
+  CHECK(u.points == pillowed.points);
+
+  Quad_surface s = pillowed;
+  p.smoothing.willmore_curvature_limit = 0.5;
+  const Fairing_report r = improve_surface(s, p);
+  INFO(r.message);
+  REQUIRE(r.ok());
+  CHECK(r.flow_steps == 400);
+  CHECK(r.willmore_limited_moves > 0);
+  CHECK(r.outlier_moves == 0);
+  // Bounded: no vertex ends farther than 2 voxels from its start
+  // (measured 1.19; a runaway fin leaves by 10 edge lengths per step).
+  CHECK(r.max_displacement < 2);
+  const Surface_statistics after = compute_surface_statistics(s);
+  CHECK(after.jacobian.negative == 0);
+  CHECK(after.area < before.area);
+  double worst = 0;  // the largest relative change of one grain's volume
+  for (const auto& kv : before.volume_by_material)
+    worst = std::max(worst, std::fabs(after.volume_by_material.at(kv.first) - kv.second) / kv.second);
+  INFO("largest grain volume change " << worst);
+  CHECK(worst < 0.025);
+  CHECK(to_json(r).find("\"willmore_limited\": " + std::to_string(r.willmore_limited_moves)) != std::string::npos);
+}
+
 TEST_CASE("hex_corner_positive: the sign of hex_corner_metric's Jacobian, also near zero", "[fairing][hex]") {
   Random rng(7);
   int near_zero = 0;
