@@ -112,6 +112,7 @@ TEST_CASE("fairing parameters: the tutorial and the header state the code's defa
       {"Surface_smoothing_parameters::flow", text(sp.flow)},
       {"Surface_smoothing_parameters::steps", text(sp.steps)},
       {"Surface_smoothing_parameters::time_step", text(sp.time_step)},
+      {"Surface_smoothing_parameters::willmore_curvature_limit", text(sp.willmore_curvature_limit)},
       {"Geometry_parameters::fit_method", text(gp.fit_method)},
       {"Geometry_parameters::interpolate_vertex", text(gp.interpolate_vertex)},
       {"Geometry_parameters::rank_tolerance", text(gp.rank_tolerance)},
