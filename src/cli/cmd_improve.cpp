@@ -362,9 +362,9 @@ const Register improve_registered({"improve", run_improve,
     "  improve MESH -o OUT               the whole method: pillow, fair curves and surfaces (SDF), untangle,\n"
     "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
-    "                                   [--no-fair-surfaces] [--no-untangle] [--no-optimize] [--no-threshold]\n"
-    "                                   [--report r.json]"
-    " [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
+    "                                   [--no-fair-surfaces] [--no-fairing-guard] [--no-restore-volumes]\n"
+    "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
+    "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});
 const Register demo_registered({"demo", run_demo,

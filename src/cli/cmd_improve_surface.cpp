@@ -149,7 +149,7 @@ int run_improve_surface(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
   for (const char* o : {"-o", "--flow", "--steps", "--regularize-every", "--initial-regularization",
                         "--regularization-iterations", "--time-step", "--csv", "--plot", "--json", "--hex-out",
-                        "--patch-array", "--pillow-offset"})
+                        "--patch-array", "--pillow-offset", "--gmsh-version"})
     valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   flags.push_back("--no-curves");
@@ -298,10 +298,7 @@ int run_improve_surface(int argc, char** argv) {
     std::cout << "wrote " << file << "\n";
   }
   if (args.has("--hex-out")) {
-    IO_options io;
-    io.binary = args.has("--binary");
-    if (args.has("--material-array")) io.material_array = args.value("--material-array");
-    const IO_report w = write_hex_mesh(args.value("--hex-out"), hex->data, io);
+    const IO_report w = write_hex_mesh(args.value("--hex-out"), hex->data, write_options(args));
     if (!w.ok()) throw Bad_input(w.message);
     std::cout << "wrote " << args.value("--hex-out") << "\n";
   }

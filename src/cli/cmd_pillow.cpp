@@ -29,7 +29,7 @@ std::vector<int> parse_list(const std::string& s) {
 
 int run_pillow(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
-  for (const char* o : {"-o", "--offset", "--materials", "--report"}) valued.push_back(o);
+  for (const char* o : {"-o", "--offset", "--materials", "--report", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--binary", "--curves"}) flags.push_back(o);
   Arguments args(argc, argv, 2, valued, flags);
@@ -86,9 +86,7 @@ int run_pillow(int argc, char** argv) {
               << ", worst new corner (scaled Jacobian): " << r.min_scaled_jacobian_new_hexes
               << ", flat or inverted new corners: " << r.new_nonpositive_corners << "\n"
               << "largest material volume change: " << r.max_volume_change << ", time: " << r.seconds << " s\n";
-    IO_options io;
-    io.binary = args.has("--binary");
-    if (args.has("--material-array")) io.material_array = args.value("--material-array");
+    const IO_options io = write_options(args);
     const IO_report w = write_hex_mesh(args.value("-o"), to_hex_mesh_data(m->mesh), io);
     if (!w.ok()) throw Bad_input(w.message);
     std::cout << "-> " << args.value("-o") << "\n";
