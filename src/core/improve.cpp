@@ -57,6 +57,13 @@ std::map<int, int> components_per_material(const Segmented_hex_mesh& mesh) {
   return out;
 }
 
+/// Whether two option sets give the same decomposition (every field of
+/// Decomposition_options), so that one can be reused for the other.
+bool same_decomposition(const Decomposition_options& a, const Decomposition_options& b) {
+  return a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
+         a.feature_angle == b.feature_angle;
+}
+
 double max_relative_change(const std::map<int, double>& reference, const std::map<int, double>& now) {
   double c = 0;
   for (const auto& [m, v] : reference) {
@@ -182,11 +189,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       Pillow_parameters pp = par.pillowing;
       // bw is the decomposition of the same arrays: pillow() need not redo it
       // when it was made with the same options.
-      const Decomposition_options& a = pp.decomposition;
-      const Decomposition_options& b = par.decomposition;
-      if (a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
-          a.feature_angle == b.feature_angle)
-        pp.use_given_boundary = true;
+      if (same_decomposition(pp.decomposition, par.decomposition)) pp.use_given_boundary = true;
       const Pillow_report pr = pillow(work, bw, pp);
       s.ran = true;
       s.seconds = since(ts);
@@ -329,11 +332,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         // bw is still the decomposition of `data` (the stages since pillowing
         // move vertices only), made with the pillowing's options: reuse it
         // when they agree.
-        const Decomposition_options& a = cp.decomposition;
-        const Decomposition_options& b = par.pillowing.decomposition;
-        if (a.split_box_sides == b.split_box_sides && a.box_tolerance == b.box_tolerance &&
-            a.feature_angle == b.feature_angle)
-          cp.use_given_boundary = true;
+        if (same_decomposition(cp.decomposition, par.pillowing.decomposition)) cp.use_given_boundary = true;
         cr = pillow_curves(curved, bw, cp);
         if (cr.ok() && cr.new_hexes > 0) data = to_hex_mesh_data(curved);
       }
