@@ -1,9 +1,9 @@
-// The pipeline's "optimize interior" and "check" stages alone, on the input
+// The pipeline's "optimize interior", "pillow curves" and "check" stages alone, on the input
 // the pipeline hands them: a snapped Voronoi polycrystal (the demo's input by
 // default) decomposed, pillowed, faired with the hex guard and volume-restored
 // as improve_segmented_hex_mesh() does with its defaults.
 //
-//   bench_pipeline_stages [N [GRAINS]] [--cache FILE] [--out FILE] [--repeat R] [--threads T]
+//   bench_pipeline_stages [N [GRAINS]] [--cache FILE] [--out FILE] [--repeat R] [--threads T] [--no-curves]
 //
 // --cache FILE: the state before "optimize interior" (points, hexes,
 // materials, the boundary decomposition, the input volumes) is read from FILE
@@ -13,6 +13,12 @@
 // compare two builds bit for bit (`cmp`). --repeat R: the stages R times (min
 // reported). --threads T: at most T threads for the library's parallel loops
 // (tbb::global_control; default: all cores).
+//
+// "pillow curves" is timed in its parts as improve.cpp runs it: the map
+// rebuilt from the optimised arrays, pillow_curves() (reusing the
+// decomposition), the arrays taken back, the optimiser once more, and the two
+// compute_statistics() of its keep rule; the result is kept or dropped by
+// that rule. --no-curves skips it.
 //
 // "check" repeats the pipeline's guarantee work on the result: the rebuilt
 // map, its decomposition, compute_statistics(), material volumes,
@@ -30,6 +36,7 @@
 #include <hexflow/internal/Volume_restorer.h>
 #include <hexflow/optimize_hex_mesh.h>
 #include <hexflow/pillow.h>
+#include <hexflow/pillow_curves.h>
 #include <hexflow/quality.h>
 #include <hexflow/statistics.h>
 
@@ -190,6 +197,7 @@ std::uint64_t hash_points(const std::vector<Point_3d>& p) {
 
 int main(int argc, char** argv) {
   int n = 31, grains = 52, repeat = 1, threads = 0;
+  bool curves = true;
   std::string cache, out;
   std::vector<int> positional;
   for (int i = 1; i < argc; ++i) {
@@ -198,6 +206,7 @@ int main(int argc, char** argv) {
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--threads" && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--no-curves") curves = false;
     else if (a[0] != '-') positional.push_back(std::atoi(argv[i]));
     else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return EXIT_FAILURE; }
   }
@@ -221,6 +230,7 @@ int main(int argc, char** argv) {
   std::printf("%zu hexes, %zu vertices before optimize interior\n", s.data.hexes.size(), s.data.points.size());
 
   double best_opt_cpu = 1e300, best_opt_wall = 1e300, best_check_cpu = 1e300, best_check_wall = 1e300;
+  double best_curves_cpu = 1e300, best_curves_wall = 1e300;
   Hex_mesh_data result;
   for (int rep = 0; rep < repeat; ++rep) {
     result = s.data;
@@ -245,6 +255,59 @@ int main(int argc, char** argv) {
                 orp.corners_after.non_positive, orp.corners_after.below_target, orp.corners_after.min_scaled_jacobian,
                 orp.corners_after.mean_scaled_jacobian, orp.max_relative_volume_change,
                 static_cast<unsigned long long>(hash_points(result.points)));
+
+    // pillow curves
+    Boundary_data bw = s.bw;
+    if (curves) {
+      w0 = wall_now();
+      c0 = cpu_now();
+      double t = wall_now();
+      const Mesh_statistics before = compute_statistics(result, bw);
+      const double t_stats_before = wall_now() - t;
+      t = wall_now();
+      Segmented_hex_mesh curved;
+      if (!build_segmented_hex_mesh(result, curved).ok()) {
+        std::printf("pillow curves: the optimised mesh could not be rebuilt\n");
+        return EXIT_FAILURE;
+      }
+      const double t_build = wall_now() - t;
+      Pillow_curves_parameters cp = par.curve_pillowing;
+      cp.use_given_boundary = true;
+      Boundary_data bc = bw;
+      t = wall_now();
+      const Pillow_curves_report cr = pillow_curves(curved, bc, cp);
+      const double t_pillow = wall_now() - t;
+      t = wall_now();
+      Hex_mesh_data pillowed = to_hex_mesh_data(curved);
+      const double t_arrays = wall_now() - t;
+      t = wall_now();
+      const Hex_optimization_report again = optimize_hex_mesh(pillowed, bc, o);
+      const double t_again = wall_now() - t;
+      t = wall_now();
+      const Mesh_statistics after = compute_statistics(pillowed, bc);
+      const double t_stats_after = wall_now() - t;
+      const bool kept = cr.ok() && cr.new_hexes > 0 && after.hex.negative <= before.hex.negative &&
+                        after.hex.negative + after.quad.negative <= before.hex.negative + before.quad.negative &&
+                        after.hex.min >= before.hex.min;
+      if (kept) {
+        result = std::move(pillowed);
+        bw = std::move(bc);
+      }
+      const double cw = wall_now() - w0, cc = cpu_now() - c0;
+      best_curves_cpu = std::min(best_curves_cpu, cc);
+      best_curves_wall = std::min(best_curves_wall, cw);
+      std::printf("pillow curves: %.3f s wall, %.3f s CPU: statistics before %.3f, build %.3f, pillow_curves %.3f, "
+                  "arrays %.3f, optimise again %.3f, statistics after %.3f (wall)\n",
+                  cw, cc, t_stats_before, t_build, t_pillow, t_arrays, t_again, t_stats_after);
+      for (const Optimization_report& st : again.stages)
+        std::printf("  %-18s %7.3f s  sweeps %4d  LPs %7zu  skipped %7zu  accepted %8zu  inverted %zu -> %zu\n",
+                    st.stage.c_str(), st.seconds, st.sweeps, st.lps_solved, st.lps_skipped, st.moves_accepted,
+                    st.before.non_positive, st.after.non_positive);
+      std::printf("  %zu -> %zu quad doublets, %zu hexes inserted; negative hex corners %zu -> %zu, quad %zu -> %zu, "
+                  "worst %.6f -> %.6f: %s\n",
+                  cr.quad_doublets_before, cr.quad_doublets_after, cr.new_hexes, before.hex.negative, after.hex.negative,
+                  before.quad.negative, after.quad.negative, before.hex.min, after.hex.min, kept ? "kept" : "dropped");
+    }
 
     // check
     w0 = wall_now();
@@ -282,6 +345,8 @@ int main(int argc, char** argv) {
   }
   std::printf("min over %d: optimize interior %.3f s wall / %.3f s CPU, check %.3f s wall / %.3f s CPU\n", repeat,
               best_opt_wall, best_opt_cpu, best_check_wall, best_check_cpu);
+  if (curves)
+    std::printf("min over %d: pillow curves %.3f s wall / %.3f s CPU\n", repeat, best_curves_wall, best_curves_cpu);
   if (!out.empty()) {
     std::ofstream o(out, std::ios::binary);
     o.write(reinterpret_cast<const char*>(result.points.data()),

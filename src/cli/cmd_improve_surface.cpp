@@ -283,12 +283,13 @@ int run_improve_surface(int argc, char** argv) {
     const Fairing_report& rep = r.report;
     std::printf("%-5s %d steps: %.3f s (regularization %.3f, curves %.3f, flow %.3f = %.2f ms/step, statistics %.3f); "
                 "max displacement %.4g; moves %zu, shortened %zu, refused %zu, clamped %zu, outliers refused %zu; "
-                "regularization quad guard: shortened %zu, refused %zu; flow quad guard: shortened %zu, refused %zu\n",
+                "regularization quad guard: shortened %zu, refused %zu; flow quad guard: shortened %zu, refused %zu; "
+                "Willmore term clipped %zu\n",
                 to_string(r.flow), rep.flow_steps, rep.seconds, rep.seconds_regularization, rep.seconds_curves,
                 rep.seconds_flow, 1e3 * rep.seconds_flow / std::max(1, rep.flow_steps), rep.seconds_statistics,
                 rep.max_displacement, rep.moves, rep.shortened_moves, rep.refused_moves, rep.clamped_moves,
                 rep.outlier_moves, rep.quad_shortened_moves, rep.quad_refused_moves, rep.flow_quad_shortened_moves,
-                rep.flow_quad_refused_moves);
+                rep.flow_quad_refused_moves, rep.willmore_limited_moves);
   }
 
   for (const Run& r : runs) {

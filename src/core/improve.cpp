@@ -117,9 +117,11 @@ void carry_interior(Hex_mesh_data& d, const std::vector<Point_3d>& moved, const 
 
 void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes, Stage_report& s) {
   s.max_volume_change_after = max_relative_change(input_volumes, material_volumes(d));
+  // One hex at a time: a per-hex corner vector would be 250 MB at 1M hexes.
   double mn = 1;
   std::size_t neg = 0;
-  for (const Hex_corners& c : hex_corner_metrics(d)) {
+  for (std::size_t h = 0; h < d.hexes.size(); ++h) {
+    const Hex_corners c = hex_corner_metrics(hex_points(d, static_cast<Index>(h)));
     for (int k = 0; k < 8; ++k) {
       mn = std::min(mn, c.scaled_jacobian[k]);
       neg += c.jacobian[k] < 0;

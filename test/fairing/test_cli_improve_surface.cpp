@@ -80,6 +80,19 @@ TEST_CASE("hexflow improve-surface: --flow all writes one surface per flow and o
   for (std::size_t i = svg.find("<polyline"); i != std::string::npos; i = svg.find("<polyline", i + 1)) ++lines;
   CHECK(lines == 4);
   CHECK(read(d + "/all.csv").rfind("step,area_mcf,area_amcf,area_sdf,area_wf,volume_mcf", 0) == 0);
+  // Each flow's move summary ends with its count of clipped Willmore terms
+  // (Fairing_report::willmore_limited_moves; only WF can clip).
+  const std::string out = read(d + "/stdout.txt");
+  std::size_t summaries = 0;
+  for (std::size_t i = out.find("Willmore term clipped "); i != std::string::npos;
+       i = out.find("Willmore term clipped ", i + 1))
+    ++summaries;
+  CHECK(summaries == 4);
+  for (const char* f : {"mcf ", "amcf ", "sdf "}) {
+    const std::size_t at = out.find(std::string("\n") + f);
+    REQUIRE(at != std::string::npos);
+    CHECK(out.substr(at, out.find('\n', at + 1) - at).find("Willmore term clipped 0") != std::string::npos);
+  }
 }
 
 TEST_CASE("hexflow improve-surface: a hex mesh in, --hex-out with no inverted corner", "[fairing][cli]") {
