@@ -88,7 +88,7 @@ TEST_CASE("hexflow improve-surface: --flow all writes one surface per flow and o
        i = out.find("Willmore term clipped ", i + 1))
     ++summaries;
   CHECK(summaries == 4);
-  for (const char* f : {"mcf ", "amcf ", "sdf "}) {
+  for (const char* f : {"mcf   10 steps:", "amcf  10 steps:", "sdf   10 steps:"}) {  // the summary lines
     const std::size_t at = out.find(std::string("\n") + f);
     REQUIRE(at != std::string::npos);
     CHECK(out.substr(at, out.find('\n', at + 1) - at).find("Willmore term clipped 0") != std::string::npos);
