@@ -56,6 +56,11 @@ struct Fairing_report {
   /// Area (and total enclosed volume) before the first step and after every
   /// step of the surface flow (`flow_steps + 1` entries when recorded).
   std::vector<double> area_history, volume_history;
+  /// Alongside them: the largest relative change of one material's enclosed
+  /// volume from the first entry, max_m |V_m - V_m(first)| / |V_m(first)|
+  /// (0 at the first entry). On a box with fixed sides the total volume stays
+  /// flat while the grains exchange volume: this curve shows the exchange.
+  std::vector<double> material_volume_change_history;
 
   bool ok() const { return status == Status::success; }
 };

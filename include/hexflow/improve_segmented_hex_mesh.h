@@ -114,8 +114,10 @@ struct Improve_report {
   /// and after (`patch_dihedral_angles()`): how bumpy the interfaces are.
   double interface_dihedral_before = 0, interface_dihedral_after = 0;
   /// Total area and enclosed volume of the boundary after every fairing step
-  /// (`Fairing_report::area_history`, `volume_history`); empty when fairing was off.
-  std::vector<double> fairing_area_history, fairing_volume_history;
+  /// (`Fairing_report::area_history`, `volume_history`), and the largest
+  /// relative volume change of one material (`material_volume_change_history`);
+  /// empty when fairing was off.
+  std::vector<double> fairing_area_history, fairing_volume_history, fairing_material_volume_change_history;
   double seconds = 0;
   bool ok() const { return status == Status::success; }
 };

@@ -223,18 +223,23 @@ void write_histogram_svg(const std::string& path, const Hex_mesh_data& before, c
 }
 
 /// The boundary's total area and enclosed volume during fairing, each relative
-/// to its value before the first step (in %), against the step (Fig. 10-like).
+/// to its value before the first step (in %), and the largest change of one
+/// material's volume (in %), against the step (Fig. 10-like).
 std::string fairing_curves_svg(const Improve_report& r) {
-  const double W = 760, H = 420, L = 80, R = 220, T = 40, B = 55;
+  const double W = 800, H = 420, L = 80, R = 260, T = 40, B = 55;
   struct Series { const char* name; const char* colour; std::vector<double> y; };
-  std::vector<Series> series = {{"area", "#1f77b4", {}}, {"enclosed volume (all materials)", "#d62728", {}}};
-  const std::vector<double>* h[2] = {&r.fairing_area_history, &r.fairing_volume_history};
+  std::vector<Series> series = {{"area", "#1f77b4", {}},
+                                 {"enclosed volume (all materials)", "#d62728", {}},
+                                 {"largest material volume change", "#2ca02c", {}}};
+  const std::vector<double>* h[3] = {&r.fairing_area_history, &r.fairing_volume_history,
+                                     &r.fairing_material_volume_change_history};
   double lo = 0, hi = 0;
   std::size_t steps = 1;
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < 3; ++k) {
     const std::vector<double>& v = *h[k];
     for (double x : v) {
-      const double y = v.front() != 0 ? 100 * (x - v.front()) / std::fabs(v.front()) : 0;
+      // the third series is a relative change already
+      const double y = k == 2 ? 100 * x : v.front() != 0 ? 100 * (x - v.front()) / std::fabs(v.front()) : 0;
       series[static_cast<std::size_t>(k)].y.push_back(y);
       lo = std::min(lo, y);
       hi = std::max(hi, y);

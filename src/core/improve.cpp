@@ -239,6 +239,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       }
       report.fairing_area_history = fr.area_history;
       report.fairing_volume_history = fr.volume_history;
+      report.fairing_material_volume_change_history = fr.material_volume_change_history;
       s.ran = true;
       s.seconds = since(ts);
       s.status = fr.status;

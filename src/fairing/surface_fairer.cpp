@@ -1195,9 +1195,17 @@ void Surface_fairer::regularize_iteration(const Regularization_parameters& p) {
 
 void Surface_fairer::record_history() {
   report_.area_history.push_back(surface_area(s_));
-  double v = 0;
-  for (const auto& kv : enclosed_volumes(s_)) v += kv.second;
+  const std::map<int, double> volumes = enclosed_volumes(s_);
+  double v = 0, change = 0;
+  for (const auto& kv : volumes) v += kv.second;
+  if (report_.material_volume_change_history.empty()) history_volumes_ = volumes;
+  for (const auto& kv : history_volumes_) {
+    const auto it = volumes.find(kv.first);
+    const double now = it != volumes.end() ? it->second : 0.0;
+    if (kv.second != 0) change = std::max(change, std::fabs(now - kv.second) / std::fabs(kv.second));
+  }
   report_.volume_history.push_back(v);
+  report_.material_volume_change_history.push_back(change);
 }
 
 void Surface_fairer::restore() {

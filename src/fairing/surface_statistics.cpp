@@ -304,6 +304,7 @@ std::string to_json(const Fairing_report& r, int indent) {
   w.end_object();
   w.key("area_history").array(r.area_history);
   w.key("volume_history").array(r.volume_history);
+  w.key("material_volume_change_history").array(r.material_volume_change_history);
   w.end_object();
   return w.str();
 }

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <set>
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -181,4 +182,36 @@ TEST_CASE("cli: the writing options reach every writer, and bad ones are refused
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("must end in .vtk"));
   CHECK_FALSE(fs::exists(vtu));
+}
+
+TEST_CASE("cli: improve writes the mesh, the report and the plots; exit 3 when the target is missed", "[cli]") {
+  const fs::path in = scratch() / "cube_in.vtk", out = scratch() / "cube_out.vtk", report = scratch() / "cube.json",
+                 plots = scratch() / "cube_plots";
+  REQUIRE(run_cli("generate cube --n 4 --perturb 0.15 -o " + in.string()).code == 0);
+  const Run ok = run_cli("improve " + in.string() + " -o " + out.string() + " --report " + report.string() +
+                         " --plot " + plots.string() + " --steps 20 --quiet");
+  CHECK(ok.code == 0);
+  CHECK(ok.out.find("status: success") != std::string::npos);
+  CHECK(ok.err.empty());  // --quiet: no progress bar
+  hexflow::Hex_mesh_data m;
+  REQUIRE(hexflow::read_hex_mesh(out.string(), m).ok());
+  CHECK(std::set<int>(m.materials.begin(), m.materials.end()).size() == 8);
+  CHECK(slurp(report).find("\"status\": \"success\"") != std::string::npos);
+  CHECK(fs::exists(plots / "scaled_jacobian_histogram.svg"));
+  // area, total volume and the largest per-material volume change
+  const std::string curves = slurp(plots / "fairing_area_volume.svg");
+  std::size_t lines = 0;
+  for (std::size_t i = curves.find("<polyline"); i != std::string::npos; i = curves.find("<polyline", i + 1)) ++lines;
+  CHECK(lines == 3);
+  CHECK(curves.find("largest material volume change") != std::string::npos);
+
+  // An unreachable target: the best mesh is still written, the exit code is 3.
+  fs::remove(out);
+  const Run missed = run_cli("improve " + in.string() + " -o " + out.string() + " --target-sj 0.99 --steps 20 --quiet");
+  CHECK(missed.code == 3);
+  CHECK(missed.out.find("status: target_not_reached") != std::string::npos);
+  CHECK(fs::exists(out));
+  // Usage errors: no output file, an unknown flow.
+  CHECK(run_cli("improve " + in.string()).code == 2);
+  CHECK(run_cli("improve " + in.string() + " -o " + out.string() + " --flow xyz").code == 2);
 }

@@ -353,3 +353,28 @@ TEST_CASE("hex_corner_positive: the sign of hex_corner_metric's Jacobian, also n
   CHECK_FALSE(internal::hex_corner_positive(o, ex, ey, nan));
   CHECK_FALSE(internal::hex_corner_positive(o, o, ey, ez));
 }
+
+TEST_CASE("improve_surface: the material volume change history follows the grains and not the box",
+          "[fairing][hex]") {
+  // MCF on a 12^3 six-grain polycrystal with box sides: the box does not
+  // change, so the total enclosed volume stays flat, while the grains
+  // exchange volume (MCF shrinks the convex side of every interface).
+  Decomposed d = decompose(make_voronoi_polycrystal(12, 6, 3));
+  Improve_surface_parameters p;
+  p.steps = 30;
+  p.regularize_every = 0;
+  p.initial_regularization_iterations = 0;
+  p.smoothing.flow = Surface_flow::mcf;
+  const std::map<int, double> v0 = enclosed_volumes(d.surface);
+  const Fairing_report r = improve_surface(d.surface, p);
+  REQUIRE(r.ok());
+  REQUIRE(r.material_volume_change_history.size() == r.volume_history.size());
+  REQUIRE(r.volume_history.size() == 31);
+  CHECK(r.material_volume_change_history.front() == 0);
+  const std::map<int, double> v1 = enclosed_volumes(d.surface);
+  double largest = 0;
+  for (const auto& kv : v0) largest = std::max(largest, std::fabs(v1.at(kv.first) - kv.second) / kv.second);
+  CHECK(largest > 0.005);
+  CHECK(r.material_volume_change_history.back() == Approx(largest).epsilon(1e-12));
+  CHECK(std::fabs(r.volume_history.back() - r.volume_history.front()) < 1e-9 * r.volume_history.front());
+}

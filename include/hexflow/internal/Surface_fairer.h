@@ -13,6 +13,7 @@
 #include <hexflow/fairing_parameters.h>
 #include <hexflow/fairing_report.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -113,6 +114,7 @@ private:
   bool failed_ = false;
   Index failed_vertex_ = -1;
   std::vector<Point_3d> start_points_, start_hex_points_;
+  std::map<int, double> history_volumes_;  ///< per-material volumes at the first record_history()
 
   // vertex -> quads (all patches)
   std::vector<std::size_t> vq_first_, vq_;
