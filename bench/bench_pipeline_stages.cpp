@@ -303,6 +303,10 @@ int main(int argc, char** argv) {
         std::printf("  %-18s %7.3f s  sweeps %4d  LPs %7zu  skipped %7zu  accepted %8zu  inverted %zu -> %zu\n",
                     st.stage.c_str(), st.seconds, st.sweeps, st.lps_solved, st.lps_skipped, st.moves_accepted,
                     st.before.non_positive, st.after.non_positive);
+      std::printf("  pillow_curves: %zu of %zu patches, %zu small-angle quads left out, %zu hexes on two or more patches "
+                  "left out, %zu hexes excluded for the sheet, %zu offsets halved, %zu flat or inverted new corners\n",
+                  cr.patches_pillowed, cr.patches, cr.small_angle_quads, cr.unassigned_hexes, cr.excluded_hexes,
+                  cr.offset_reductions, cr.new_nonpositive_corners);
       std::printf("  %zu -> %zu quad doublets, %zu hexes inserted; negative hex corners %zu -> %zu, quad %zu -> %zu, "
                   "worst %.6f -> %.6f: %s\n",
                   cr.quad_doublets_before, cr.quad_doublets_after, cr.new_hexes, before.hex.negative, after.hex.negative,

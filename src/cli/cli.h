@@ -64,6 +64,9 @@ const std::vector<std::string>& write_valued_options();  // --material-array, --
 const std::vector<std::string>& write_flag_options();    // --binary
 /// The writing options those flags select (throws Usage_error on a bad value).
 IO_options write_options(const Arguments& args);
+/// Writes `text` to `file` under a temporary name, renamed into place when
+/// complete (never a half-written file); throws Bad_input naming the file.
+void write_text_file(const std::string& file, const std::string& text);
 /// Reads, builds and decomposes `file` (throws Bad_input with the located message).
 std::unique_ptr<Loaded_mesh> load_mesh(const std::string& file, const Arguments& args);
 /// Builds and decomposes arrays already in memory.

@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -217,9 +216,7 @@ void write_histogram_svg(const std::string& path, const Hex_mesh_data& before, c
   for (double t : {-1.0, -0.5, 0.0, 0.5, 1.0})
     s << "<text x='" << L + (t + 1) / 2 * bins * w - 8 << "' y='" << H - B + 16 << "'>" << t << "</text>\n";
   s << "<text x='" << L << "' y='" << H - 5 << "'>corner scaled Jacobian (fraction of corners per bin; red: original, blue: improved)</text>\n</svg>\n";
-  std::ofstream out(path);
-  out << s.str();
-  if (!out) throw Bad_input("cannot write " + path);
+  write_text_file(path, s.str());
 }
 
 /// The boundary's total area and enclosed volume during fairing, each relative
@@ -298,18 +295,14 @@ int run_pipeline(std::unique_ptr<Loaded_mesh> m, const Arguments& args, const st
   if (!w.ok()) throw Bad_input(w.message);
   std::cout << "-> " << out_mesh << "\n";
   if (!report_path.empty()) {
-    std::ofstream o(report_path);
-    o << report_json(m->name, r) << "\n";
-    if (!o) throw Bad_input("cannot write " + report_path);
+    write_text_file(report_path, report_json(m->name, r) + "\n");
   }
   if (!plot_dir.empty()) {
     fs::create_directories(plot_dir);
     write_histogram_svg((fs::path(plot_dir) / "scaled_jacobian_histogram.svg").string(), before, after);
     if (!r.fairing_area_history.empty()) {
       const std::string path = (fs::path(plot_dir) / "fairing_area_volume.svg").string();
-      std::ofstream out(path);
-      out << fairing_curves_svg(r);
-      if (!out) throw Bad_input("cannot write " + path);
+      write_text_file(path, fairing_curves_svg(r));
     }
   }
   return r.status == Status::success ? exit_ok : exit_target_missed;
@@ -347,8 +340,7 @@ int run_demo(int argc, char** argv) {
     for (const Point_3d& s : seeds) { j.begin_array(); for (double c : s) j.value(c); j.end_array(); }
     j.end_array();
     j.end_object();
-    std::ofstream t(dir / "truth.json");
-    t << j.str() << "\n";
+    write_text_file((dir / "truth.json").string(), j.str() + "\n");
   }
   std::cout << "demo: a 52-grain Voronoi polycrystal on a 31^3 grid, interface vertices snapped onto the true grain\n"
                "boundaries with noise 0.05 (like the paper's octree meshes) -> "

@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -43,12 +42,6 @@ std::string extension_of(const std::string& f) {
 std::string with_suffix(const std::string& f, const std::string& suffix) {
   const std::string e = extension_of(f);
   return f.substr(0, f.size() - e.size()) + "_" + suffix + e;
-}
-
-void write_text(const std::string& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-  if (!out) throw Bad_input(file + ": cannot write");
 }
 
 std::string number(double v) {
@@ -304,11 +297,11 @@ int run_improve_surface(int argc, char** argv) {
     std::cout << "wrote " << args.value("--hex-out") << "\n";
   }
   if (args.has("--csv")) {
-    write_text(args.value("--csv"), csv(runs));
+    write_text_file(args.value("--csv"), csv(runs));
     std::cout << "wrote " << args.value("--csv") << "\n";
   }
   if (args.has("--plot")) {
-    write_text(args.value("--plot"), svg(runs, "Surface area during the evolution (" + in + ")"));
+    write_text_file(args.value("--plot"), svg(runs, "Surface area during the evolution (" + in + ")"));
     std::cout << "wrote " << args.value("--plot") << "\n";
   }
   if (args.has("--json")) {
@@ -342,7 +335,7 @@ int run_improve_surface(int argc, char** argv) {
              (i + 1 < runs.size() ? ",\n" : "\n");
       j += "}";
     }
-    write_text(args.value("--json"), j + "\n");
+    write_text_file(args.value("--json"), j + "\n");
     std::cout << "wrote " << args.value("--json") << "\n";
   }
   return failed > 0 ? exit_target_missed : exit_ok;

@@ -9,7 +9,6 @@
 #include <hexflow/statistics.h>
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 
 namespace hexflow {
@@ -70,9 +69,7 @@ int run_optimize(int argc, char** argv) {
   std::fflush(stdout);
 
   if (args.has("--report")) {
-    std::ofstream out(args.value("--report"));
-    out << to_json(r) << "\n";
-    if (!out) throw Bad_input("cannot write " + args.value("--report"));
+    write_text_file(args.value("--report"), to_json(r) + "\n");
   }
   if (r.status == Status::solver_failed) throw Bad_input(r.message);
   const IO_report w = write_hex_mesh(args.value("-o"), m->data, io);

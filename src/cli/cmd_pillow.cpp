@@ -7,7 +7,6 @@
 #include <hexflow/pillow.h>
 #include <hexflow/pillow_curves.h>
 
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -128,9 +127,7 @@ int run_pillow(int argc, char** argv) {
       j.end_object();
     }
     j.end_object();
-    std::ofstream out(args.value("--report"));
-    out << j.str() << "\n";
-    if (!out) throw Bad_input("cannot write " + args.value("--report"));
+    write_text_file(args.value("--report"), j.str() + "\n");
   }
   return exit_ok;
 }

@@ -1,5 +1,6 @@
 #include "cli.h"
 
+#include <hexflow/IO/internal/Output.h>
 #include <hexflow/generators.h>
 
 #include <cstdlib>
@@ -125,6 +126,11 @@ Hex_mesh_data embedded_default() {
 
 std::string embedded_default_name() {
   return "embedded default (the paper's Fig. 1 cube: 8 materials, 16^3 hexes, vertices moved by up to 0.45 edge lengths, seed 1)";
+}
+
+void write_text_file(const std::string& file, const std::string& text) {
+  const IO_report r = internal::write_atomically(file, [&](internal::Output& out) { out.text(text); });
+  if (!r.ok()) throw Bad_input(r.message);
 }
 
 } // namespace cli

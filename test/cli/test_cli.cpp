@@ -211,6 +211,13 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots; exit 3 when t
   CHECK(missed.code == 3);
   CHECK(missed.out.find("status: target_not_reached") != std::string::npos);
   CHECK(fs::exists(out));
+  // A report that cannot be written: exit 1, the file named, nothing half-written.
+  const fs::path missing = scratch() / "no_such_dir" / "r.json";
+  const Run unwritable = run_cli("improve " + in.string() + " -o " + out.string() + " --report " + missing.string() +
+                                 " --steps 5 --quiet");
+  CHECK(unwritable.code == 1);
+  CHECK(unwritable.err.find(missing.string() + ": cannot create") != std::string::npos);
+  CHECK(!fs::exists(missing.parent_path()));
   // Usage errors: no output file, an unknown flow.
   CHECK(run_cli("improve " + in.string()).code == 2);
   CHECK(run_cli("improve " + in.string() + " -o " + out.string() + " --flow xyz").code == 2);
