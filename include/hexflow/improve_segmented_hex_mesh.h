@@ -61,6 +61,16 @@ struct Improve_parameters {
   /// the hexes and 20-60 s more. Earlier in the pipeline it made the result
   /// worse (see `doc/tutorials/03_pillowing.md`).
   bool pillow_curves = true;
+  /// Curve pillowing right after Algorithm 1 instead (stage 1b), as the
+  /// paper pillows the quad doublets before any fairing (Sec. 4.1); no keep
+  /// rule then, nor a second optimisation. Meant with `fairing_hex_guard` =
+  /// false, the paper's order: with the guard on, the thin hexes of the new
+  /// sheet block the guarded fairing (809 negative hex corners on the demo).
+  /// Measured on the demo, unguarded: 319 negative hex corners (289 with the
+  /// stage after the optimiser), 113 negative quad corners (172), interface
+  /// dihedral angle 3.7 degrees (5.1), in about half the time; see
+  /// doc/tutorials/07_pipeline.md. Default: false.
+  bool pillow_curves_first = false;
   Pillow_curves_parameters curve_pillowing;  ///< its parameters (patches with quad doublets, offset 0.25)
   bool untangle = true;                  ///< stage 4: local max-min LP. Default: on
   bool optimize = true;                  ///< stage 5: global energy (20). Default: on

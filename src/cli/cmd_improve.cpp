@@ -59,7 +59,7 @@ const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
     for (const char* x : {"--no-pillow", "--no-pillow-curves", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
-                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--quiet", "--binary"})
+                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--quiet", "--binary"})
       o.push_back(x);
     return o;
   }();
@@ -80,6 +80,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.threshold = !args.has("--no-threshold");
   p.restore_volumes = !args.has("--no-restore-volumes");
   p.fairing_hex_guard = !args.has("--no-fairing-guard");
+  p.pillow_curves_first = args.has("--pillow-curves-first");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
@@ -359,7 +360,8 @@ const Register improve_registered({"improve", run_improve,
     "  improve MESH -o OUT               the whole method: pillow, fair curves and surfaces (SDF), untangle,\n"
     "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
-    "                                   [--no-fair-surfaces] [--no-fairing-guard] [--no-restore-volumes]\n"
+    "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
+    "                                   [--no-restore-volumes]\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",

@@ -205,6 +205,32 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       }
     }
   }
+  // Curve pillowing right after Algorithm 1 (the paper's order), or after
+  // the optimiser (stage "pillow curves" below, the default).
+  const bool curves_first = par.pillow && par.pillow_curves && par.pillow_curves_first;
+  auto curve_message = [](const Pillow_curves_report& cr) {
+    std::ostringstream m;
+    m << cr.quad_doublets_before << " -> " << cr.quad_doublets_after << " boundary quads with 2+ curve edges, "
+      << cr.new_hexes << " hexes inserted, " << cr.new_nonpositive_corners << " flat or inverted new corners";
+    return m.str();
+  };
+  if (curves_first) {
+    measure(to_hex_mesh_data(work), input_volumes, report.stages.back());  // the pillow stage's figures
+    Stage_report& s = stage("pillow curves");
+    const auto ts = Clock::now();
+    Pillow_curves_parameters cp = par.curve_pillowing;
+    if (same_decomposition(cp.decomposition, par.pillowing.decomposition)) cp.use_given_boundary = true;
+    const Pillow_curves_report cr = pillow_curves(work, bw, cp);
+    s.ran = true;
+    s.seconds = since(ts);
+    s.status = cr.status;
+    s.message = curve_message(cr);
+    if (!cr.ok()) {
+      report.status = cr.status;
+      report.message = "pillow curves: " + cr.message;
+      return finish();
+    }
+  }
   Hex_mesh_data data = to_hex_mesh_data(work);
   {  // the stages below work on the arrays: free the pillowed map now (the check builds a new one)
     Segmented_hex_mesh empty;
@@ -308,7 +334,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     measure(data, input_volumes, s);
   }
 
-  {
+  if (!curves_first) {
     // After the optimiser, then the optimiser once more: inserted earlier,
     // the sheet's thin hexes blocked the guarded fairing, or split hexes
     // that were still inverted (measured on the demo input, see
@@ -342,8 +368,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       s.ran = true;
       s.status = cr.status;
       std::ostringstream m;
-      m << cr.quad_doublets_before << " -> " << cr.quad_doublets_after << " boundary quads with 2+ curve edges, "
-        << cr.new_hexes << " hexes inserted, " << cr.new_nonpositive_corners << " flat or inverted new corners";
+      m << curve_message(cr);
       if (!cr.ok()) {
         s.seconds = since(ts);
         s.message = m.str();

@@ -455,3 +455,27 @@ TEST_CASE("improve: fairing without the hex guard (the paper's order) smooths mo
   CHECK(b->report.interface_dihedral_after < b->report.interface_dihedral_before / 3);
   CHECK(b->report.max_boundary_distance <= 1.0);
 }
+
+TEST_CASE("improve: curve pillowing first (the paper's order) runs once, right after Algorithm 1",
+          "[core][improve]") {
+  Improve_parameters p = fewer_steps(40);
+  CHECK_FALSE(p.pillow_curves_first);
+  p.fairing_hex_guard = false;
+  p.pillow_curves_first = true;
+  auto r = run("sphere, curves first", make_nested_spheres(10, {3.6}), p);
+  check_guarantees(*r);
+  std::vector<std::string> names;
+  for (const Stage_report& s : r->report.stages) names.push_back(s.name);
+  CHECK(names == std::vector<std::string>{"decompose", "pillow", "pillow curves", "fair boundary", "restore volumes",
+                                          "optimize interior", "check"});
+  const Stage_report& pillow = r->report.stages[1];
+  const Stage_report& curves = r->report.stages[2];
+  CHECK(curves.ran);
+  CHECK(curves.status == Status::success);
+  CHECK(curves.message.find("24 -> 0 boundary quads with 2+ curve edges") == 0);
+  CHECK(curves.hexes_after > pillow.hexes_after);
+  CHECK(pillow.hexes_after > r->input.hexes.size());
+  CHECK(r->report.stages[3].hexes_after == curves.hexes_after);  // nothing inserted later
+  CHECK(r->output.hexes.size() == curves.hexes_after);
+  CHECK(r->report.after.quad.negative == 0);
+}
