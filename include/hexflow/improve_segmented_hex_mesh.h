@@ -76,6 +76,11 @@ struct Improve_parameters {
   bool optimize = true;                  ///< stage 5: global energy (20). Default: on
   bool threshold = true;                 ///< stage 6: lift corners below the target. Default: on
   Hex_optimization_parameters optimization;  ///< parameters of stages 4-6
+  /// Stages 4-6 (`optimize_hex_mesh()`) are run up to this many times in a
+  /// row, while a round lowers the number of inverted or flat corners or
+  /// raises the worst corner; every round slides on the interface the first
+  /// started from. The same after curve pillowing. Default: 1.
+  int optimization_rounds = 1;
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
   /// Volume target: every material within this relative change of its input

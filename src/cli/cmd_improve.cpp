@@ -49,7 +49,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     return o;
   }();
@@ -81,6 +81,8 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.restore_volumes = !args.has("--no-restore-volumes");
   p.fairing_hex_guard = !args.has("--no-fairing-guard");
   p.pillow_curves_first = args.has("--pillow-curves-first");
+  p.optimization_rounds = static_cast<int>(args.integer("--optimization-rounds", p.optimization_rounds));
+  if (p.optimization_rounds < 1 || p.optimization_rounds > 100) throw Usage_error("--optimization-rounds must be in [1, 100]");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
@@ -361,7 +363,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
-    "                                   [--no-restore-volumes]\n"
+    "                                   [--no-restore-volumes] [--optimization-rounds 1]\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",

@@ -153,6 +153,11 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     report.message = "improve: the target scaled Jacobian must be in (-1, 1)";
     return finish();
   }
+  if (par.optimization_rounds < 1 || par.optimization_rounds > 100) {
+    report.status = Status::invalid_input;
+    report.message = "improve: optimization_rounds must be in [1, 100]";
+    return finish();
+  }
   // Input: decomposition and statistics.
   Boundary_data b0;
   {
@@ -309,11 +314,46 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     if (o.motion.reference_volumes.empty()) o.motion.reference_volumes = input_volumes;
     return o;
   };
+  // optimize_hex_mesh() up to `optimization_rounds` times, while a round
+  // lowers the number of inverted or flat corners or raises the worst one.
+  // Every round slides on the interface the first one started from. Returns
+  // the first round's report with the last round's result; `extra` tells
+  // what the later rounds did.
+  auto optimize_rounds = [&](Hex_mesh_data& d, std::string& extra) {
+    const std::vector<Point_3d> start = d.points;
+    Hex_optimization_parameters o = optimization();
+    if (!o.motion.reference_points) o.motion.reference_points = &start;
+    Hex_optimization_report first = optimize_hex_mesh(d, bw, o);
+    std::ostringstream m;
+    Corner_summary last = first.corners_after;
+    for (int round = 2; round <= par.optimization_rounds; ++round) {
+      if (first.status == Status::invalid_input || first.status == Status::solver_failed) break;
+      if (last.non_positive == 0 && last.below_target == 0) break;
+      const Hex_optimization_report r = optimize_hex_mesh(d, bw, o);
+      if (r.status == Status::invalid_input || r.status == Status::solver_failed) {
+        first.status = r.status;
+        first.message = "round " + std::to_string(round) + ": " + r.message;
+        break;
+      }
+      m << "; round " << round << ": " << r.corners_before.non_positive << " -> " << r.corners_after.non_positive
+        << " corners inverted or flat, worst " << r.corners_after.min_scaled_jacobian;
+      first.status = r.status;
+      first.corners_after = r.corners_after;
+      first.message = r.message;
+      const bool gained = r.corners_after.non_positive < last.non_positive ||
+                          r.corners_after.min_scaled_jacobian > last.min_scaled_jacobian;
+      last = r.corners_after;
+      if (!gained) break;
+    }
+    extra = m.str();
+    return first;
+  };
   {
     Stage_report& s = stage("optimize interior");
     if (par.untangle || par.optimize || par.threshold) {
       const auto ts = Clock::now();
-      const Hex_optimization_report orp = optimize_hex_mesh(data, bw, optimization());
+      std::string rounds;
+      const Hex_optimization_report orp = optimize_rounds(data, rounds);
       s.ran = true;
       s.seconds = since(ts);
       s.status = orp.status;
@@ -323,6 +363,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         for (const Optimization_report& st : orp.stages)
           m << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, " << st.lps_solved << " LPs, "
             << st.after.negative << " inverted after); ";
+        m << rounds;
         s.message = m.str();
       }
       if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
@@ -377,8 +418,9 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         return finish();
       }
       if (cr.new_hexes > 0 && (par.untangle || par.optimize || par.threshold)) {
-        const Hex_optimization_report orp = optimize_hex_mesh(data, bw, optimization());
-        m << "; optimised again: " << orp.message;
+        std::string rounds;
+        const Hex_optimization_report orp = optimize_rounds(data, rounds);
+        m << "; optimised again: " << orp.message << rounds;
         if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
           s.seconds = since(ts);
           s.message = m.str();

@@ -22,6 +22,8 @@
 #include <memory>
 #include <numeric>
 #include <set>
+#include <sstream>
+#include <string>
 #include <unordered_map>
 
 using namespace hexflow;
@@ -478,4 +480,42 @@ TEST_CASE("improve: curve pillowing first (the paper's order) runs once, right a
   CHECK(r->report.stages[3].hexes_after == curves.hexes_after);  // nothing inserted later
   CHECK(r->output.hexes.size() == curves.hexes_after);
   CHECK(r->report.after.quad.negative == 0);
+}
+
+TEST_CASE("improve: more optimisation rounds continue from the first and never end worse", "[core][improve]") {
+  Improve_parameters p = fewer_steps(100);
+  CHECK(p.optimization_rounds == 1);
+  p.pillow_curves = false;
+  auto one = run("snapped polycrystal, one round", snapped_polycrystal(8, 6, 1), p);
+  p.optimization_rounds = 3;
+  auto three = run("snapped polycrystal, three rounds", snapped_polycrystal(8, 6, 1), p);
+  check_guarantees(*three);
+  const auto optimise = [](const Run& r) {
+    for (const Stage_report& s : r.report.stages)
+      if (s.name == "optimize interior") return s;
+    FAIL("no optimize interior stage");
+    return Stage_report();
+  };
+  const Stage_report a = optimise(*one), b = optimise(*three);
+  INFO(b.message);
+  CHECK(a.message.find("; round 2: ") == std::string::npos);
+  // The first round left inverted corners, so a second one ran; it starts
+  // where the first ended and keeps the best state it met.
+  REQUIRE(a.negative_corners_after > 0);
+  const std::size_t at = b.message.find("; round 2: ");
+  REQUIRE(at != std::string::npos);
+  std::istringstream in(b.message.substr(at + 11));
+  std::size_t before = 0, after = 0;
+  std::string arrow;
+  in >> before >> arrow >> after;
+  REQUIRE(arrow == "->");
+  CHECK(after <= before);
+  CHECK(b.min_scaled_jacobian_after >= a.min_scaled_jacobian_after - 1e-12);
+  // A bad count is refused.
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
+  Improve_parameters bad;
+  bad.optimization_rounds = 0;
+  Boundary_data boundary;
+  CHECK(improve_segmented_hex_mesh(mesh, boundary, bad).status == Status::invalid_input);
 }
