@@ -326,8 +326,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     Hex_optimization_report first = optimize_hex_mesh(d, bw, o);
     std::ostringstream m;
     Corner_summary last = first.corners_after;
-    for (int round = 2; round <= par.optimization_rounds; ++round) {
-      if (first.status == Status::invalid_input || first.status == Status::solver_failed) break;
+    const bool failed = first.status == Status::invalid_input || first.status == Status::solver_failed;
+    for (int round = 2; !failed && round <= par.optimization_rounds; ++round) {
       if (last.non_positive == 0 && last.below_target == 0) break;
       const Hex_optimization_report r = optimize_hex_mesh(d, bw, o);
       if (r.status == Status::invalid_input || r.status == Status::solver_failed) {
