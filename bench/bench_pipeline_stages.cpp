@@ -3,16 +3,20 @@
 // default) decomposed, pillowed, faired with the hex guard and volume-restored
 // as improve_segmented_hex_mesh() does with its defaults.
 //
-//   bench_pipeline_stages [N [GRAINS]] [--cache FILE] [--out FILE] [--repeat R] [--threads T] [--no-curves]
+//   bench_pipeline_stages [N [GRAINS]] [--cache FILE] [--out FILE] [--mesh-out MESH] [--repeat R] [--threads T]
+//                         [--no-curves] [--volume-tolerance T]
 //
 // --cache FILE: the state before "optimize interior" (points, hexes,
 // materials, the boundary decomposition, the input volumes) is read from FILE
 // when it exists and written to it otherwise, so that repeated runs skip the
 // 20 s of fairing and every run starts from the same input (the fairing code
 // changes under other work). --out FILE: the optimised points, raw doubles, to
-// compare two builds bit for bit (`cmp`). --repeat R: the stages R times (min
+// compare two builds bit for bit (`cmp`). --mesh-out MESH: the result as a mesh file
+// (any format write_hex_mesh() knows), for an independent check. --repeat R: the stages R times (min
 // reported). --threads T: at most T threads for the library's parallel loops
-// (tbb::global_control; default: all cores).
+// (tbb::global_control; default: all cores). --volume-tolerance T: the
+// optimiser's volume guard (Motion_parameters::volume_tolerance) instead of
+// the pipeline's.
 //
 // "pillow curves" is timed in its parts as improve.cpp runs it: the map
 // rebuilt from the optimised arrays, pillow_curves() (reusing the
@@ -26,6 +30,7 @@
 
 #include "bench_common.h"
 
+#include <hexflow/IO/write_hex_mesh.h>
 #include <hexflow/Quad_surface.h>
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/boundary_decomposition.h>
@@ -197,15 +202,18 @@ std::uint64_t hash_points(const std::vector<Point_3d>& p) {
 
 int main(int argc, char** argv) {
   int n = 31, grains = 52, repeat = 1, threads = 0;
+  double volume_tolerance = -1;  // --volume-tolerance T: the optimiser's guard (default: the pipeline's)
   bool curves = true;
-  std::string cache, out;
+  std::string cache, out, mesh_out;
   std::vector<int> positional;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cache" && i + 1 < argc) cache = argv[++i];
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--mesh-out" && i + 1 < argc) mesh_out = argv[++i];
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--threads" && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--volume-tolerance" && i + 1 < argc) volume_tolerance = std::atof(argv[++i]);
     else if (a == "--no-curves") curves = false;
     else if (a[0] != '-') positional.push_back(std::atoi(argv[i]));
     else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return EXIT_FAILURE; }
@@ -238,6 +246,7 @@ int main(int argc, char** argv) {
     Hex_optimization_parameters o = par.optimization;
     o.target = par.target_scaled_jacobian;
     o.motion.reference_volumes = s.input_volumes;
+    if (volume_tolerance >= 0) o.motion.volume_tolerance = volume_tolerance;
     double w0 = wall_now(), c0 = cpu_now();
     const Hex_optimization_report orp = optimize_hex_mesh(result, s.bw, o);
     const double ow = wall_now() - w0, oc = cpu_now() - c0;
@@ -246,10 +255,10 @@ int main(int argc, char** argv) {
     std::printf("optimize interior: %.3f s wall, %.3f s CPU, status %s (statistics %.3f s)\n", ow, oc,
                 to_string(orp.status), orp.seconds_statistics);
     for (const Optimization_report& st : orp.stages)
-      std::printf("  %-18s %7.3f s  sweeps %4d  LPs %7zu  skipped %7zu  failures %zu  visited %8zu  accepted %8zu  refused %8zu"
+      std::printf("  %-18s %7.3f s  sweeps %4d  LPs %7zu  skipped %7zu  failures %zu  visited %8zu  accepted %8zu  refused %8zu (volume %zu)"
                   "  inverted %zu -> %zu  min %.6f -> %.6f\n",
                   st.stage.c_str(), st.seconds, st.sweeps, st.lps_solved, st.lps_skipped, st.lp_failures, st.vertices_visited,
-                  st.moves_accepted, st.moves_refused, st.before.non_positive, st.after.non_positive,
+                  st.moves_accepted, st.moves_refused, st.moves_refused_volume, st.before.non_positive, st.after.non_positive,
                   st.before.min_scaled_jacobian, st.after.min_scaled_jacobian);
     std::printf("  result: inverted %zu, below target %zu, min SJ %.9f, mean SJ %.9f, max |dV| %.6g, points hash %016llx\n",
                 orp.corners_after.non_positive, orp.corners_after.below_target, orp.corners_after.min_scaled_jacobian,
@@ -311,6 +320,11 @@ int main(int argc, char** argv) {
                   "worst %.6f -> %.6f: %s\n",
                   cr.quad_doublets_before, cr.quad_doublets_after, cr.new_hexes, before.hex.negative, after.hex.negative,
                   before.quad.negative, after.quad.negative, before.hex.min, after.hex.min, kept ? "kept" : "dropped");
+    }
+
+    if (!mesh_out.empty() && rep == 0) {
+      const IO_report w = write_hex_mesh(mesh_out, result);
+      std::printf("result written to %s%s%s\n", mesh_out.c_str(), w.ok() ? "" : ": ", w.message.c_str());
     }
 
     // check

@@ -86,6 +86,16 @@ struct Improve_parameters {
   /// Volume target: every material within this relative change of its input
   /// volume. Default: 0.005 (0.5 %).
   double volume_tolerance_target = 0.005;
+  /// When the result fails a guarantee (the input would be kept) or misses
+  /// the volume target, and the run faired the boundary: run again without
+  /// fairing (`fair_curves` and `fair_surfaces` off), then, if `pillow` is
+  /// on and that fails too, without fairing and pillowing; hand back the
+  /// first result that keeps the guarantees and the volume target (its
+  /// report names the fallback and why the run as asked was not used). When
+  /// none does, the run as asked stands, or the first fallback that keeps the
+  /// guarantees when the run as asked was refused. Inverted or poor corners
+  /// alone do not start a fallback. Default: on.
+  bool fallback = true;
   /// Called at the start of each stage with its name (for progress display). Default: none.
   std::function<void(const std::string&)> on_stage;
 };
@@ -133,6 +143,11 @@ struct Improve_report {
   /// relative volume change of one material (`material_volume_change_history`);
   /// empty when fairing was off.
   std::vector<double> fairing_area_history, fairing_volume_history, fairing_material_volume_change_history;
+  /// Empty when the run as asked is the result; otherwise the fallback that
+  /// was used ("without fairing", "without fairing and pillowing") and why
+  /// the run as asked was not (`Improve_parameters::fallback`). `stages`
+  /// then are the fallback's, `seconds` the time of every run.
+  std::string fallback, fallback_reason;
   double seconds = 0;
   bool ok() const { return status == Status::success; }
 };
@@ -141,7 +156,8 @@ struct Improve_report {
 /// connected components per material, conforming, never more negative hex
 /// corners than the input nor more negative hex and boundary-quad corners
 /// together) are checked before the mesh is changed: if one
-/// fails, the mesh is left as it was and the status is `solver_failed`. If
+/// fails (and no fallback, `Improve_parameters::fallback`, keeps them), the
+/// mesh is left as it was and the status is `solver_failed`. If
 /// the targets (worst corner, no negative hex or quad corner, volumes) are
 /// not reached the status is `target_not_reached` and
 /// the best mesh found is kept. `boundary` receives the decomposition of the

@@ -59,7 +59,7 @@ const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
     for (const char* x : {"--no-pillow", "--no-pillow-curves", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
-                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--quiet", "--binary"})
+                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--quiet", "--binary"})
       o.push_back(x);
     return o;
   }();
@@ -79,6 +79,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.optimize = !args.has("--no-optimize");
   p.threshold = !args.has("--no-threshold");
   p.restore_volumes = !args.has("--no-restore-volumes");
+  p.fallback = !args.has("--no-fallback");
   p.fairing_hex_guard = !args.has("--no-fairing-guard");
   p.pillow_curves_first = args.has("--pillow-curves-first");
   p.optimization_rounds = static_cast<int>(args.integer("--optimization-rounds", p.optimization_rounds));
@@ -114,6 +115,8 @@ std::string report_json(const std::string& input, const Improve_report& r) {
   j.member("input", input);
   j.member("status", to_string(r.status));
   j.member("message", r.message);
+  j.member("fallback", r.fallback);
+  j.member("fallback_reason", r.fallback_reason);
   j.member("seconds", r.seconds);
   j.key("stages").begin_array();
   for (const Stage_report& s : r.stages) {
@@ -363,7 +366,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
-    "                                   [--no-restore-volumes] [--optimization-rounds 1]\n"
+    "                                   [--no-restore-volumes] [--optimization-rounds 1] [--no-fallback]\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",

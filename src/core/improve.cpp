@@ -132,10 +132,7 @@ void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes,
   s.hexes_after = d.hexes.size();
 }
 
-} // namespace
-
-Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_data& boundary,
-                                          const Improve_parameters& par) {
+Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Improve_parameters& par) {
   const auto t0 = Clock::now();
   Improve_report report;
   auto finish = [&]() {
@@ -528,10 +525,13 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   measure(data, input_volumes, check);
   if (!report.same_materials || !report.same_components || !report.no_more_negative_corners) {
     check.status = report.status = Status::solver_failed;
-    report.message = std::string("a guarantee failed (") + (!report.same_materials ? "materials " : "") +
-                     (!report.same_components ? "components " : "") +
-                     (!report.no_more_negative_corners ? "more negative hex or quad corners than the input " : "") +
-                     "); the input is kept";
+    std::vector<std::string> failed;
+    if (!report.same_materials) failed.push_back("materials changed");
+    if (!report.same_components) failed.push_back("components changed");
+    if (!report.no_more_negative_corners) failed.push_back("more negative hex or quad corners than the input");
+    std::string list;
+    for (const std::string& f : failed) list += (list.empty() ? "" : ", ") + f;
+    report.message = "a guarantee failed (" + list + "); the input is kept";
     check.message = report.message;
     // The input is kept: the report describes it (no change); the check
     // stage holds the rejected result's numbers.
@@ -556,6 +556,67 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
                      " % (target " + std::to_string(100 * target_volume) + " %)";
   }
   return finish();
+}
+
+} // namespace
+
+Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_data& boundary,
+                                          const Improve_parameters& par) {
+  const bool may_fall_back = par.fallback && (par.fair_curves || par.fair_surfaces);
+  Hex_mesh_data input;
+  if (may_fall_back) input = to_hex_mesh_data(mesh);
+  Improve_report first = improve_once(mesh, boundary, par);
+  const double volume_target = par.volume_tolerance_target;
+  auto refused = [](const Improve_report& r) { return r.status == Status::solver_failed; };
+  auto acceptable = [&](const Improve_report& r) {
+    return (r.status == Status::success || r.status == Status::target_not_reached) && r.max_volume_change <= volume_target;
+  };
+  if (!may_fall_back || first.status == Status::invalid_input || acceptable(first)) return first;
+  // The mesh holds the input (refused) or the run's result (volume target
+  // missed); the fallbacks run on copies of the input.
+  std::ostringstream why;
+  if (refused(first)) why << first.message;
+  else why << "largest volume change " << 100 * first.max_volume_change << " % (target " << 100 * volume_target << " %)";
+  Improve_parameters p = par;
+  p.fallback = false;
+  p.fair_curves = p.fair_surfaces = false;
+  std::vector<std::pair<std::string, Improve_parameters>> tries{{"without fairing", p}};
+  if (par.pillow) {
+    p.pillow = false;
+    tries.emplace_back("without fairing and pillowing", p);
+  }
+  double seconds = first.seconds;
+  Improve_report chosen;
+  Segmented_hex_mesh chosen_mesh;
+  Boundary_data chosen_boundary;
+  bool have = false;
+  for (auto& t : tries) {
+    Segmented_hex_mesh m;
+    if (!build_segmented_hex_mesh(input, m).ok()) break;  // it was built once: cannot happen
+    Boundary_data b;
+    Improve_report r = improve_once(m, b, t.second);
+    seconds += r.seconds;
+    const bool take = acceptable(r) || (!have && refused(first) && !refused(r) && r.status != Status::invalid_input);
+    if (take) {
+      r.fallback = t.first;
+      r.fallback_reason = why.str();
+      chosen = std::move(r);
+      chosen_mesh.swap(m);
+      chosen_boundary = std::move(b);
+      have = true;
+      if (acceptable(chosen)) break;
+    }
+  }
+  if (!have) {
+    first.seconds = seconds;
+    return first;
+  }
+  mesh.swap(chosen_mesh);
+  boundary = std::move(chosen_boundary);
+  chosen.message = "fallback " + chosen.fallback + " (the run as asked was not used: " + chosen.fallback_reason + ")" +
+                   (chosen.message.empty() ? "" : "; " + chosen.message);
+  chosen.seconds = seconds;
+  return chosen;
 }
 
 } // namespace hexflow

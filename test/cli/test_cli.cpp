@@ -218,6 +218,26 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots; exit 3 when t
   CHECK(unwritable.code == 1);
   CHECK(unwritable.err.find(missing.string() + ": cannot create") != std::string::npos);
   CHECK(!fs::exists(missing.parent_path()));
+  // A one-voxel-thick letter F: fairing takes 24 % of its volume, so the run
+  // without fairing is handed back (exit 0, the fallback in the status line
+  // and the report); --no-fallback keeps the run as asked (exit 3).
+  const fs::path f_in = scratch() / "letter_f.vtk", f_out = scratch() / "letter_f_out.vtk",
+                 f_report = scratch() / "letter_f.json";
+  REQUIRE(hexflow::write_hex_mesh(f_in.string(),
+                                  hexflow::make_grid(4, 5, 1, [](const hexflow::Point_3d&, hexflow::Index i,
+                                                                 hexflow::Index j, hexflow::Index) {
+                                    return (i == 0 || j == 4 || (j == 2 && i <= 2)) ? 0 : -1;
+                                  }))
+              .ok());
+  const Run fallback = run_cli("improve " + f_in.string() + " -o " + f_out.string() + " --report " +
+                               f_report.string() + " --steps 100 --quiet");
+  CHECK(fallback.code == 0);
+  CHECK_THAT(fallback.out, Catch::Contains("status: success (fallback without fairing (the run as asked was not used: "
+                                           "largest volume change"));
+  CHECK_THAT(slurp(f_report), Catch::Contains("\"fallback\": \"without fairing\""));
+  const Run asked = run_cli("improve " + f_in.string() + " -o " + f_out.string() + " --steps 100 --no-fallback --quiet");
+  CHECK(asked.code == 3);
+  CHECK_THAT(asked.out, !Catch::Contains("fallback"));
   // Usage errors: no output file, an unknown flow.
   CHECK(run_cli("improve " + in.string()).code == 2);
   CHECK(run_cli("improve " + in.string() + " -o " + out.string() + " --flow xyz").code == 2);

@@ -318,6 +318,7 @@ TEST_CASE("improve: a failed guarantee or a failed stage keeps the input (solver
   SECTION("the boundary flow diverges") {
     Improve_parameters p = fewer_steps(20);
     p.fairing.smoothing.time_step = 1e3;  // far beyond the stable 0.01
+    p.fallback = false;
     auto r = run("fairing diverges", snapped_polycrystal(8, 6, 1), p);
     CHECK(r->report.status == Status::solver_failed);
     CHECK(same_arrays(r->output, r->input));
@@ -330,6 +331,55 @@ TEST_CASE("improve: a failed guarantee or a failed stage keeps the input (solver
     auto r = run("perturbed polycrystal 0.25, full pipeline", d, fewer_steps(100));
     if (r->report.status == Status::solver_failed) CHECK(same_arrays(r->output, r->input));
     else check_guarantees(*r);
+  }
+}
+
+/// The letter F, one voxel thick (as automesh's letter_f_3d): fairing its
+/// skin takes more volume than the restoration can give back.
+Hex_mesh_data letter_f() {
+  return make_grid(4, 5, 1, [](const Point_3d&, Index i, Index j, Index) {
+    return (i == 0 || j == 4 || (j == 2 && i <= 2)) ? 0 : -1;
+  });
+}
+
+TEST_CASE("improve: a refused or volume-losing run falls back to no fairing", "[core][improve]") {
+  SECTION("the boundary flow diverges: the run without fairing is handed back") {
+    Improve_parameters p = fewer_steps(20);
+    p.fairing.smoothing.time_step = 1e3;  // far beyond the stable 0.01
+    auto r = run("fairing diverges, fallback", snapped_polycrystal(8, 6, 1), p);
+    INFO(r->report.message);
+    CHECK(r->report.fallback == "without fairing");
+    CHECK(r->report.fallback_reason.find("fair boundary") != std::string::npos);
+    CHECK(r->report.message.find("fallback without fairing") == 0);
+    check_guarantees(*r);
+    CHECK(r->negative_out < r->negative_in);
+    for (const Stage_report& s : r->report.stages)
+      if (s.name == "fair boundary") CHECK_FALSE(s.ran);
+    CHECK(r->report.fairing_area_history.empty());
+  }
+  SECTION("a one-voxel-thick letter F loses volume to fairing") {
+    Improve_parameters asked = fewer_steps(100);
+    asked.fallback = false;
+    auto lost = run("letter F, no fallback", letter_f(), asked);
+    REQUIRE(lost->report.status == Status::target_not_reached);
+    CHECK(lost->report.fallback.empty());
+    CHECK(lost->max_volume_change > 0.02);  // measured: 10 %
+    auto r = run("letter F", letter_f(), fewer_steps(100));
+    CHECK(r->report.fallback == "without fairing");
+    CHECK(r->report.fallback_reason.find("largest volume change") != std::string::npos);
+    check_guarantees(*r);
+    CHECK(r->max_volume_change < 1e-9);
+    CHECK(r->report.seconds >= lost->report.seconds * 0.5);  // both runs are counted
+  }
+  SECTION("no fairing asked: no fallback") {
+    Hex_mesh_data d = make_voronoi_polycrystal(10, 6, 3);
+    perturb_vertices(d, 0.25, 2);
+    Improve_parameters p = everything_off();
+    p.pillow = true;
+    auto r = run("pillow only, no fallback", d, p);
+    CHECK(r->report.status == Status::solver_failed);
+    CHECK(r->report.fallback.empty());
+    CHECK(same_arrays(r->output, r->input));
   }
 }
 
@@ -426,6 +476,7 @@ TEST_CASE("improve: restoring the volumes after fairing", "[core][improve]") {
   with.untangle = with.optimize = with.threshold = false;
   without.untangle = without.optimize = without.threshold = false;
   without.restore_volumes = false;
+  without.fallback = false;  // its volume change is the point
   auto a = run("sphere, volumes restored", make_nested_spheres(10, {3.6}), with);
   auto b = run("sphere, volumes not restored", make_nested_spheres(10, {3.6}), without);
   INFO("change with restoration " << a->max_volume_change << ", without " << b->max_volume_change);
