@@ -86,11 +86,15 @@ struct Improve_parameters {
   /// Volume target: every material within this relative change of its input
   /// volume. Default: 0.005 (0.5 %).
   double volume_tolerance_target = 0.005;
-  /// When the result fails a guarantee (the input would be kept) or misses
-  /// the volume target, and the run faired the boundary: run again without
+  /// When the result fails a guarantee (the input would be kept), misses
+  /// the volume target, or misses the corner targets (worst hex corner, no
+  /// negative hex or quad corner) that the input met without making the
+  /// interfaces smoother (mean dihedral angle, `Improve_report`, lowered by
+  /// less than 10 %; a smoothed voxel staircase is smoother), and the run
+  /// faired the boundary: run again without
   /// fairing (`fair_curves` and `fair_surfaces` off), then, if `pillow` is
   /// on and that fails too, without fairing and pillowing; hand back the
-  /// first result that keeps the guarantees and the volume target (its
+  /// first result that keeps the guarantees and those targets (its
   /// report names the fallback and why the run as asked was not used). When
   /// none does, the run as asked stands, or the first fallback that keeps the
   /// guarantees when the run as asked was refused. Inverted or poor corners

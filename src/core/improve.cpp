@@ -568,15 +568,33 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   Improve_report first = improve_once(mesh, boundary, par);
   const double volume_target = par.volume_tolerance_target;
   auto refused = [](const Improve_report& r) { return r.status == Status::solver_failed; };
+  // The corner targets: the worst hex corner, no negative hex or quad corner.
+  const double sj_target = par.target_scaled_jacobian;
+  auto corners_met = [sj_target](const Mesh_statistics& s) {
+    return s.hex.min >= sj_target && s.hex.negative == 0 && s.quad.negative == 0;
+  };
+  // An input that met the corner targets must still meet them, unless the
+  // fairing made its interfaces smoother (a voxel staircase has perfect
+  // cubes: smoothing it must cost corner quality).
+  const bool input_met = first.status != Status::invalid_input && corners_met(first.before);
   auto acceptable = [&](const Improve_report& r) {
-    return (r.status == Status::success || r.status == Status::target_not_reached) && r.max_volume_change <= volume_target;
+    if (!(r.status == Status::success || r.status == Status::target_not_reached) || r.max_volume_change > volume_target)
+      return false;
+    const bool smoother = r.interface_dihedral_after < 0.9 * r.interface_dihedral_before;
+    return !input_met || corners_met(r.after) || smoother;
   };
   if (!may_fall_back || first.status == Status::invalid_input || acceptable(first)) return first;
   // The mesh holds the input (refused) or the run's result (volume target
   // missed); the fallbacks run on copies of the input.
   std::ostringstream why;
   if (refused(first)) why << first.message;
-  else why << "largest volume change " << 100 * first.max_volume_change << " % (target " << 100 * volume_target << " %)";
+  else if (first.max_volume_change > volume_target)
+    why << "largest volume change " << 100 * first.max_volume_change << " % (target " << 100 * volume_target << " %)";
+  else
+    why << "the input met the corner targets, its result does not (worst hex corner " << first.before.hex.min << " -> "
+        << first.after.hex.min << ", negative quad corners " << first.before.quad.negative << " -> "
+        << first.after.quad.negative << ") and its interfaces are not smoother (mean dihedral angle "
+        << first.interface_dihedral_before << " -> " << first.interface_dihedral_after << " deg)";
   Improve_parameters p = par;
   p.fallback = false;
   p.fair_curves = p.fair_surfaces = false;
