@@ -307,6 +307,7 @@ TEST_CASE("improve: a failed guarantee or a failed stage keeps the input (solver
     auto r = run("pillow only, guarantee fails", d, p);
     CHECK(r->negative_in == 0);
     CHECK(r->report.status == Status::solver_failed);
+    CHECK(r->report.fallback.empty());  // fairing was off: no fallback
     CHECK_FALSE(r->report.no_more_negative_corners);
     // The rejected result's numbers are in the check stage; `after` is the kept input's.
     REQUIRE(r->report.stages.back().name == "check");
@@ -370,16 +371,6 @@ TEST_CASE("improve: a refused or volume-losing run falls back to no fairing", "[
     check_guarantees(*r);
     CHECK(r->max_volume_change < 1e-9);
     CHECK(r->report.seconds >= lost->report.seconds * 0.5);  // both runs are counted
-  }
-  SECTION("no fairing asked: no fallback") {
-    Hex_mesh_data d = make_voronoi_polycrystal(10, 6, 3);
-    perturb_vertices(d, 0.25, 2);
-    Improve_parameters p = everything_off();
-    p.pillow = true;
-    auto r = run("pillow only, no fallback", d, p);
-    CHECK(r->report.status == Status::solver_failed);
-    CHECK(r->report.fallback.empty());
-    CHECK(same_arrays(r->output, r->input));
   }
 }
 
