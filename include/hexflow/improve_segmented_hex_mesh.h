@@ -86,20 +86,26 @@ struct Improve_parameters {
   /// Volume target: every material within this relative change of its input
   /// volume. Default: 0.005 (0.5 %).
   double volume_tolerance_target = 0.005;
-  /// When the result fails a guarantee (the input would be kept), misses
-  /// the volume target, or misses the corner targets (worst hex corner, no
-  /// negative hex or quad corner) that the input met without making the
-  /// interfaces smoother (mean dihedral angle, `Improve_report`, lowered by
-  /// less than 10 %; a smoothed voxel staircase is smoother), and the run
-  /// faired the boundary: run again without
+  /// When the run faired the boundary and its result fails a guarantee (the
+  /// input would be kept), changes a material's volume by more than
+  /// `fallback_volume_change`, or misses the corner targets (worst hex
+  /// corner, no negative hex or quad corner) that the input met without
+  /// making the boundary smoother (`Improve_report::boundary_dihedral_*`
+  /// lowered by less than 10 %; a smoothed voxel staircase is smoother): run
+  /// again without
   /// fairing (`fair_curves` and `fair_surfaces` off), then, if `pillow` is
   /// on and that fails too, without fairing and pillowing; hand back the
-  /// first result that keeps the guarantees and those targets (its
+  /// first result that keeps the guarantees and those limits (its
   /// report names the fallback and why the run as asked was not used). When
   /// none does, the run as asked stands, or the first fallback that keeps the
   /// guarantees when the run as asked was refused. Inverted or poor corners
   /// alone do not start a fallback. Default: on.
   bool fallback = true;
+  /// The volume change that starts a fallback: above the volume target, as a
+  /// fallback drops the smoothing of every interface for one material's
+  /// loss (a voxel sphere of radius 6 loses 0.9 % and keeps its smoothing,
+  /// status target_not_reached). Default: 0.01 (1 %).
+  double fallback_volume_change = 0.01;
   /// Called at the start of each stage with its name (for progress display). Default: none.
   std::function<void(const std::string&)> on_stage;
 };
@@ -142,6 +148,9 @@ struct Improve_report {
   /// of one interface patch (skin patches left out: box sides are flat), before
   /// and after (`patch_dihedral_angles()`): how bumpy the interfaces are.
   double interface_dihedral_before = 0, interface_dihedral_after = 0;
+  /// The same over every patch off the bounding box's sides: the interfaces
+  /// and a curved outer skin (a single material's staircase).
+  double boundary_dihedral_before = 0, boundary_dihedral_after = 0;
   /// Total area and enclosed volume of the boundary after every fairing step
   /// (`Fairing_report::area_history`, `volume_history`), and the largest
   /// relative volume change of one material (`material_volume_change_history`);

@@ -149,6 +149,8 @@ std::string report_json(const std::string& input, const Improve_report& r) {
   j.member("mean_distance_to_input_interface_h", r.mean_boundary_distance);
   j.member("interface_dihedral_before_deg", r.interface_dihedral_before);
   j.member("interface_dihedral_after_deg", r.interface_dihedral_after);
+  j.member("boundary_dihedral_before_deg", r.boundary_dihedral_before);
+  j.member("boundary_dihedral_after_deg", r.boundary_dihedral_after);
   j.end_object();
   j.end_object();
   return j.str();

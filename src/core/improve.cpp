@@ -507,18 +507,23 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       report.max_boundary_distance = id.relative_max;
       report.mean_boundary_distance = id.relative_mean;
     }
-    auto interface_mean = [](const Dihedral_report& d, const Boundary_data& b) {
+    // Quad-weighted mean over the interface patches, or over every patch off
+    // the bounding box's sides (the interfaces and a curved skin).
+    auto mean_over = [](const Dihedral_report& d, const Boundary_data& b, bool with_skin) {
       double sum = 0;
       std::size_t count = 0;
       for (std::size_t p = 0; p < d.patch_mean.size() && p < b.patches.size(); ++p)
-        if (b.patches[p].other_material >= 0) {
+        if (b.patches[p].other_material >= 0 || (with_skin && b.patches[p].box_side == no_box_side)) {
           sum += d.patch_mean[p] * static_cast<double>(d.patch_count[p]);
           count += d.patch_count[p];
         }
       return count ? sum / static_cast<double>(count) : 0.0;
     };
-    report.interface_dihedral_before = interface_mean(patch_dihedral_angles(input, b0), b0);
-    report.interface_dihedral_after = interface_mean(patch_dihedral_angles(data, br), br);
+    const Dihedral_report d0 = patch_dihedral_angles(input, b0), d1 = patch_dihedral_angles(data, br);
+    report.interface_dihedral_before = mean_over(d0, b0, false);
+    report.interface_dihedral_after = mean_over(d1, br, false);
+    report.boundary_dihedral_before = mean_over(d0, b0, true);
+    report.boundary_dihedral_after = mean_over(d1, br, true);
   }
   check.ran = true;
   check.seconds = since(tc);
@@ -540,6 +545,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.max_volume_change = report.max_boundary_move = report.mean_boundary_move = 0;
     report.max_boundary_distance = report.mean_boundary_distance = 0;
     report.interface_dihedral_after = report.interface_dihedral_before;
+    report.boundary_dihedral_after = report.boundary_dihedral_before;
     return finish();
   }
   mesh.swap(result);
@@ -562,11 +568,17 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
 
 Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_data& boundary,
                                           const Improve_parameters& par) {
+  if (!(par.fallback_volume_change >= 0 && par.fallback_volume_change <= 1)) {
+    Improve_report r;
+    r.status = Status::invalid_input;
+    r.message = "improve: fallback_volume_change must be in [0, 1]";
+    return r;
+  }
   const bool may_fall_back = par.fallback && (par.fair_curves || par.fair_surfaces);
   Hex_mesh_data input;
   if (may_fall_back) input = to_hex_mesh_data(mesh);
   Improve_report first = improve_once(mesh, boundary, par);
-  const double volume_target = par.volume_tolerance_target;
+  const double volume_limit = par.fallback_volume_change;
   auto refused = [](const Improve_report& r) { return r.status == Status::solver_failed; };
   // The corner targets: the worst hex corner, no negative hex or quad corner.
   const double sj_target = par.target_scaled_jacobian;
@@ -578,9 +590,9 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // cubes: smoothing it must cost corner quality).
   const bool input_met = first.status != Status::invalid_input && corners_met(first.before);
   auto acceptable = [&](const Improve_report& r) {
-    if (!(r.status == Status::success || r.status == Status::target_not_reached) || r.max_volume_change > volume_target)
+    if (!(r.status == Status::success || r.status == Status::target_not_reached) || r.max_volume_change > volume_limit)
       return false;
-    const bool smoother = r.interface_dihedral_after < 0.9 * r.interface_dihedral_before;
+    const bool smoother = r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
     return !input_met || corners_met(r.after) || smoother;
   };
   if (!may_fall_back || first.status == Status::invalid_input || acceptable(first)) return first;
@@ -588,13 +600,14 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // missed); the fallbacks run on copies of the input.
   std::ostringstream why;
   if (refused(first)) why << first.message;
-  else if (first.max_volume_change > volume_target)
-    why << "largest volume change " << 100 * first.max_volume_change << " % (target " << 100 * volume_target << " %)";
+  else if (first.max_volume_change > volume_limit)
+    why << "largest volume change " << 100 * first.max_volume_change << " % (fallback above " << 100 * volume_limit
+        << " %)";
   else
     why << "the input met the corner targets, its result does not (worst hex corner " << first.before.hex.min << " -> "
         << first.after.hex.min << ", negative quad corners " << first.before.quad.negative << " -> "
-        << first.after.quad.negative << ") and its interfaces are not smoother (mean dihedral angle "
-        << first.interface_dihedral_before << " -> " << first.interface_dihedral_after << " deg)";
+        << first.after.quad.negative << ") and its boundary is not smoother (mean dihedral angle "
+        << first.boundary_dihedral_before << " -> " << first.boundary_dihedral_after << " deg)";
   Improve_parameters p = par;
   p.fallback = false;
   p.fair_curves = p.fair_surfaces = false;

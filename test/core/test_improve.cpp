@@ -374,6 +374,20 @@ TEST_CASE("improve: a refused or volume-losing run falls back to no fairing", "[
   }
 }
 
+TEST_CASE("improve: a faired single-material staircase keeps its smoothing (no fallback)", "[core][improve]") {
+  // A voxel ball in a void: every cube perfect, so the faired result misses
+  // corner targets that the input met; but its skin is smoother, and a
+  // fallback would hand the staircase back.
+  auto r = run("voxel ball in a void", make_nested_spheres(20, {8.0}, true), fewer_steps(100));
+  INFO(r->report.message);
+  CHECK(r->min_sj_in == 1.0);
+  CHECK(r->report.fallback.empty());
+  CHECK(r->report.interface_dihedral_before == 0);  // no interface: only the skin
+  CHECK(r->report.boundary_dihedral_before > 30);
+  CHECK(r->report.boundary_dihedral_after < 0.9 * r->report.boundary_dihedral_before);
+  check_guarantees(*r);
+}
+
 TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core][improve]") {
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
@@ -385,6 +399,15 @@ TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core]
     const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
     CHECK(r.status == Status::invalid_input);
     CHECK_FALSE(r.message.empty());
+    CHECK(same_arrays(to_hex_mesh_data(mesh), before));
+  }
+  for (double v : {-0.1, 1.5, std::nan("")}) {
+    Improve_parameters p;
+    p.fallback_volume_change = v;
+    Boundary_data b;
+    const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(r.message.find("fallback_volume_change") != std::string::npos);
     CHECK(same_arrays(to_hex_mesh_data(mesh), before));
   }
 }
