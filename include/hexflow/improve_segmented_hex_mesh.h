@@ -92,11 +92,10 @@ struct Improve_parameters {
   /// corner, no negative hex or quad corner) that the input met without
   /// making the boundary smoother (`Improve_report::boundary_dihedral_*`
   /// lowered by less than 10 %; a smoothed voxel staircase is smoother): run
-  /// again without
-  /// fairing (`fair_curves` and `fair_surfaces` off), then, if `pillow` is
-  /// on and that fails too, without fairing and pillowing; hand back the
-  /// first result that keeps the guarantees and those limits (its
-  /// report names the fallback and why the run as asked was not used). When
+  /// again without fairing (`fair_curves` and `fair_surfaces` off), then,
+  /// if `pillow` is on and that fails too, without fairing and pillowing;
+  /// hand back the first result that keeps the guarantees and those limits
+  /// (its report names the fallback and why the run as asked was not used). When
   /// none does, the run as asked stands, or the first fallback that keeps the
   /// guarantees when the run as asked was refused. Inverted or poor corners
   /// alone do not start a fallback. Default: on.
