@@ -132,11 +132,16 @@ void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes,
   s.hexes_after = d.hexes.size();
 }
 
-Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Improve_parameters& par) {
+/// One run of the pipeline. `input_out` (optional) receives the arrays of the
+/// input mesh (empty when the run stopped before reading them: invalid input).
+Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Improve_parameters& par,
+                            Hex_mesh_data* input_out = nullptr) {
   const auto t0 = Clock::now();
   Improve_report report;
+  Hex_mesh_data input;  // the input's arrays, once decomposed
   auto finish = [&]() {
     report.seconds = since(t0);
+    if (input_out) *input_out = std::move(input);
     return report;
   };
   auto stage = [&](const std::string& name) -> Stage_report& {
@@ -169,7 +174,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       return finish();
     }
   }
-  const Hex_mesh_data input = to_hex_mesh_data(mesh);
+  input = to_hex_mesh_data(mesh);
   report.before = compute_statistics(input, b0);
   report.after = report.before;  // until a result is accepted: the input is what the caller has
   const std::map<int, int> components_before = components_per_material(mesh);
@@ -576,8 +581,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   }
   const bool may_fall_back = par.fallback && (par.fair_curves || par.fair_surfaces);
   Hex_mesh_data input;
-  if (may_fall_back) input = to_hex_mesh_data(mesh);
-  Improve_report first = improve_once(mesh, boundary, par);
+  Improve_report first = improve_once(mesh, boundary, par, may_fall_back ? &input : nullptr);
   const double volume_limit = par.fallback_volume_change;
   auto refused = [](const Improve_report& r) { return r.status == Status::solver_failed; };
   // The corner targets: the worst hex corner, no negative hex or quad corner.
