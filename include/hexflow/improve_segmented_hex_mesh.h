@@ -81,6 +81,31 @@ struct Improve_parameters {
   /// raises the worst corner; every round slides on the interface the first
   /// started from. The same after curve pillowing. Default: 1.
   int optimization_rounds = 1;
+  /// The fairing (stages 2-3b) and the optimiser (stages 4-6) are run up to
+  /// this many times: rounds 2 and later fair the boundary of the optimised
+  /// mesh again (with its curve sheet), restore the volumes and optimise, as
+  /// the optimiser made room that the hex guard refused the first time. A
+  /// round is kept when
+  /// - it leaves no more negative hex corners, nor hex and boundary-quad
+  ///   corners together;
+  /// - when there were none, its worst hex corner is no lower than before,
+  ///   or than the target;
+  /// - every boundary vertex stays within `fairing_round_max_distance` of
+  ///   the input interface (or no farther than before the round);
+  /// - and it lowers the negative corners or the mean dihedral angle of the
+  ///   boundary.
+  /// The rounds stop at the first one not kept. Only with fairing on.
+  /// Default: 4, by measurement on the demo input (31^3, 52 snapped grains;
+  /// 1 round / 4 rounds): 253 / 189 negative hex corners, 172 / 131 negative
+  /// boundary-quad corners, interface dihedral angle 17.3 -> 11.6 / 5.2
+  /// degrees (the threefold), boundary distance max 0.34 / 0.56 h,
+  /// at 2.3x the time (doc/tutorials/07_pipeline.md).
+  int fairing_rounds = 4;
+  /// Flow steps of the fairing in rounds 2 and later (`fairing.steps` is the
+  /// first round's). Default: 25.
+  int fairing_round_steps = 25;
+  /// In mean input edge lengths. Default: 1 (the limit).
+  double fairing_round_max_distance = 1.0;
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
   /// Volume target: every material within this relative change of its input
@@ -89,7 +114,8 @@ struct Improve_parameters {
   /// When the run faired the boundary and its result fails a guarantee (the
   /// input would be kept), changes a material's volume by more than
   /// `fallback_volume_change`, or misses the corner targets (worst hex
-  /// corner, no negative hex or quad corner) that the input met without
+  /// corner, no negative hex or quad corner) that the input met, or meets
+  /// them with a lower worst hex corner than the input's, without
   /// making the boundary smoother (`Improve_report::boundary_dihedral_*`
   /// lowered by less than 10 %; a smoothed voxel staircase is smoother): run
   /// again without fairing (`fair_curves` and `fair_surfaces` off), then,

@@ -49,7 +49,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--fairing-rounds", "--fairing-round-steps", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     return o;
   }();
@@ -84,6 +84,10 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.pillow_curves_first = args.has("--pillow-curves-first");
   p.optimization_rounds = static_cast<int>(args.integer("--optimization-rounds", p.optimization_rounds));
   if (p.optimization_rounds < 1 || p.optimization_rounds > 100) throw Usage_error("--optimization-rounds must be in [1, 100]");
+  p.fairing_rounds = static_cast<int>(args.integer("--fairing-rounds", p.fairing_rounds));
+  if (p.fairing_rounds < 1 || p.fairing_rounds > 100) throw Usage_error("--fairing-rounds must be in [1, 100]");
+  p.fairing_round_steps = static_cast<int>(args.integer("--fairing-round-steps", p.fairing_round_steps));
+  if (p.fairing_round_steps < 0) throw Usage_error("--fairing-round-steps must be >= 0");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
@@ -368,7 +372,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
-    "                                   [--no-restore-volumes] [--optimization-rounds 1] [--no-fallback]\n"
+    "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
+    "                                   [--fairing-round-steps 25] [--no-fallback]\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",

@@ -132,6 +132,19 @@ void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes,
   s.hexes_after = d.hexes.size();
 }
 
+/// Quad-weighted mean dihedral angle over the interface patches, or over
+/// every patch off the bounding box's sides (the interfaces and a curved skin).
+double mean_over(const Dihedral_report& d, const Boundary_data& b, bool with_skin) {
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t p = 0; p < d.patch_mean.size() && p < b.patches.size(); ++p)
+    if (b.patches[p].other_material >= 0 || (with_skin && b.patches[p].box_side == no_box_side)) {
+      sum += d.patch_mean[p] * static_cast<double>(d.patch_count[p]);
+      count += d.patch_count[p];
+    }
+  return count ? sum / static_cast<double>(count) : 0.0;
+}
+
 /// One run of the pipeline. `input_out` (optional) receives the arrays of the
 /// input mesh (empty when the run stopped before reading them: invalid input).
 Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Improve_parameters& par,
@@ -153,6 +166,21 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   if (!(par.target_scaled_jacobian > -1 && par.target_scaled_jacobian < 1)) {
     report.status = Status::invalid_input;
     report.message = "improve: the target scaled Jacobian must be in (-1, 1)";
+    return finish();
+  }
+  if (par.fairing_rounds < 1 || par.fairing_rounds > 100) {
+    report.status = Status::invalid_input;
+    report.message = "improve: fairing_rounds must be in [1, 100]";
+    return finish();
+  }
+  if (par.fairing_round_steps < 0) {
+    report.status = Status::invalid_input;
+    report.message = "improve: fairing_round_steps must be >= 0";
+    return finish();
+  }
+  if (!(par.fairing_round_max_distance >= 0)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: fairing_round_max_distance must be a number >= 0";
     return finish();
   }
   if (par.optimization_rounds < 1 || par.optimization_rounds > 100) {
@@ -245,41 +273,72 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   }
   measure(data, input_volumes, report.stages.back());
 
+  // Stages 2-3: fair the boundary of `data` (bw's patches and curves).
+  struct Fair_result {
+    Status status = Status::success;
+    std::string message;  // empty on success
+    Fairing_report report;
+  };
+  auto fair = [&](int steps) {
+    Fair_result out;
+    Quad_surface surface;
+    const Surface_build_report sb = make_quad_surface(data, bw, surface);
+    if (!sb.ok()) {
+      out.status = Status::solver_failed;
+      out.message = sb.message;
+      return out;
+    }
+    Improve_surface_parameters f = par.fairing;
+    f.steps = steps;
+    f.fair_curves = par.fair_curves;
+    f.fair_surfaces = par.fair_surfaces;
+    if (par.fairing_hex_guard) {
+      out.report = improve_surface(surface, data, f);
+    } else {
+      // The paper's order: fair the boundary quad mesh alone, then let the
+      // interior follow (a harmonic extension of the boundary displacement)
+      // and leave the inverted corners to the untangling.
+      out.report = improve_surface(surface, f);
+      if (out.report.status != Status::invalid_input && out.report.status != Status::solver_failed)
+        carry_interior(data, surface.points, surface.vertex_class, par.interior_follow_passes);
+    }
+    out.status = out.report.status;
+    if (out.status == Status::invalid_input || out.status == Status::solver_failed) {
+      out.status = Status::solver_failed;
+      out.message = out.report.message;
+    }
+    return out;
+  };
+  auto fair_message = [](const Fairing_report& fr) {
+    return fr.message.empty() ? std::to_string(fr.flow_steps) + " flow steps, " + std::to_string(fr.refused_moves) +
+                                    " moves refused"
+                              : fr.message;
+  };
+  // Stage 3b: give every material its input volume back.
+  auto restore = [&]() {
+    const internal::Volume_restoration_report vr =
+        internal::restore_material_volumes(data, bw, input_volumes, par.volume_tolerance);
+    std::ostringstream m;
+    m << "largest volume change " << 100 * vr.max_relative_change_before << " % -> "
+      << 100 * vr.max_relative_change_after << " % (" << vr.iterations << " steps, " << vr.patches_moved
+      << " patches offset, " << vr.moves_refused << " vertex moves refused)";
+    return m.str();
+  };
+  const bool fairs = par.fair_curves || par.fair_surfaces;
   {
     Stage_report& s = stage("fair boundary");
-    if (par.fair_curves || par.fair_surfaces) {
+    if (fairs) {
       const auto ts = Clock::now();
-      Quad_surface surface;
-      const Surface_build_report sb = make_quad_surface(data, bw, surface);
-      if (!sb.ok()) {
-        s.status = report.status = Status::solver_failed;
-        s.message = report.message = "fair boundary: " + sb.message;
-        return finish();
-      }
-      Improve_surface_parameters f = par.fairing;
-      f.fair_curves = par.fair_curves;
-      f.fair_surfaces = par.fair_surfaces;
-      Fairing_report fr;
-      if (par.fairing_hex_guard) {
-        fr = improve_surface(surface, data, f);
-      } else {
-        // The paper's order: fair the boundary quad mesh alone, then let the
-        // interior follow (a harmonic extension of the boundary displacement)
-        // and leave the inverted corners to the untangling.
-        fr = improve_surface(surface, f);
-        if (fr.status != Status::invalid_input && fr.status != Status::solver_failed)
-          carry_interior(data, surface.points, surface.vertex_class, par.interior_follow_passes);
-      }
-      report.fairing_area_history = fr.area_history;
-      report.fairing_volume_history = fr.volume_history;
-      report.fairing_material_volume_change_history = fr.material_volume_change_history;
+      const Fair_result fr = fair(par.fairing.steps);
+      report.fairing_area_history = fr.report.area_history;
+      report.fairing_volume_history = fr.report.volume_history;
+      report.fairing_material_volume_change_history = fr.report.material_volume_change_history;
       s.ran = true;
       s.seconds = since(ts);
       s.status = fr.status;
-      s.message = fr.message.empty() ? std::to_string(fr.flow_steps) + " flow steps, " +
-                                           std::to_string(fr.refused_moves) + " moves refused"
-                                     : fr.message;
-      if (fr.status == Status::invalid_input || fr.status == Status::solver_failed) {
+      s.message = fair_message(fr.report);
+      if (fr.status == Status::solver_failed) {
+        s.message = fr.message;
         report.status = Status::solver_failed;
         report.message = "fair boundary: " + fr.message;
         return finish();
@@ -290,17 +349,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
 
   {
     Stage_report& s = stage("restore volumes");
-    if (par.restore_volumes && (par.fair_curves || par.fair_surfaces)) {
+    if (par.restore_volumes && fairs) {
       const auto ts = Clock::now();
-      const internal::Volume_restoration_report vr =
-          internal::restore_material_volumes(data, bw, input_volumes, par.volume_tolerance);
+      s.message = restore();
       s.ran = true;
       s.seconds = since(ts);
-      std::ostringstream m;
-      m << "largest volume change " << 100 * vr.max_relative_change_before << " % -> "
-        << 100 * vr.max_relative_change_after << " % (" << vr.iterations << " steps, " << vr.patches_moved
-        << " patches offset, " << vr.moves_refused << " vertex moves refused)";
-      s.message = m.str();
     }
     measure(data, input_volumes, s);
   }
@@ -451,6 +504,70 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     measure(data, input_volumes, s);
   }
 
+  // Fairing rounds 2..n: fair the boundary again, restore the volumes and
+  // optimise, on the optimised mesh (with its curve sheet): the optimiser
+  // made room that the guarded fairing refused the first time. A round is
+  // kept only when it leaves no more negative hex corners, nor hex and
+  // boundary-quad corners together, no worse worst hex corner below the
+  // target when there were none, keeps the boundary within
+  // `fairing_round_max_distance` of the input interface (or no farther than
+  // before the round) and lowers the negative corners or the interfaces'
+  // mean dihedral angle; the rounds stop at the first round not kept.
+  for (int round = 2; fairs && round <= par.fairing_rounds; ++round) {
+    Stage_report& s = stage("fairing round " + std::to_string(round));
+    const auto ts = Clock::now();
+    s.ran = true;
+    const Mesh_statistics before = compute_statistics(data, bw);
+    const double dihedral_before = mean_over(patch_dihedral_angles(data, bw), bw, true);
+    const Interface_distance_report distance_before = interface_distance(input, b0, data, bw);
+    Hex_mesh_data kept = data;
+    std::ostringstream m;
+    bool ok = true;
+    const Fair_result fr = fair(par.fairing_round_steps);
+    m << "fair: " << (fr.status == Status::solver_failed ? fr.message : fair_message(fr.report));
+    if (fr.status == Status::solver_failed) ok = false;
+    if (ok && par.restore_volumes) m << "; restore: " << restore();
+    if (ok && (par.untangle || par.optimize || par.threshold)) {
+      std::string more;
+      const Hex_optimization_report orp = optimize_rounds(data, more);
+      m << "; optimise: " << orp.message << more;
+      if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) ok = false;
+    }
+    bool keep = ok;
+    if (ok) {
+      const Mesh_statistics after = compute_statistics(data, bw);
+      const double dihedral_after = mean_over(patch_dihedral_angles(data, bw), bw, true);
+      const Interface_distance_report distance_after = interface_distance(input, b0, data, bw);
+      const double limit = std::max(par.fairing_round_max_distance,
+                                    distance_before.ok() ? distance_before.relative_max : 0.0);
+      // Without inverted corners the worst corner counts: it may fall to
+      // the target, not below it (nor below where it was).
+      const bool valid_before = before.hex.negative == 0 && before.quad.negative == 0;
+      const bool no_worse = after.hex.negative <= before.hex.negative &&
+                            after.hex.negative + after.quad.negative <= before.hex.negative + before.quad.negative &&
+                            (!valid_before || after.hex.min >= std::min(before.hex.min, par.target_scaled_jacobian)) &&
+                            (!distance_after.ok() || distance_after.relative_max <= limit);
+      const bool gained = after.hex.negative + after.quad.negative < before.hex.negative + before.quad.negative ||
+                          dihedral_after < dihedral_before;
+      keep = no_worse && gained;
+      m << "; " << before.hex.negative << " -> " << after.hex.negative << " negative hex corners, "
+        << before.quad.negative << " -> " << after.quad.negative << " negative quad corners, worst hex corner "
+        << before.hex.min << " -> " << after.hex.min << ", boundary dihedral " << dihedral_before << " -> "
+        << dihedral_after << " deg, distance to the input interface max "
+        << (distance_before.ok() ? distance_before.relative_max : 0.0) << " -> "
+        << (distance_after.ok() ? distance_after.relative_max : 0.0) << " h";
+    }
+    if (!keep) {
+      m << "; not kept";
+      data = std::move(kept);
+    }
+    s.status = fr.status == Status::solver_failed ? Status::solver_failed : Status::success;
+    s.message = m.str();
+    s.seconds = since(ts);
+    measure(data, input_volumes, s);
+    if (!keep) break;
+  }
+
   // Guarantees, before anything is handed back.
   Stage_report& check = stage("check");
   const auto tc = Clock::now();
@@ -512,18 +629,6 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       report.max_boundary_distance = id.relative_max;
       report.mean_boundary_distance = id.relative_mean;
     }
-    // Quad-weighted mean over the interface patches, or over every patch off
-    // the bounding box's sides (the interfaces and a curved skin).
-    auto mean_over = [](const Dihedral_report& d, const Boundary_data& b, bool with_skin) {
-      double sum = 0;
-      std::size_t count = 0;
-      for (std::size_t p = 0; p < d.patch_mean.size() && p < b.patches.size(); ++p)
-        if (b.patches[p].other_material >= 0 || (with_skin && b.patches[p].box_side == no_box_side)) {
-          sum += d.patch_mean[p] * static_cast<double>(d.patch_count[p]);
-          count += d.patch_count[p];
-        }
-      return count ? sum / static_cast<double>(count) : 0.0;
-    };
     const Dihedral_report d0 = patch_dihedral_angles(input, b0), d1 = patch_dihedral_angles(data, br);
     report.interface_dihedral_before = mean_over(d0, b0, false);
     report.interface_dihedral_after = mean_over(d1, br, false);
@@ -589,15 +694,16 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   auto corners_met = [sj_target](const Mesh_statistics& s) {
     return s.hex.min >= sj_target && s.hex.negative == 0 && s.quad.negative == 0;
   };
-  // An input that met the corner targets must still meet them, unless the
-  // fairing made its interfaces smoother (a voxel staircase has perfect
-  // cubes: smoothing it must cost corner quality).
+  // An input that met the corner targets must still meet them without a
+  // lower worst hex corner, unless the fairing made its interfaces smoother
+  // (a voxel staircase has perfect cubes: smoothing it must cost corner
+  // quality; an already smooth boundary has nothing to gain).
   const bool input_met = first.status != Status::invalid_input && corners_met(first.before);
   auto acceptable = [&](const Improve_report& r) {
     if (!(r.status == Status::success || r.status == Status::target_not_reached) || r.max_volume_change > volume_limit)
       return false;
     const bool smoother = r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
-    return !input_met || corners_met(r.after) || smoother;
+    return !input_met || (corners_met(r.after) && r.after.hex.min >= r.before.hex.min) || smoother;
   };
   if (!may_fall_back || first.status == Status::invalid_input || acceptable(first)) return first;
   // The mesh holds the input (refused) or the run's result (volume target
@@ -608,10 +714,11 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     why << "largest volume change " << 100 * first.max_volume_change << " % (fallback above " << 100 * volume_limit
         << " %)";
   else
-    why << "the input met the corner targets, its result does not (worst hex corner " << first.before.hex.min << " -> "
-        << first.after.hex.min << ", negative quad corners " << first.before.quad.negative << " -> "
-        << first.after.quad.negative << ") and its boundary is not smoother (mean dihedral angle "
-        << first.boundary_dihedral_before << " -> " << first.boundary_dihedral_after << " deg)";
+    why << "the input met the corner targets, its result " << (corners_met(first.after) ? "meets them with a lower worst hex corner" : "misses them")
+        << " (worst hex corner " << first.before.hex.min << " -> " << first.after.hex.min
+        << ", negative quad corners " << first.before.quad.negative << " -> " << first.after.quad.negative
+        << ") and its boundary is not smoother (mean dihedral angle " << first.boundary_dihedral_before << " -> "
+        << first.boundary_dihedral_after << " deg)";
   Improve_parameters p = par;
   p.fallback = false;
   p.fair_curves = p.fair_surfaces = false;

@@ -366,7 +366,11 @@ TEST_CASE("improve: a refused or volume-losing run falls back to no fairing", "[
     CHECK(lost->report.fallback.empty());
     CHECK(lost->max_volume_change > 0.02);  // measured: 10 %
     auto r = run("letter F", letter_f(), fewer_steps(100));
-    CHECK(r->report.fallback == "without fairing");
+    // Without fairing, the pillowed voxels would only lower the worst
+    // corner (1.0 -> 0.46 on automesh's letter F) of an input that met the
+    // targets: the second fallback, the optimiser alone, is handed back.
+    CHECK(r->report.fallback == "without fairing and pillowing");
+    CHECK(r->min_sj_out >= r->min_sj_in);
     CHECK(r->report.fallback_reason.find("largest volume change") != std::string::npos);
     check_guarantees(*r);
     CHECK(r->max_volume_change < 1e-9);
@@ -385,6 +389,43 @@ TEST_CASE("improve: a faired single-material staircase keeps its smoothing (no f
   CHECK(r->report.interface_dihedral_before == 0);  // no interface: only the skin
   CHECK(r->report.boundary_dihedral_before > 30);
   CHECK(r->report.boundary_dihedral_after < 0.9 * r->report.boundary_dihedral_before);
+  check_guarantees(*r);
+}
+
+/// A 5^3 box of one material whose bottom rises to a smooth dome (like
+/// Mesquite's par_untangle_smoothed): every corner well above the target,
+/// a curved but smooth skin.
+Hex_mesh_data smooth_dome(double height) {
+  Hex_mesh_data d = make_grid(5, 5, 5, [](const Point_3d&, Index, Index, Index) { return 0; });
+  const double pi = std::acos(-1.0);
+  for (Point_3d& x : d.points) {
+    const double b = height * std::sin(pi * x[0] / 5) * std::sin(pi * x[1] / 5);
+    x[2] = b + (5 - b) * x[2] / 5;
+  }
+  return d;
+}
+
+TEST_CASE("improve: a smooth input whose fairing only lowers the worst corner falls back", "[core][improve]") {
+  Improve_parameters asked = fewer_steps(100);
+  asked.fallback = false;
+  auto faired = run("smooth dome, no fallback", smooth_dome(2.0), asked);
+  auto r = run("smooth dome", smooth_dome(2.0), fewer_steps(100));
+  INFO(faired->report.message);
+  INFO(r->report.message);
+  // The input meets the corner targets; fairing keeps them but lowers the
+  // worst corner, and the skin (no interface) gets no smoother.
+  REQUIRE(faired->report.before.hex.min >= 0.2);
+  REQUIRE(faired->report.before.hex.negative == 0);
+  REQUIRE(faired->report.before.quad.negative == 0);
+  CHECK(faired->report.status == Status::success);
+  CHECK(faired->report.after.hex.min < faired->report.before.hex.min);
+  CHECK(faired->report.boundary_dihedral_after >= 0.9 * faired->report.boundary_dihedral_before);
+  // With the fallback: the run without fairing, no worse than the input.
+  CHECK(r->report.fallback == "without fairing");
+  CHECK(r->report.fallback_reason.find("meets them with a lower worst hex corner") != std::string::npos);
+  CHECK(r->report.message.rfind("fallback without fairing", 0) == 0);
+  CHECK(r->report.after.hex.min >= r->report.before.hex.min);
+  CHECK(r->report.status == Status::success);
   check_guarantees(*r);
 }
 
@@ -533,8 +574,13 @@ TEST_CASE("improve: curve pillowing first (the paper's order) runs once, right a
   check_guarantees(*r);
   std::vector<std::string> names;
   for (const Stage_report& s : r->report.stages) names.push_back(s.name);
-  CHECK(names == std::vector<std::string>{"decompose", "pillow", "pillow curves", "fair boundary", "restore volumes",
-                                          "optimize interior", "check"});
+  // Then the fairing rounds (stages 2-6 again, no curve pillowing).
+  REQUIRE(names.size() >= 7);
+  CHECK(std::vector<std::string>(names.begin(), names.begin() + 6) ==
+        std::vector<std::string>{"decompose", "pillow", "pillow curves", "fair boundary", "restore volumes",
+                                 "optimize interior"});
+  for (std::size_t k = 6; k + 1 < names.size(); ++k) CHECK(names[k] == "fairing round " + std::to_string(k - 4));
+  CHECK(names.back() == "check");
   const Stage_report& pillow = r->report.stages[1];
   const Stage_report& curves = r->report.stages[2];
   CHECK(curves.ran);
@@ -583,4 +629,72 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
   bad.optimization_rounds = 0;
   Boundary_data boundary;
   CHECK(improve_segmented_hex_mesh(mesh, boundary, bad).status == Status::invalid_input);
+}
+
+TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
+  Improve_parameters p = fewer_steps(100);
+  CHECK(p.fairing_rounds == 4);
+  CHECK(p.fairing_round_steps == 25);
+  CHECK(p.fairing_round_max_distance == 1.0);
+  p.pillow_curves = false;
+  p.fairing_rounds = 1;
+  auto one = run("snapped polycrystal, one fairing round", snapped_polycrystal(8, 4, 3), p);
+  p.fairing_rounds = 3;
+  auto three = run("snapped polycrystal, three fairing rounds", snapped_polycrystal(8, 4, 3), p);
+  check_guarantees(*three);
+  for (const Stage_report& s : one->report.stages) CHECK(s.name.find("fairing round") == std::string::npos);
+  // The stages of the rounds follow the first round's, each starting where
+  // the one before ended.
+  std::vector<const Stage_report*> rounds;
+  const Stage_report* last_first = nullptr;
+  for (const Stage_report& s : three->report.stages) {
+    if (s.name.rfind("fairing round ", 0) == 0) rounds.push_back(&s);
+    else if (rounds.empty() && s.name != "check") last_first = &s;
+  }
+  REQUIRE(last_first != nullptr);
+  REQUIRE(!rounds.empty());
+  CHECK(rounds[0]->name == "fairing round 2");
+  // The first round is the same run as without rounds.
+  const Stage_report& one_last = one->report.stages[one->report.stages.size() - 2];
+  CHECK(last_first->negative_corners_after == one_last.negative_corners_after);
+  CHECK(last_first->min_scaled_jacobian_after == one_last.min_scaled_jacobian_after);
+  // On this input the second round is kept: it fairs what the guard refused
+  // the first time (7 -> 2 negative hex corners, measured), and the
+  // interfaces end smoother.
+  INFO(rounds[0]->message);
+  REQUIRE(rounds[0]->message.find("not kept") == std::string::npos);
+  CHECK(rounds[0]->message.find("fair: 25 flow steps") == 0);
+  CHECK(three->report.interface_dihedral_after < one->report.interface_dihedral_after);
+  CHECK(three->report.interface_dihedral_before == one->report.interface_dihedral_before);
+  std::size_t previous = last_first->negative_corners_after;
+  for (const Stage_report* s : rounds) {
+    INFO(s->name << ": " << s->message);
+    CHECK(s->ran);
+    CHECK(s->status == Status::success);
+    CHECK(s->negative_corners_after <= previous);
+    previous = s->negative_corners_after;
+    // A round not kept ends the rounds.
+    if (s->message.find("not kept") != std::string::npos) CHECK(s == rounds.back());
+  }
+  CHECK(rounds.size() <= 2);
+  // No more negative corners than one round, hex alone and with the quads,
+  // and the boundary within the distance limit.
+  CHECK(three->report.after.hex.negative < one->report.after.hex.negative);
+  CHECK(three->report.after.hex.negative + three->report.after.quad.negative <
+        one->report.after.hex.negative + one->report.after.quad.negative);
+  CHECK(three->report.max_boundary_distance <= std::max(1.0, one->report.max_boundary_distance));
+  // Bad values are refused.
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
+  for (int k = 0; k < 4; ++k) {
+    Improve_parameters bad;
+    if (k == 0) bad.fairing_rounds = 0;
+    if (k == 1) bad.fairing_rounds = 101;
+    if (k == 2) bad.fairing_round_steps = -1;
+    if (k == 3) bad.fairing_round_max_distance = std::nan("");
+    Boundary_data boundary;
+    const Improve_report r = improve_segmented_hex_mesh(mesh, boundary, bad);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(r.message.find("fairing_round") != std::string::npos);
+  }
 }
