@@ -338,6 +338,7 @@ int run_demo(int argc, char** argv) {
   Arguments args(argc, argv, 2, improve_valued(), improve_flags());
   if (args.positional().size() > 1) throw Usage_error("demo takes at most one folder");
   const fs::path dir = args.positional().empty() ? fs::path("hexflow-demo") : fs::path(args.positional()[0]);
+  (void)parameters_from(args);  // bad values are usage errors before anything is written
   fs::create_directories(dir);
   std::vector<Point_3d> seeds;
   Hex_mesh_data input = make_voronoi_polycrystal(31, 52, 1, &seeds);

@@ -119,6 +119,17 @@ TEST_CASE("cli: usage errors exit 2", "[cli]") {
   CHECK(run_cli("boundary").code == 2);  // no -o
   CHECK(run_cli("stats --feature-angle abc").code == 2);
   CHECK(run_cli("--help").code == 0);
+  // The pipeline's values are checked before anything is written.
+  const fs::path in = scratch() / "usage_in.vtk", out = scratch() / "usage_out.vtk", demo = scratch() / "usage_demo";
+  REQUIRE(run_cli("generate cube --n 2 -o " + in.string()).code == 0);
+  for (const char* bad : {"--fairing-rounds 0", "--fairing-rounds 101", "--fairing-round-steps -1"}) {
+    const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--fairing-round"));
+    CHECK_FALSE(fs::exists(out));
+    CHECK(run_cli("demo " + demo.string() + " " + bad).code == 2);
+    CHECK_FALSE(fs::exists(demo));
+  }
 }
 
 TEST_CASE("cli: boundary writes patches, curves and vertex classes for ParaView", "[cli]") {
