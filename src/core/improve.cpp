@@ -403,6 +403,15 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     extra = m.str();
     return first;
   };
+  // The optimiser's message with the time and counts of its stages.
+  auto optimiser_message = [](const Hex_optimization_report& orp) {
+    std::ostringstream m;
+    m << orp.message << (orp.message.empty() ? "" : "; ");
+    for (const Optimization_report& st : orp.stages)
+      m << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, " << st.lps_solved << " LPs, "
+        << st.after.negative << " inverted after); ";
+    return m.str();
+  };
   {
     Stage_report& s = stage("optimize interior");
     if (par.untangle || par.optimize || par.threshold) {
@@ -412,15 +421,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       s.ran = true;
       s.seconds = since(ts);
       s.status = orp.status;
-      {
-        std::ostringstream m;
-        m << orp.message << (orp.message.empty() ? "" : "; ");
-        for (const Optimization_report& st : orp.stages)
-          m << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, " << st.lps_solved << " LPs, "
-            << st.after.negative << " inverted after); ";
-        m << rounds;
-        s.message = m.str();
-      }
+      s.message = optimiser_message(orp) + rounds;
       if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
         report.status = Status::solver_failed;
         report.message = "optimize interior: " + orp.message;
@@ -513,13 +514,30 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // `fairing_round_max_distance` of the input interface (or no farther than
   // before the round) and lowers the negative corners or the interfaces'
   // mean dihedral angle; the rounds stop at the first round not kept.
+  // The figures a round is judged by, of the current mesh (the "after" of
+  // a kept round is the "before" of the next).
+  struct Round_figures {
+    Mesh_statistics statistics;
+    double dihedral = 0;
+    Interface_distance_report distance;
+  };
+  auto measure_round = [&]() {
+    Round_figures f;
+    f.statistics = compute_statistics(data, bw);
+    f.dihedral = mean_over(patch_dihedral_angles(data, bw), bw, true);
+    f.distance = interface_distance(input, b0, data, bw);
+    return f;
+  };
+  Round_figures round_figures;
+  if (fairs && par.fairing_rounds > 1) round_figures = measure_round();
   for (int round = 2; fairs && round <= par.fairing_rounds; ++round) {
     Stage_report& s = stage("fairing round " + std::to_string(round));
     const auto ts = Clock::now();
     s.ran = true;
-    const Mesh_statistics before = compute_statistics(data, bw);
-    const double dihedral_before = mean_over(patch_dihedral_angles(data, bw), bw, true);
-    const Interface_distance_report distance_before = interface_distance(input, b0, data, bw);
+    const Round_figures was = round_figures;
+    const Mesh_statistics& before = was.statistics;
+    const double dihedral_before = was.dihedral;
+    const Interface_distance_report& distance_before = was.distance;
     Hex_mesh_data kept = data;
     std::ostringstream m;
     bool ok = true;
@@ -530,14 +548,16 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     if (ok && (par.untangle || par.optimize || par.threshold)) {
       std::string more;
       const Hex_optimization_report orp = optimize_rounds(data, more);
-      m << "; optimise: " << orp.message << more;
+      m << "; optimise: " << optimiser_message(orp) << more;
       if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) ok = false;
     }
     bool keep = ok;
+    Round_figures now_figures;
     if (ok) {
-      const Mesh_statistics after = compute_statistics(data, bw);
-      const double dihedral_after = mean_over(patch_dihedral_angles(data, bw), bw, true);
-      const Interface_distance_report distance_after = interface_distance(input, b0, data, bw);
+      now_figures = measure_round();
+      const Mesh_statistics& after = now_figures.statistics;
+      const double dihedral_after = now_figures.dihedral;
+      const Interface_distance_report& distance_after = now_figures.distance;
       const double limit = std::max(par.fairing_round_max_distance,
                                     distance_before.ok() ? distance_before.relative_max : 0.0);
       // Without inverted corners the worst corner counts: it may fall to
@@ -560,6 +580,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     if (!keep) {
       m << "; not kept";
       data = std::move(kept);
+    } else {
+      round_figures = std::move(now_figures);
     }
     s.status = fr.status == Status::solver_failed ? Status::solver_failed : Status::success;
     s.message = m.str();
