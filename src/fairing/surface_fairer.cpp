@@ -153,6 +153,16 @@ void Surface_fairer::build_topology() {
   vh_.clear();
   hex_hint_.assign(hex_ ? nv : 0, 0);
   move_sum_.assign(nv, 0.0);
+  // Box sides stay planes: a vertex of a box-side quad never moves along
+  // that side's axis (the flows' round-off, amplified over hundreds of
+  // steps, would take planar curves off their plane, and with them the
+  // box's corners once the sides are no longer found).
+  box_axes_.assign(nv, 0);
+  for (const Boundary_quad& q : s_.quads) {
+    const int side = s_.patches[static_cast<std::size_t>(q.patch)].box_side;
+    if (side < 0) continue;
+    for (Index v : q.vertices) box_axes_[static_cast<std::size_t>(v)] |= static_cast<unsigned char>(1u << (side / 2));
+  }
   quad_rho_.assign(nv, -1.0);
   quad_ref_self_.assign(nv, 0.0);
   quad_ref_.assign(ring_.size(), 0.0);
@@ -632,6 +642,9 @@ void Surface_fairer::end_step(const Move_parameters& mp) {
 
 bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard, bool flow) {
   ++step_attempts_;
+  if (const unsigned char axes = box_axes_[static_cast<std::size_t>(v)])
+    for (int k = 0; k < 3; ++k)
+      if (axes & (1u << k)) d[k] = 0;
   const double len = norm(d);
   if (!finite(d) || !std::isfinite(len) || (ell > 0 && len > 10 * ell)) {
     // No stable step moves a vertex that far: an outlier (a degenerate fit)

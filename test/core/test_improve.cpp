@@ -698,3 +698,61 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
     CHECK(r.message.find("fairing_round") != std::string::npos);
   }
 }
+
+TEST_CASE("improve: the sides of the bounding box stay planes and its corners stay put", "[core][improve]") {
+  // Every boundary vertex on a side of the input's bounding box stays on it
+  // (up to the input's own round-off, 1e-15 here), through fairing (its
+  // curves and surfaces), the volume restoration, the optimiser's sliding
+  // and the fairing rounds. Before the box lock of the fairing, the flows'
+  // round-off grew over the steps and took planar curves off their side;
+  // once a side was no longer found, later rounds rounded the box's corners
+  // (the demo's moved by up to 1.5 edge lengths).
+  const Hex_mesh_data d = snapped_polycrystal(10, 6, 3);
+  auto r = run("snapped polycrystal in its box", d);
+  check_guarantees(*r);
+  Point_3d lo = d.points[0], hi = d.points[0];
+  for (const Point_3d& p : d.points)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], p[k]);
+      hi[k] = std::max(hi[k], p[k]);
+    }
+  const double tol = 1e-9;
+  std::size_t on_planes = 0, off = 0, corners = 0;
+  double worst = 0;
+  for (std::size_t v = 0; v < d.points.size(); ++v) {  // pillowing keeps the input's vertex ids
+    int planes = 0;
+    for (int k = 0; k < 3; ++k)
+      for (double side : {lo[k], hi[k]})
+        if (std::abs(d.points[v][k] - side) < tol) {
+          ++planes;
+          ++on_planes;
+          const double dd = std::abs(r->output.points[v][k] - side);
+          worst = std::max(worst, dd);
+          off += dd >= tol;
+        }
+    if (planes == 3) {
+      ++corners;
+      for (int k = 0; k < 3; ++k) CHECK(std::abs(r->output.points[v][k] - d.points[v][k]) < tol);
+    }
+  }
+  INFO("worst distance of a box-side vertex to its side: " << worst);
+  CHECK(corners == 8);
+  CHECK(on_planes > 500);
+  CHECK(off == 0);
+  // The fairing did move the boundary (the vertices on the sides within them).
+  CHECK(r->report.max_boundary_move > 0.1);
+  // The result's box sides are found again: its decomposition has as many
+  // box-side patches as the input's.
+  Boundary_data b_in;
+  {
+    Segmented_hex_mesh m;
+    REQUIRE(build_segmented_hex_mesh(d, m).ok());
+    REQUIRE(decompose_boundary(m, b_in).ok());
+  }
+  auto box_patches = [](const Boundary_data& b) {
+    std::size_t n = 0;
+    for (const Patch& p : b.patches) n += p.box_side != no_box_side;
+    return n;
+  };
+  CHECK(box_patches(r->boundary) == box_patches(b_in));
+}

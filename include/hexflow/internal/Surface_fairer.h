@@ -154,6 +154,7 @@ private:
   std::vector<unsigned char> hex_masks_;      // 4 per hex: safe corners at 8, 4, 2, 1 times hex_rho_
   std::vector<char> hex_fresh_;               // the masks were computed at this step
   std::vector<double> move_sum_;              // vertex: sum of the lengths of its applied moves
+  std::vector<unsigned char> box_axes_;       // vertex: bit k set when it is on a box side normal to axis k
   std::vector<double> quad_rho_;               // kept quad certificate of each vertex (radius < 0: none)
   std::vector<double> quad_ref_self_, quad_ref_;  // move_sum_ of the vertex / of each ring_ entry when it was computed
   std::vector<unsigned> hex_hint_;          // 1 + (incidence << 2 | corner) that last refused a move of v, 0: none
