@@ -96,10 +96,10 @@ struct Improve_parameters {
   ///   boundary.
   /// The rounds stop at the first one not kept. Only with fairing on.
   /// Default: 4, by measurement on the demo input (31^3, 52 snapped grains;
-  /// 1 round / 4 rounds): 253 / 189 negative hex corners, 172 / 131 negative
-  /// boundary-quad corners, interface dihedral angle 17.3 -> 11.6 / 5.2
-  /// degrees (the threefold), boundary distance max 0.34 / 0.56 h,
-  /// at 2.3x the time (doc/tutorials/07_pipeline.md).
+  /// 1 round / 4 rounds): 247 / 188 negative hex corners, 177 / 124 negative
+  /// boundary-quad corners, interface dihedral angle 17.3 -> 11.6 / 5.1
+  /// degrees (the threefold), boundary distance max 0.31 / 0.45 h,
+  /// at 2.2x the time (doc/tutorials/07_pipeline.md).
   int fairing_rounds = 4;
   /// Flow steps of the fairing in rounds 2 and later (`fairing.steps` is the
   /// first round's). Default: 25.
