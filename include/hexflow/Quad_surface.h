@@ -30,6 +30,9 @@ namespace hexflow {
 /// oriented (right-hand normal out of the patch's `material` side); curves
 /// are chains of curve vertices ended by fixed vertices (or closed loops).
 /// Points that are on no quad are `Vertex_class::interior` and never move.
+/// The vertices of a quad whose patch lies on a side of the bounding box
+/// (`Patch::box_side`) never move along that side's axis, in every fairing
+/// operation: the box's sides stay planes and its corners stay put.
 struct Quad_surface {
   std::vector<Point_3d> points;        ///< by vertex id (the hex mesh's ids when built from one)
   std::vector<Boundary_quad> quads;    ///< vertices and patch; `hex`/`other_hex` are -1 when not from a hex mesh

@@ -91,10 +91,14 @@ struct Improve_parameters {
   /// - when there were none, its worst hex corner is no lower than before,
   ///   or than the target;
   /// - every boundary vertex stays within `fairing_round_max_distance` of
-  ///   the input interface (or no farther than before the round);
+  ///   the input interface (or no farther than before the round), and every
+  ///   material within `volume_tolerance_target` of its input volume (or no
+  ///   farther than before the round);
   /// - and it lowers the negative corners or the mean dihedral angle of the
   ///   boundary.
-  /// The rounds stop at the first one not kept. Only with fairing on.
+  /// The rounds stop at the first one not kept. A round whose fairing or
+  /// optimiser fails is not kept either (its stage says solver_failed; the
+  /// run goes on with the mesh before it). Only with fairing on.
   /// Default: 4, by measurement on the demo input (31^3, 52 snapped grains;
   /// 1 round / 4 rounds): 247 / 188 negative hex corners, 177 / 124 negative
   /// boundary-quad corners, interface dihedral angle 17.3 -> 11.6 / 5.1
@@ -122,8 +126,9 @@ struct Improve_parameters {
   /// if `pillow` is on and that fails too, without fairing and pillowing;
   /// hand back the first result that keeps the guarantees and those limits
   /// (its report names the fallback and why the run as asked was not used). When
-  /// none does, the run as asked stands, or the first fallback that keeps the
-  /// guarantees when the run as asked was refused. Inverted or poor corners
+  /// none does, the first fallback that meets the targets with a lower worst
+  /// corner, or, when the run as asked was refused, the first fallback that
+  /// keeps the guarantees; otherwise the run as asked stands. Inverted or poor corners
   /// alone do not start a fallback. Default: on.
   bool fallback = true;
   /// The volume change that starts a fallback: above the volume target, as a

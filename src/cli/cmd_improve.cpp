@@ -71,6 +71,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.decomposition.split_box_sides = !args.has("--no-box-sides");
   p.decomposition.feature_angle = args.number("--feature-angle", 0);
   p.pillowing.decomposition = p.decomposition;
+  p.curve_pillowing.decomposition = p.decomposition;  // the fairing rounds fair on its decomposition
   p.pillow = !args.has("--no-pillow");
   p.pillow_curves = !args.has("--no-pillow-curves");
   p.fair_curves = !args.has("--no-fair-curves");

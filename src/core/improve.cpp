@@ -512,18 +512,22 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // boundary-quad corners together, no worse worst hex corner below the
   // target when there were none, keeps the boundary within
   // `fairing_round_max_distance` of the input interface (or no farther than
-  // before the round) and lowers the negative corners or the interfaces'
-  // mean dihedral angle; the rounds stop at the first round not kept.
+  // before the round) and every material within the volume target (or no
+  // farther from it than before), and lowers the negative corners or the
+  // boundary's mean dihedral angle; the rounds stop at the first round not
+  // kept, or failed.
   // The figures a round is judged by, of the current mesh (the "after" of
   // a kept round is the "before" of the next).
   struct Round_figures {
     Mesh_statistics statistics;
     double dihedral = 0;
     Interface_distance_report distance;
+    double volume_change = 0;  // largest relative change of a material's volume against the input
   };
   auto measure_round = [&]() {
     Round_figures f;
     f.statistics = compute_statistics(data, bw);
+    f.volume_change = max_relative_change(input_volumes, material_volumes(data));
     f.dihedral = mean_over(patch_dihedral_angles(data, bw), bw, true);
     f.distance = interface_distance(input, b0, data, bw);
     return f;
@@ -540,7 +544,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     const Interface_distance_report& distance_before = was.distance;
     Hex_mesh_data kept = data;
     std::ostringstream m;
-    bool ok = true;
+    bool ok = true;  // false: the round's fairing or optimiser failed; it is dropped
     const Fair_result fr = fair(par.fairing_round_steps);
     m << "fair: " << (fr.status == Status::solver_failed ? fr.message : fair_message(fr.report));
     if (fr.status == Status::solver_failed) ok = false;
@@ -566,7 +570,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       const bool no_worse = after.hex.negative <= before.hex.negative &&
                             after.hex.negative + after.quad.negative <= before.hex.negative + before.quad.negative &&
                             (!valid_before || after.hex.min >= std::min(before.hex.min, par.target_scaled_jacobian)) &&
-                            (!distance_after.ok() || distance_after.relative_max <= limit);
+                            (!distance_after.ok() || distance_after.relative_max <= limit) &&
+                            now_figures.volume_change <= std::max(par.volume_tolerance_target, was.volume_change);
       const bool gained = after.hex.negative + after.quad.negative < before.hex.negative + before.quad.negative ||
                           dihedral_after < dihedral_before;
       keep = no_worse && gained;
@@ -583,7 +588,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     } else {
       round_figures = std::move(now_figures);
     }
-    s.status = fr.status == Status::solver_failed ? Status::solver_failed : Status::success;
+    // A failed round is dropped (the mesh as before it), the run goes on.
+    s.status = ok ? Status::success : Status::solver_failed;
     s.message = m.str();
     s.seconds = since(ts);
     measure(data, input_volumes, s);
@@ -721,11 +727,14 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // (a voxel staircase has perfect cubes: smoothing it must cost corner
   // quality; an already smooth boundary has nothing to gain).
   const bool input_met = first.status != Status::invalid_input && corners_met(first.before);
-  auto acceptable = [&](const Improve_report& r) {
+  // strict: an input that met the corner targets must not lose worst-corner
+  // quality either; lenient (for a fallback when no run is strictly
+  // acceptable): meeting the targets is enough.
+  auto acceptable = [&](const Improve_report& r, bool strict = true) {
     if (!(r.status == Status::success || r.status == Status::target_not_reached) || r.max_volume_change > volume_limit)
       return false;
     const bool smoother = r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
-    return !input_met || (corners_met(r.after) && r.after.hex.min >= r.before.hex.min) || smoother;
+    return !input_met || (corners_met(r.after) && (!strict || r.after.hex.min >= r.before.hex.min)) || smoother;
   };
   if (!may_fall_back || first.status == Status::invalid_input || acceptable(first)) return first;
   // The mesh holds the input (refused) or the run's result (volume target
@@ -760,7 +769,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     Boundary_data b;
     Improve_report r = improve_once(m, b, t.second);
     seconds += r.seconds;
-    const bool take = acceptable(r) || (!have && refused(first) && !refused(r) && r.status != Status::invalid_input);
+    const bool take = acceptable(r) || (!have && (refused(first) || acceptable(r, false)) && !refused(r) &&
+                                        r.status != Status::invalid_input);
     if (take) {
       r.fallback = t.first;
       r.fallback_reason = why.str();

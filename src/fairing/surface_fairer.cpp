@@ -642,10 +642,7 @@ void Surface_fairer::end_step(const Move_parameters& mp) {
 
 bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters& mp, bool quad_guard, bool flow) {
   ++step_attempts_;
-  if (const unsigned char axes = box_axes_[static_cast<std::size_t>(v)])
-    for (int k = 0; k < 3; ++k)
-      if (axes & (1u << k)) d[k] = 0;
-  const double len = norm(d);
+  double len = norm(d);
   if (!finite(d) || !std::isfinite(len) || (ell > 0 && len > 10 * ell)) {
     // No stable step moves a vertex that far: an outlier (a degenerate fit)
     // refused for this vertex; end_step() decides whether the step diverged.
@@ -653,6 +650,11 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     ++report_.outlier_moves;
     if (step_first_outlier_ < 0) step_first_outlier_ = v;
     return false;
+  }
+  if (const unsigned char axes = box_axes_[static_cast<std::size_t>(v)]) {
+    for (int k = 0; k < 3; ++k)
+      if (axes & (1u << k)) d[k] = 0;
+    len = norm(d);
   }
   if (len == 0) return true;
   const double cap = mp.max_move_fraction * ell;

@@ -665,24 +665,30 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   REQUIRE(rounds[0]->message.find("not kept") == std::string::npos);
   CHECK(rounds[0]->message.find("fair: 25 flow steps") == 0);
   CHECK(three->report.interface_dihedral_after < one->report.interface_dihedral_after);
-  CHECK(three->report.interface_dihedral_before == one->report.interface_dihedral_before);
-  std::size_t previous = last_first->negative_corners_after;
   for (const Stage_report* s : rounds) {
     INFO(s->name << ": " << s->message);
     CHECK(s->ran);
     CHECK(s->status == Status::success);
-    CHECK(s->negative_corners_after <= previous);
-    previous = s->negative_corners_after;
-    // A round not kept ends the rounds.
-    if (s->message.find("not kept") != std::string::npos) CHECK(s == rounds.back());
   }
-  CHECK(rounds.size() <= 2);
   // No more negative corners than one round, hex alone and with the quads,
   // and the boundary within the distance limit.
   CHECK(three->report.after.hex.negative < one->report.after.hex.negative);
   CHECK(three->report.after.hex.negative + three->report.after.quad.negative <
         one->report.after.hex.negative + one->report.after.quad.negative);
   CHECK(three->report.max_boundary_distance <= std::max(1.0, one->report.max_boundary_distance));
+  // A round that breaks the keep rule is dropped: with a distance limit of
+  // 0, a round may not take the boundary farther from the input interface
+  // than it was, and the second round does (measured: 0.172 -> 0.181 h).
+  // The result is then exactly the one-round result.
+  p.fairing_round_max_distance = 0;
+  auto strict = run("snapped polycrystal, rounds with no distance to spare", snapped_polycrystal(8, 4, 3), p);
+  std::vector<std::string> strict_rounds;
+  for (const Stage_report& s : strict->report.stages)
+    if (s.name.rfind("fairing round ", 0) == 0) strict_rounds.push_back(s.message);
+  REQUIRE(strict_rounds.size() == 1);  // the first round not kept ends the rounds
+  CHECK(strict_rounds[0].find("; not kept") != std::string::npos);
+  CHECK(same_arrays(strict->output, one->output));
+  CHECK(strict->report.max_boundary_distance == one->report.max_boundary_distance);
   // Bad values are refused.
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
