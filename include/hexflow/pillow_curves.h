@@ -81,7 +81,10 @@ struct Pillow_curves_report {
 /// hexes with faces on two or more patches (as at the edges of a component
 /// `pillow()` left alone: run it with `Pillow_selection::all` to cover every
 /// component), and, iteratively, those around
-/// edges where the sheet would be non-manifold. One layer is inserted inside
+/// edges where the sheet would be non-manifold, and the clusters round a
+/// vertex where the sheet would close with only two quads (where a grain
+/// touches itself diagonally: the edge from the vertex to its copy would have
+/// two hexes sharing two faces, flat whatever the placement). One layer is inserted inside
 /// every region along its faces towards hexes outside it (other regions'
 /// hexes included), except its faces on the outer skin, where the sheet
 /// ends; P's own quads are inside the two-sided slab and get none. At a

@@ -336,9 +336,15 @@ public:
     // (the inward normal of the layer); where they cancel, towards the
     // centres of the copy's hexes. Length: `offset` mean edge lengths.
     std::vector<std::vector<Point_3d>> normals(copies.size());
+    // Per copy, the two neighbours at its original of each of its layer
+    // quads (the quad's edges at the vertex): its fan of layer quads.
+    std::vector<std::vector<std::array<Index, 2>>> fan(copies.size());
     for (const auto& q : layer) {
       const std::size_t h = static_cast<std::size_t>(q.first);
       const auto& fc = hex_faces[q.second];
+      for (int k = 0; k < 4; ++k)
+        fan[static_cast<std::size_t>(copy_of[h][fc[k]]) - data_.points.size()].push_back(
+            {{data_.hexes[h][fc[(k + 3) % 4]], data_.hexes[h][fc[(k + 1) % 4]]}});
       const Point_3d& x0 = data_.points[static_cast<std::size_t>(data_.hexes[h][fc[0]])];
       const Point_3d& x1 = data_.points[static_cast<std::size_t>(data_.hexes[h][fc[1]])];
       const Point_3d& x2 = data_.points[static_cast<std::size_t>(data_.hexes[h][fc[2]])];
@@ -444,6 +450,12 @@ public:
           }
         }
       }
+      // A closed fan of two layer quads (they share both their edges at
+      // the vertex) makes the edge from the vertex to its copy an interior
+      // edge of only two new hexes, which share two faces: their corners
+      // there are flat whatever the placement (a hex doublet inside the
+      // mesh). Happens at edges where a material touches itself diagonally.
+      if (fan[i].size() <= 2 && closed_fan(fan[i])) best = -2;
       if (ns.empty() || best < needed)
         unplaceable.insert(unplaceable.end(), copies[i].hexes.begin(), copies[i].hexes.end());
     }
@@ -640,6 +652,17 @@ public:
   }
 
 private:
+  /// True when every neighbour in `fan` (the two edge neighbours at a vertex
+  /// of each of its layer quads) is shared by exactly two of the quads: the
+  /// layer closes round the vertex.
+  static bool closed_fan(const std::vector<std::array<Index, 2>>& fan) {
+    if (fan.empty()) return false;
+    std::map<Index, int> seen;
+    for (const auto& e : fan) { ++seen[e[0]]; ++seen[e[1]]; }
+    for (const auto& [v, c] : seen) if (c != 2) return false;
+    return true;
+  }
+
   /// Region mode: where the copy of boundary vertex `v` for the cluster
   /// `hexes` goes. Its fan is the boundary quads at v of the cluster's hexes
   /// (not layer faces: the patch's own quads between the two sides of a

@@ -8,8 +8,10 @@
 #include <hexflow/pillow_curves.h>
 #include <hexflow/quality.h>
 
+#include <algorithm>
 #include <map>
 #include <memory>
+#include <set>
 
 using namespace hexflow;
 
@@ -47,6 +49,24 @@ std::size_t nonpositive(const Hex_mesh_data& d, std::size_t from) {
   return n;
 }
 
+/// Edges inside one material (on no boundary quad) with at most two hexes:
+/// their two hexes share two faces, and their corners there are flat
+/// whatever the placement.
+std::size_t interior_edges_of_two_hexes(const Hex_mesh_data& d, const Boundary_data& b) {
+  static const int edges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                                   {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  auto key = [](Index a, Index c) { return std::make_pair(std::min(a, c), std::max(a, c)); };
+  std::map<std::pair<Index, Index>, int> valence;
+  for (const Hex& h : d.hexes)
+    for (const auto& e : edges) ++valence[key(h[static_cast<std::size_t>(e[0])], h[static_cast<std::size_t>(e[1])])];
+  std::set<std::pair<Index, Index>> on_boundary;
+  for (const Boundary_quad& q : b.quads)
+    for (std::size_t k = 0; k < 4; ++k) on_boundary.insert(key(q.vertices[k], q.vertices[(k + 1) % 4]));
+  std::size_t n = 0;
+  for (const auto& [e, c] : valence) n += c <= 2 && on_boundary.count(e) == 0;
+  return n;
+}
+
 /// What every curve-pillowed mesh must satisfy; `volume_tolerance` is 1e-12
 /// on planar boundaries.
 void check_valid(const Curved& r, double volume_tolerance) {
@@ -77,6 +97,8 @@ void check_valid(const Curved& r, double volume_tolerance) {
   // Same patches, same curves: the boundary surfaces are kept.
   CHECK(fresh.patches.size() == r.boundary_before.patches.size());
   CHECK(fresh.curves.size() == r.boundary_before.curves.size());
+  // No sheet folds round a vertex: no new interior edge of two hexes.
+  CHECK(interior_edges_of_two_hexes(d, fresh) == interior_edges_of_two_hexes(r.before, r.boundary_before));
 }
 
 /// Boundary area per material pair: kept when the boundary surfaces are.
@@ -170,6 +192,21 @@ TEST_CASE("pillow_curves: a snapped polycrystal (demo-style, 14^3, 8 grains)", "
   CHECK(d1.points == d2.points);
   CHECK(d1.hexes == d2.hexes);
   CHECK(d1.materials == d2.materials);
+}
+
+TEST_CASE("pillow_curves: the sheet never closes round a vertex with two quads", "[core][pillow_curves]") {
+  // Where a grain touches itself diagonally along an edge, the sheet could
+  // close round a vertex with two quads: the edge from the vertex to its copy
+  // then has two hexes sharing two faces (flat corners whatever the
+  // placement). Those clusters are left out. This input had two such edges
+  // without that rule (measured).
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data input = make_voronoi_polycrystal(10, 8, 2, &seeds);
+  snap_to_voronoi_interfaces(input, seeds, 0.05, 2, 0.75);
+  auto r = run(input);
+  check_valid(*r, 2e-3);  // no new interior edge of two hexes
+  CHECK(r->curves.excluded_hexes > 0);
+  CHECK(r->curves.quad_doublets_after * 4 <= r->curves.quad_doublets_before);  // measured 273 -> 57
 }
 
 TEST_CASE("pillow_curves: dry run and bad parameters leave the mesh untouched", "[core][pillow_curves]") {

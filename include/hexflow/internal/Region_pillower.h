@@ -42,7 +42,8 @@ struct Region_pillowing {
 /// quads are planar; a copy with no such quad moves inward as in
 /// `pillow()`. Other copies are placed as
 /// in `pillow()`, at most half the shortest region edge at the vertex from
-/// it. `boundary` is updated as in `pillow()`. Throws nothing: errors are in
+/// it. A cluster whose layer quads close round its vertex with only two
+/// quads leaves the region (the two new hexes there would share two faces). `boundary` is updated as in `pillow()`. Throws nothing: errors are in
 /// the report (`invalid_input`, mesh untouched).
 Pillow_report pillow_regions(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Region_pillowing& setup);
 
