@@ -10,6 +10,7 @@
 #include <hexflow/quality.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -49,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--fairing-rounds", "--fairing-round-steps", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     return o;
   }();
@@ -89,6 +90,9 @@ Improve_parameters parameters_from(const Arguments& args) {
   if (p.fairing_rounds < 1 || p.fairing_rounds > 100) throw Usage_error("--fairing-rounds must be in [1, 100]");
   p.fairing_round_steps = static_cast<int>(args.integer("--fairing-round-steps", p.fairing_round_steps));
   if (p.fairing_round_steps < 0) throw Usage_error("--fairing-round-steps must be >= 0");
+  p.fairing_round_max_distance = args.number("--fairing-round-max-distance", p.fairing_round_max_distance);
+  if (!(p.fairing_round_max_distance >= 0) || !std::isfinite(p.fairing_round_max_distance))
+    throw Usage_error("--fairing-round-max-distance must be a number >= 0 (mean edge lengths)");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
@@ -375,7 +379,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
-    "                                   [--fairing-round-steps 25] [--no-fallback]\n"
+    "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
+    "                                   [--no-fallback]\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",

@@ -3,7 +3,9 @@
 #include <hexflow/IO/internal/Output.h>
 #include <hexflow/generators.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <limits>
 
 namespace hexflow {
 namespace cli {
@@ -49,8 +51,12 @@ long Arguments::integer(const std::string& name, long fallback) const {
   if (!has(name)) return fallback;
   const std::string& s = values_.at(name);
   char* end = nullptr;
+  errno = 0;
   const long v = std::strtol(s.c_str(), &end, 10);
   if (s.empty() || *end != '\0') throw Usage_error("option " + name + " expects an integer, got '" + s + "'");
+  // Every integer option is an int: a larger value must not wrap into range.
+  if (errno == ERANGE || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw Usage_error("option " + name + " expects an integer, got '" + s + "' (out of range)");
   return v;
 }
 

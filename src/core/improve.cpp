@@ -406,10 +406,10 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // The optimiser's message with the time and counts of its stages.
   auto optimiser_message = [](const Hex_optimization_report& orp) {
     std::ostringstream m;
-    m << orp.message << (orp.message.empty() ? "" : "; ");
+    m << orp.message;
     for (const Optimization_report& st : orp.stages)
-      m << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, " << st.lps_solved << " LPs, "
-        << st.after.negative << " inverted after); ";
+      m << (m.tellp() > 0 ? "; " : "") << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, "
+        << st.lps_solved << " LPs, " << st.after.negative << " inverted after)";
     return m.str();
   };
   {

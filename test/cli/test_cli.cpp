@@ -122,7 +122,10 @@ TEST_CASE("cli: usage errors exit 2", "[cli]") {
   // The pipeline's values are checked before anything is written.
   const fs::path in = scratch() / "usage_in.vtk", out = scratch() / "usage_out.vtk", demo = scratch() / "usage_demo";
   REQUIRE(run_cli("generate cube --n 2 -o " + in.string()).code == 0);
-  for (const char* bad : {"--fairing-rounds 0", "--fairing-rounds 101", "--fairing-round-steps -1"}) {
+  // 4294967297 would wrap to 1 through an int.
+  for (const char* bad : {"--fairing-rounds 0", "--fairing-rounds 101", "--fairing-rounds 4294967297",
+                          "--fairing-round-steps -1", "--fairing-round-max-distance -1",
+                          "--fairing-round-max-distance nan"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains("--fairing-round"));
@@ -195,7 +198,7 @@ TEST_CASE("cli: the writing options reach every writer, and bad ones are refused
   CHECK_FALSE(fs::exists(vtu));
 }
 
-TEST_CASE("cli: improve writes the mesh, the report and the plots; exit 3 when the target is missed", "[cli]") {
+TEST_CASE("cli: improve writes the mesh, the report and the plots, exit 3 when the target is missed", "[cli]") {
   const fs::path in = scratch() / "cube_in.vtk", out = scratch() / "cube_out.vtk", report = scratch() / "cube.json",
                  plots = scratch() / "cube_plots";
   REQUIRE(run_cli("generate cube --n 4 --perturb 0.15 -o " + in.string()).code == 0);
@@ -229,9 +232,12 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots; exit 3 when t
   CHECK(unwritable.code == 1);
   CHECK(unwritable.err.find(missing.string() + ": cannot create") != std::string::npos);
   CHECK(!fs::exists(missing.parent_path()));
-  // A one-voxel-thick letter F: fairing takes 24 % of its volume, so the run
-  // without fairing is handed back (exit 0, the fallback in the status line
-  // and the report); --no-fallback keeps the run as asked (exit 3).
+  // A one-voxel-thick letter F: fairing takes 18 % of its volume, so the run
+  // as asked is not used. The run without fairing pillows it: its worst
+  // corner falls from 1 to 0.46 and its boundary gets no smoother, so the
+  // input itself comes back, via the second fallback (exit 0, the fallback in
+  // the status line and the report); --no-fallback keeps the run as asked
+  // (exit 3).
   const fs::path f_in = scratch() / "letter_f.vtk", f_out = scratch() / "letter_f_out.vtk",
                  f_report = scratch() / "letter_f.json";
   REQUIRE(hexflow::write_hex_mesh(f_in.string(),
@@ -243,9 +249,12 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots; exit 3 when t
   const Run fallback = run_cli("improve " + f_in.string() + " -o " + f_out.string() + " --report " +
                                f_report.string() + " --steps 100 --quiet");
   CHECK(fallback.code == 0);
-  CHECK_THAT(fallback.out, Catch::Contains("status: success (fallback without fairing (the run as asked was not used: "
-                                           "largest volume change"));
-  CHECK_THAT(slurp(f_report), Catch::Contains("\"fallback\": \"without fairing\""));
+  CHECK_THAT(fallback.out, Catch::Contains("status: success (fallback without fairing and pillowing (the run as asked "
+                                           "was not used: largest volume change"));
+  CHECK_THAT(slurp(f_report), Catch::Contains("\"fallback\": \"without fairing and pillowing\""));
+  hexflow::Hex_mesh_data f;
+  REQUIRE(hexflow::read_hex_mesh(f_out.string(), f).ok());
+  CHECK(f.hexes.size() == 10);  // the input's
   const Run asked = run_cli("improve " + f_in.string() + " -o " + f_out.string() + " --steps 100 --no-fallback --quiet");
   CHECK(asked.code == 3);
   CHECK_THAT(asked.out, !Catch::Contains("fallback"));

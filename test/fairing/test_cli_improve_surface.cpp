@@ -119,7 +119,7 @@ TEST_CASE("hexflow improve-surface: usage and input errors", "[fairing][cli]") {
   CHECK(read(d + "/stderr.txt").find("missing.vtk") != std::string::npos);
 }
 
-TEST_CASE("hexflow improve-surface: a polycrystal boundary is pillowed; no negative corner, no doublet after",
+TEST_CASE("hexflow improve-surface: a polycrystal boundary is pillowed: no negative corner, no doublet after",
           "[fairing][cli][pillow]") {
   const std::string d = dir();
   REQUIRE(write_hex_mesh(d + "/poly.vtk", make_voronoi_polycrystal(16, 8, 1)).ok());

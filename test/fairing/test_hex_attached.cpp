@@ -72,7 +72,7 @@ TEST_CASE("make_quad_surface: per-material volumes of the Fig. 1 cube", "[fairin
   CHECK(s.volume == Approx(216).epsilon(1e-12));
 }
 
-TEST_CASE("improve_surface: fixed vertices never move; attached hexes do not invert", "[fairing][hex]") {
+TEST_CASE("improve_surface: fixed vertices never move, attached hexes do not invert", "[fairing][hex]") {
   Hex_mesh_data cube = make_eight_material_cube(8);
   perturb_vertices(cube, 0.3, 2);
   Decomposed d = decompose(cube);

@@ -110,7 +110,7 @@ TEST_CASE("Abaqus .inp: automesh layout, *ELSET lists, continuation lines, failu
   CHECK_THAT(read_error(etmp("short.inp")), Catch::Contains("incomplete element record"));
 }
 
-TEST_CASE("VTK XML .vtu: ASCII and appended raw round trips; base64 from other tools; failures", "[formats][vtu]") {
+TEST_CASE("VTK XML .vtu: ASCII and appended raw round trips, base64 from other tools, failures", "[formats][vtu]") {
   check_same(round_trip("a.vtu"), sample());
   IO_options bin;
   bin.binary = true;

@@ -219,7 +219,7 @@ TEST_CASE("spn and raw: dimensions from the caller, x fastest", "[segmentation][
   CHECK_THAT(read_error(tmp("a.raw"), r), Catch::Contains("more voxels than the limit"));
 }
 
-TEST_CASE("NRRD: raw, gzip and ascii; attached and detached; spacing and origin", "[segmentation][nrrd]") {
+TEST_CASE("NRRD: raw, gzip and ascii, attached and detached, spacing and origin", "[segmentation][nrrd]") {
   const std::string header = "NRRD0004\n# a comment\ntype: short\ndimension: 3\nsizes: 3 2 2\nendian: big\n"
                              "space dimension: 3\nspace directions: (0.5,0,0) (0,0.5,0) (0,0,2)\n"
                              "space origin: (1.25,2.25,4)\nkey:=value\n";
@@ -249,7 +249,7 @@ TEST_CASE("NRRD: raw, gzip and ascii; attached and detached; spacing and origin"
   CHECK_THAT(read_error(tmp("huge.nrrd")), Catch::Contains("huge.nrrd:4: the image 10000 x 10000 x 10000 has more voxels than the limit"));
 }
 
-TEST_CASE("vti: ascii, base64, zlib base64, appended raw; cell and point data", "[segmentation][vti]") {
+TEST_CASE("vti: ascii, base64, zlib base64, appended raw, cell and point data", "[segmentation][vti]") {
   std::string ascii;
   for (int v : expected_labels()) ascii += std::to_string(v) + " ";
   write_bytes(tmp("a.vti"), vti("", "<DataArray type=\"Int32\" Name=\"material\" format=\"ascii\">" + ascii + "</DataArray>"));
