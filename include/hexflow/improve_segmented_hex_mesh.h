@@ -185,7 +185,13 @@ struct Improve_report {
   /// (`Fairing_report::area_history`, `volume_history`), and the largest
   /// relative volume change of one material (`material_volume_change_history`);
   /// empty when fairing was off.
+  /// The first fairing's steps come first, then those of each kept fairing
+  /// round (`fairing_rounds`), starting at the indices in
+  /// `fairing_round_starts`. A round starts from the optimised mesh with its
+  /// volumes restored, so the curves jump there, and the material volume
+  /// change of a round is measured from its own start.
   std::vector<double> fairing_area_history, fairing_volume_history, fairing_material_volume_change_history;
+  std::vector<std::size_t> fairing_round_starts;
   /// Empty when the run as asked is the result; otherwise the fallback that
   /// was used ("without fairing", "without fairing and pillowing") and why
   /// the run as asked was not (`Improve_parameters::fallback`). `stages`

@@ -285,6 +285,13 @@ std::string fairing_curves_svg(const Improve_report& r) {
     o << "<line x1='" << L << "' y1='" << Y(y) << "' x2='" << L + pw << "' y2='" << Y(y) << "' stroke='#ddd'/><text x='"
       << L - 6 << "' y='" << Y(y) + 4 << "' text-anchor='end'>" << (std::fabs(y) < 1e-12 ? 0.0 : y) << "</text>\n";
   o << "<text x='" << L + pw / 2 << "' y='" << H - 12 << "' text-anchor='middle'>flow step</text>\n";
+  // Where each kept fairing round starts (after the optimiser and the volume restoration).
+  for (std::size_t k = 0; k < r.fairing_round_starts.size(); ++k) {
+    const double x = X(static_cast<double>(r.fairing_round_starts[k]));
+    o << "<line x1='" << x << "' y1='" << T << "' x2='" << x << "' y2='" << T + ph
+      << "' stroke='#888' stroke-dasharray='4,3'/><text x='" << x + 3 << "' y='" << T + 12 + 14 * static_cast<double>(k % 2)
+      << "' font-size='10' fill='#555'>round " << k + 2 << "</text>\n";
+  }
   for (std::size_t k = 0; k < series.size(); ++k) {
     o << "<polyline fill='none' stroke='" << series[k].colour << "' stroke-width='1.8' points='";
     for (std::size_t i = 0; i < series[k].y.size(); ++i) o << X(static_cast<double>(i)) << "," << Y(series[k].y[i]) << " ";

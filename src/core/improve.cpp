@@ -587,6 +587,14 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       data = std::move(kept);
     } else {
       round_figures = std::move(now_figures);
+      // The kept round's fairing continues the histories.
+      report.fairing_round_starts.push_back(report.fairing_area_history.size());
+      auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+        to.insert(to.end(), from.begin(), from.end());
+      };
+      append(report.fairing_area_history, fr.report.area_history);
+      append(report.fairing_volume_history, fr.report.volume_history);
+      append(report.fairing_material_volume_change_history, fr.report.material_volume_change_history);
     }
     // A failed round is dropped (the mesh as before it), the run goes on.
     s.status = ok ? Status::success : Status::solver_failed;

@@ -665,11 +665,24 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   REQUIRE(rounds[0]->message.find("not kept") == std::string::npos);
   CHECK(rounds[0]->message.find("fair: 25 flow steps") == 0);
   CHECK(three->report.interface_dihedral_after < one->report.interface_dihedral_after);
+  std::size_t kept = 0;
   for (const Stage_report* s : rounds) {
     INFO(s->name << ": " << s->message);
     CHECK(s->ran);
     CHECK(s->status == Status::success);
+    kept += s->message.find("not kept") == std::string::npos;
   }
+  // The histories go on through the kept rounds: the first fairing's
+  // entries, then each kept round's (its 25 steps and its start).
+  const std::size_t first = one->report.fairing_area_history.size();
+  REQUIRE(first > 100);
+  REQUIRE(three->report.fairing_round_starts.size() == kept);
+  CHECK(three->report.fairing_round_starts[0] == first);
+  CHECK(three->report.fairing_area_history.size() == first + kept * 26);
+  CHECK(three->report.fairing_volume_history.size() == three->report.fairing_area_history.size());
+  CHECK(three->report.fairing_material_volume_change_history.size() == three->report.fairing_area_history.size());
+  for (std::size_t i = 0; i < first; ++i) REQUIRE(three->report.fairing_area_history[i] == one->report.fairing_area_history[i]);
+  CHECK(one->report.fairing_round_starts.empty());
   // No more negative corners than one round, hex alone and with the quads,
   // and the boundary within the distance limit.
   CHECK(three->report.after.hex.negative < one->report.after.hex.negative);
@@ -689,6 +702,8 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   CHECK(strict_rounds[0].find("; not kept") != std::string::npos);
   CHECK(same_arrays(strict->output, one->output));
   CHECK(strict->report.max_boundary_distance == one->report.max_boundary_distance);
+  CHECK(strict->report.fairing_area_history == one->report.fairing_area_history);  // the dropped round is not in it
+  CHECK(strict->report.fairing_round_starts.empty());
   // Bad values are refused.
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
