@@ -25,6 +25,9 @@ struct Decomposition_options {
   /// corners fixed (paper Sec. 5.2: a segmentation's domain box). Default: true.
   bool split_box_sides = true;
   /// Tolerance of the box-side test, relative to the box diagonal. Default: 1e-6.
+  /// A side's plane is the outermost skin quad flat across the axis (within
+  /// the tolerance) when it lies within 100 tolerances of the bounding box,
+  /// so that a vertex a little outside takes only its own quads off the side.
   double box_tolerance = 1e-6;
   /// Feature angle in degrees: two outer-skin quads of one patch whose normals
   /// differ by more than this are separated by a curve (for CAD-like parts).

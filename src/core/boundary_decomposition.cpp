@@ -91,6 +91,32 @@ void Boundary_decomposer::find_box_sides(Boundary_data& out) {
   const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                                 (hi[2] - lo[2]) * (hi[2] - lo[2]));
   const double tol = options_.box_tolerance * diag;
+  // The sides' planes: on each axis, the lowest and the highest coordinate
+  // of a skin quad that is flat across the axis (its four vertices within
+  // tol), when that is within 100 tol of the bounding box. So one vertex a
+  // little outside a side (up to 1e-4 of the diagonal with the default) costs
+  // the side only its own quads, not the whole side.
+  double side_lo[3], side_hi[3];
+  for (int ax = 0; ax < 3; ++ax) { side_lo[ax] = HUGE_VAL; side_hi[ax] = -HUGE_VAL; }
+  auto extent = [&](const Boundary_quad& q, int ax, double& a, double& b) {
+    a = HUGE_VAL;
+    b = -HUGE_VAL;
+    for (Index v : q.vertices) {
+      const double c = mesh_.point(v)[ax];
+      a = std::min(a, c);
+      b = std::max(b, c);
+    }
+  };
+  for (const Boundary_quad& q : out.quads) {
+    if (q.other_hex >= 0) continue;
+    for (int ax = 0; ax < 3; ++ax) {
+      double a, b;
+      extent(q, ax, a, b);
+      if (b - a >= tol) continue;
+      if (a - lo[ax] <= 100 * tol) side_lo[ax] = std::min(side_lo[ax], a);
+      if (hi[ax] - b <= 100 * tol) side_hi[ax] = std::max(side_hi[ax], b);
+    }
+  }
   for (std::size_t i = 0; i < out.quads.size(); ++i) {
     const Boundary_quad& q = out.quads[i];
     if (q.other_hex >= 0) continue;
@@ -98,8 +124,8 @@ void Boundary_decomposer::find_box_sides(Boundary_data& out) {
       bool on_lo = true, on_hi = true;
       for (Index v : q.vertices) {
         const double c = mesh_.point(v)[ax];
-        on_lo = on_lo && std::abs(c - lo[ax]) < tol;
-        on_hi = on_hi && std::abs(c - hi[ax]) < tol;
+        on_lo = on_lo && std::abs(c - side_lo[ax]) < tol;
+        on_hi = on_hi && std::abs(c - side_hi[ax]) < tol;
       }
       if (on_lo) quad_side_[i] = 2 * ax;
       else if (on_hi) quad_side_[i] = 2 * ax + 1;

@@ -4,6 +4,7 @@
 #include <hexflow/boundary_decomposition.h>
 #include <hexflow/generators.h>
 
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -159,6 +160,37 @@ TEST_CASE("decompose: a single-material cube: box sides, or one patch", "[core]"
     CHECK(f->report.feature_edges == 12 * 3);
     check_consistent(*f);
   }
+}
+
+TEST_CASE("decompose: a vertex a little outside a box side costs the side only its own quads", "[core]") {
+  // 4x4x4, one material. The centre vertex of the x = 0 side moves outward by
+  // 1e-5 of the diagonal: 10 tolerances, so the bounding box grows. Its four
+  // quads leave the side; the side's other 12 quads, and the other sides,
+  // stay box sides.
+  Hex_mesh_data cube = make_grid(4, 4, 4, [](const Point_3d&, Index, Index, Index) { return 1; });
+  const double diag = std::sqrt(3.0) * 4;
+  std::size_t moved = 0;
+  for (Point_3d& p : cube.points)
+    if (p[0] == 0 && p[1] == 2 && p[2] == 2) { p[0] = -1e-5 * diag; ++moved; }
+  REQUIRE(moved == 1);
+  auto d = decompose(cube);
+  REQUIRE(d->report.ok());
+  check_consistent(*d);
+  std::map<int, std::size_t> per_side;
+  for (const Boundary_quad& q : d->boundary.quads) ++per_side[d->boundary.patches[static_cast<std::size_t>(q.patch)].box_side];
+  CHECK(per_side[x_min] == 12);
+  CHECK(per_side[no_box_side] == 4);
+  for (int side : {x_max, y_min, y_max, z_min, z_max}) CHECK(per_side[side] == 16);
+  CHECK(d->report.patches == 7);  // the four quads round the vertex are a patch of their own
+  // 200 tolerances out is a real bump of the skin: that side is not a box side any more.
+  for (Point_3d& p : cube.points)
+    if (p[0] < 0) p[0] = -2e-4 * diag;
+  auto far = decompose(cube);
+  REQUIRE(far->report.ok());
+  std::map<int, std::size_t> far_side;
+  for (const Boundary_quad& q : far->boundary.quads) ++far_side[far->boundary.patches[static_cast<std::size_t>(q.patch)].box_side];
+  CHECK(far_side[x_min] == 0);
+  CHECK(far_side[x_max] == 16);
 }
 
 TEST_CASE("decompose: a staircase sphere in a box has one closed interface patch", "[core]") {
