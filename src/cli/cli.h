@@ -8,6 +8,7 @@
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/boundary_decomposition.h>
 
+#include <cstdint>
 #include <iosfwd>
 #include <map>
 #include <memory>
@@ -37,7 +38,11 @@ public:
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   std::string value(const std::string& name, const std::string& fallback = "") const;
   double number(const std::string& name, double fallback) const;
+  /// An integer option; refused (usage error) unless it is an integer in
+  /// the `int` range, so that no option wraps when it is stored in an int.
   long integer(const std::string& name, long fallback) const;
+  /// A seed: any non-negative integer that fits a `long`.
+  std::uint64_t seed(const std::string& name, std::uint64_t fallback) const;
 
 private:
   std::vector<std::string> positional_;

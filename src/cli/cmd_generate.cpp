@@ -27,7 +27,7 @@ int run_generate(int argc, char** argv) {
   } else if (kind == "voronoi") {
     const long g = args.integer("--grains", 10);
     if (g < 1) throw Usage_error("--grains must be >= 1");
-    m = make_voronoi_polycrystal(n, static_cast<int>(g), static_cast<std::uint64_t>(args.integer("--seed", 1)));
+    m = make_voronoi_polycrystal(n, static_cast<int>(g), args.seed("--seed", 1));
   } else if (kind == "spheres") {
     const double r = args.number("--radius", 0.35 * static_cast<double>(n));
     m = make_nested_spheres(n, {r}, args.has("--void"));
@@ -36,7 +36,7 @@ int run_generate(int argc, char** argv) {
   }
   const double a = args.number("--perturb", 0);
   if (a < 0) throw Usage_error("--perturb must be >= 0");
-  if (a > 0) perturb_vertices(m, a, static_cast<std::uint64_t>(args.integer("--seed", 1)) + 1000);
+  if (a > 0) perturb_vertices(m, a, args.seed("--seed", 1) + 1000);
   const IO_report r = write_hex_mesh(args.value("-o"), m, write_options(args));
   if (!r.ok()) throw Bad_input(r.message);
   std::cout << kind << ": " << m.hexes.size() << " hexes, " << m.points.size() << " vertices -> " << args.value("-o")

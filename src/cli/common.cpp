@@ -54,10 +54,21 @@ long Arguments::integer(const std::string& name, long fallback) const {
   errno = 0;
   const long v = std::strtol(s.c_str(), &end, 10);
   if (s.empty() || *end != '\0') throw Usage_error("option " + name + " expects an integer, got '" + s + "'");
-  // Every integer option is an int: a larger value must not wrap into range.
+  // Every integer option but a seed is an int: a larger value must not wrap into range.
   if (errno == ERANGE || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
     throw Usage_error("option " + name + " expects an integer, got '" + s + "' (out of range)");
   return v;
+}
+
+std::uint64_t Arguments::seed(const std::string& name, std::uint64_t fallback) const {
+  if (!has(name)) return fallback;
+  const std::string& s = values_.at(name);
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || errno == ERANGE || v < 0)
+    throw Usage_error("option " + name + " expects a non-negative integer, got '" + s + "'");
+  return static_cast<std::uint64_t>(v);
 }
 
 std::vector<Command>& commands() {

@@ -119,6 +119,10 @@ TEST_CASE("cli: usage errors exit 2", "[cli]") {
   CHECK(run_cli("boundary").code == 2);  // no -o
   CHECK(run_cli("stats --feature-angle abc").code == 2);
   CHECK(run_cli("--help").code == 0);
+  // Integers: an int option out of range is refused; a seed may be larger, not negative.
+  CHECK(run_cli("generate voronoi --n 4 --grains 2 --seed 3000000000 -o " + (scratch() / "seed.vtk").string()).code == 0);
+  CHECK(run_cli("generate voronoi --n 4 --grains 2 --seed -1 -o " + (scratch() / "seed.vtk").string()).code == 2);
+  CHECK(run_cli("generate voronoi --n 4 --grains 4294967298 -o " + (scratch() / "seed.vtk").string()).code == 2);
   // The pipeline's values are checked before anything is written.
   const fs::path in = scratch() / "usage_in.vtk", out = scratch() / "usage_out.vtk", demo = scratch() / "usage_demo";
   REQUIRE(run_cli("generate cube --n 2 -o " + in.string()).code == 0);
