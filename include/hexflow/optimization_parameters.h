@@ -146,9 +146,13 @@ struct Global_optimization_parameters {
 /// vertices only tangentially when sliding) along the gradient of the
 /// corner's scaled Jacobian. A move is kept when it lowers the deficit
 /// sum_k max(0, tau - SJ_k) over the vertex's dependent corners and does not
-/// lower their minimum. Corners still below tau after `gradient_sweeps` are
-/// then treated by max-min LP moves (Eq. 19 with threshold tau), which also
-/// raise corners at fixed vertices through their neighbours.
+/// lower their minimum. The corners still below min(tau, `lp_threshold`)
+/// after `gradient_sweeps` are then treated by max-min LP moves (Eq. 19 with
+/// that threshold), which also raise corners at fixed vertices through their
+/// neighbours. The LP maximises the worst corner of a star and may lower the
+/// others down to it, so it is kept to the worst corners: run against every
+/// corner below tau, it raised the count below the target of the demo's
+/// optimised mesh from 9,743 to 11,581.
 struct Threshold_parameters {
   /// The scaled Jacobian to reach at every corner. Default: 0.2 (the paper
   /// uses 0.1).
@@ -166,6 +170,10 @@ struct Threshold_parameters {
   int halvings = 5;
   /// LP sweeps per threshold after the gradient sweeps (0: none). Default: 30.
   int lp_sweeps = 30;
+  /// The LP sweeps of a threshold tau address the corners below
+  /// min(tau, lp_threshold) only; 1 gives every corner below tau. Default:
+  /// 0.05.
+  double lp_threshold = 0.05;
   /// Trust region of those LP moves (fraction of l_v). Default: 0.3.
   double trust_region = 0.3;
   /// Smallest gain (of the deficit for gradient moves, of the star minimum

@@ -1045,7 +1045,12 @@ void Hex_optimizer::threshold_pass(const Threshold_parameters& p, Optimization_r
       ++r.sweeps;
       if (!any || moved == 0) break;
     }
-    if (p.lp_sweeps > 0) lp_sweeps(tau, p.trust_region, p.lp_sweeps, p.halvings, p.min_improvement, r);
+    // The LP raises the worst corner of a star and may lower the others to
+    // it: run against every corner below tau, it pushes healthy corners below
+    // the target (on the demo's optimised mesh, 9,743 -> 11,581 corners below
+    // 0.2). Only the corners below `lp_threshold` are its business.
+    if (p.lp_sweeps > 0)
+      lp_sweeps(std::min(tau, p.lp_threshold), p.trust_region, p.lp_sweeps, p.halvings, p.min_improvement, r);
   }
 }
 

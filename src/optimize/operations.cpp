@@ -43,6 +43,7 @@ std::string check(const Global_optimization_parameters& p) {
 std::string check(const Threshold_parameters& p) {
   if (!finite_in(p.target, -1, 1)) return "improve_jacobians: target must be in [-1, 1]";
   if (!finite_in(p.start, -1, 1)) return "improve_jacobians: start must be in [-1, 1]";
+  if (!finite_in(p.lp_threshold, -1, 1)) return "improve_jacobians: lp_threshold must be in [-1, 1]";
   if (p.levels < 1 || p.levels > 1000) return "improve_jacobians: levels must be in [1, 1000]";
   if (p.gradient_sweeps < 0 || p.lp_sweeps < 0) return "improve_jacobians: sweeps must be >= 0";
   if (!finite_in(p.step, 0, 10)) return "improve_jacobians: step must be in [0, 10]";

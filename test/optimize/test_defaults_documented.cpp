@@ -55,6 +55,7 @@ TEST_CASE("optimization parameters: the documented defaults are the code's", "[o
       {"Threshold_parameters::step", number(t.step)},
       {"Threshold_parameters::halvings", number(t.halvings)},
       {"Threshold_parameters::lp_sweeps", number(t.lp_sweeps)},
+      {"Threshold_parameters::lp_threshold", number(t.lp_threshold)},
       {"Threshold_parameters::trust_region", number(t.trust_region)},
       {"Threshold_parameters::min_improvement", number(t.min_improvement)},
       {"Hex_optimization_parameters::target", number(h.target)},

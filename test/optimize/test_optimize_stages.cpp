@@ -172,6 +172,35 @@ TEST_CASE("improve_jacobians: raises every corner of a valid perturbed grid to t
   CHECK(r.gradient_moves > 0);
 }
 
+TEST_CASE("improve_jacobians: the LP sweeps take only the corners below lp_threshold", "[optimize][threshold]") {
+  Perturbed_grid g(6, 0.35, 6);  // valid, min SJ 0.065: nothing below the default lp_threshold 0.05
+  REQUIRE(min_scaled_jacobian(g.mesh) > 0.05);
+  REQUIRE(min_scaled_jacobian(g.mesh) < 0.2);
+  Threshold_parameters t;
+  t.motion.boundary = Boundary_motion::fixed;
+  t.gradient_sweeps = 0;  // the LP sweeps alone
+  REQUIRE(t.lp_threshold == 0.05);
+  Hex_mesh_data m = g.mesh;
+  const Optimization_report r = improve_jacobians(m, g.boundary, t);
+  CHECK(r.status == Status::target_not_reached);
+  CHECK(r.lps_solved + r.lps_skipped == 0);
+  CHECK(m.points == g.mesh.points);
+  // Every corner below each level: the LP raises the worst ones.
+  t.lp_threshold = 1;
+  Hex_mesh_data all = g.mesh;
+  const Optimization_report ra = improve_jacobians(all, g.boundary, t);
+  CHECK(ra.lps_solved > 0);
+  CHECK(ra.moves_accepted > 0);
+  CHECK(min_scaled_jacobian(all) > min_scaled_jacobian(g.mesh));
+  // Out of range: refused, the mesh untouched.
+  t.lp_threshold = 1.5;
+  Hex_mesh_data bad = g.mesh;
+  const Optimization_report rb = improve_jacobians(bad, g.boundary, t);
+  CHECK(rb.status == Status::invalid_input);
+  CHECK(rb.message.find("lp_threshold") != std::string::npos);
+  CHECK(bad.points == g.mesh.points);
+}
+
 TEST_CASE("optimize_hex_mesh: per-material volumes of a perturbed Voronoi polycrystal stay within 0.5 %",
           "[optimize][slide][volume]") {
   Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 4);
