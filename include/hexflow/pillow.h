@@ -50,6 +50,20 @@ struct Pillow_parameters {
   /// as where two other regions touch diagonally) is left out: those corners
   /// could never be repaired.
   bool exclude_saddles = false;
+  /// A saddle at a *fixed* vertex (where curves meet) off a voxel staircase
+  /// is different: the vertex never moves and its curves are already smooth
+  /// there, so the fairing cannot remove the conflict, and the corners there
+  /// stay flat (about 65 of the demo's 159 negative hex corners before this
+  /// option). true (default): every hex of such a cluster (best smallest dot
+  /// product below 0.1) whose layer quad at the vertex the best direction
+  /// does not enter (dot product below 0.1) becomes a region of its own, so
+  /// that the layer also runs between it and the rest of its component and
+  /// the vertex gets a copy on each side; the clusters are then formed
+  /// again. Each hex is split at most once; what is left is handled as
+  /// above. Not where every layer quad at the vertex is flat across an axis
+  /// (a voxel staircase), which the fairing resolves as any staircase saddle.
+  /// Counted in `Pillow_report::split_hexes`. false: handled as above.
+  bool split_fixed_saddles = true;
   /// Only count doublets and the layer that would be inserted; the mesh is
   /// not changed. Default: false.
   bool dry_run = false;
@@ -79,6 +93,7 @@ struct Pillow_report {
   std::size_t components = 0;            ///< material components of the mesh
   std::size_t components_pillowed = 0;
   std::size_t excluded_hexes = 0;        ///< left out of the shrink set (around non-manifold layer edges)
+  std::size_t split_hexes = 0;           ///< made regions of their own at fixed-vertex saddles (`split_fixed_saddles`)
   std::size_t outer_layer_quads = 0;     ///< quads of the outer layer = hexes inserted
   std::size_t new_vertices = 0;
   std::size_t new_hexes = 0;

@@ -53,7 +53,8 @@ int run_pillow(int argc, char** argv) {
   std::cout << m->name << "\n"
             << "hexes with 2+ faces on one patch: " << r.hex_doublets_before << " -> " << r.hex_doublets_after << "\n"
             << "components pillowed: " << r.components_pillowed << " of " << r.components
-            << ", outer-layer quads: " << r.outer_layer_quads << ", excluded hexes: " << r.excluded_hexes << "\n";
+            << ", outer-layer quads: " << r.outer_layer_quads << ", excluded hexes: " << r.excluded_hexes
+            << ", hexes split at fixed-vertex saddles: " << r.split_hexes << "\n";
   // --curves: curve pillowing after Algorithm 1 (on the pillowed mesh).
   Pillow_curves_report c;
   const bool curves = args.has("--curves");
@@ -101,6 +102,7 @@ int run_pillow(int argc, char** argv) {
     j.member("components", r.components);
     j.member("components_pillowed", r.components_pillowed);
     j.member("outer_layer_quads", r.outer_layer_quads);
+    j.member("split_hexes", r.split_hexes);
     j.member("excluded_hexes", r.excluded_hexes);
     j.member("new_hexes", r.new_hexes);
     j.member("new_vertices", r.new_vertices);

@@ -232,7 +232,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       s.seconds = since(ts);
       s.status = pr.status;
       s.message = std::to_string(pr.hex_doublets_before) + " -> " + std::to_string(pr.hex_doublets_after) +
-                  " hexes with 2+ faces on one patch, " + std::to_string(pr.new_hexes) + " hexes inserted";
+                  " hexes with 2+ faces on one patch, " + std::to_string(pr.new_hexes) + " hexes inserted, " +
+                  std::to_string(pr.split_hexes) + " hexes split at fixed-vertex saddles";
       if (!pr.ok()) {
         report.status = pr.status;
         report.message = "pillow: " + pr.message;

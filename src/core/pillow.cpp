@@ -144,6 +144,7 @@ public:
     }
     label_ = component_;
     labels_ = components_;
+    split_.assign(nh, 0);
   }
 
   /// Region mode (`pillow_regions()`): the regions are `labels` (-1: none)
@@ -268,8 +269,9 @@ public:
   /// no direction that enters every one of its layer quads' hexes (a saddle of
   /// the layer): those clusters must leave the shrink set first.
   Hex_mesh_data build(const std::vector<std::pair<Index, int>>& layer, Pillow_report& report,
-                      std::vector<Index>& unplaceable) {
+                      std::vector<Index>& unplaceable, std::vector<Index>& split) {
     unplaceable.clear();
+    split.clear();
     const std::size_t nh = data_.hexes.size();
     // Layer vertices and, per (vertex, shrink-set hex), the cluster of
     // shrink-set hexes around the vertex connected through shrink-set faces.
@@ -336,6 +338,7 @@ public:
     // (the inward normal of the layer); where they cancel, towards the
     // centres of the copy's hexes. Length: `offset` mean edge lengths.
     std::vector<std::vector<Point_3d>> normals(copies.size());
+    std::vector<std::vector<Index>> normal_hex(copies.size());  // the hex of each of those layer quads
     // Per copy, the two neighbours at its original of each of its layer
     // quads (the quad's edges at the vertex): its fan of layer quads.
     std::vector<std::vector<std::array<Index, 2>>> fan(copies.size());
@@ -355,8 +358,11 @@ public:
       const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
       if (l == 0) continue;
       for (double& c : n) c = -c / l;  // inward
-      for (int k = 0; k < 4; ++k)
-        normals[static_cast<std::size_t>(copy_of[h][fc[k]]) - data_.points.size()].push_back(n);
+      for (int k = 0; k < 4; ++k) {
+        const std::size_t c = static_cast<std::size_t>(copy_of[h][fc[k]]) - data_.points.size();
+        normals[c].push_back(n);
+        normal_hex[c].push_back(static_cast<Index>(h));
+      }
     }
     std::vector<double> step(copies.size());
     std::vector<Point_3d> dir(copies.size());
@@ -456,6 +462,35 @@ public:
       // there are flat whatever the placement (a hex doublet inside the
       // mesh). Happens at edges where a material touches itself diagonally.
       if (fan[i].size() <= 2 && closed_fan(fan[i])) best = -2;
+      // A saddle at a fixed vertex (Algorithm 1) off a voxel staircase: the
+      // vertex never moves and its curves are already smooth there, so the
+      // fairing cannot open the flat corners. Each hex whose layer quad the
+      // best direction does not enter becomes a region of its own instead:
+      // the layer then also runs between it and the rest of its component,
+      // and the vertex gets one copy per side. Once per hex (a hex made a
+      // region that is still in such a cluster is handled as before). On a
+      // staircase (every layer quad at the vertex flat across an axis) the
+      // curve fairing turns the curve edges and bends the faces, as at any
+      // staircase saddle; split there, the valid first result stops the
+      // fairing rounds (measured: interfaces 3-4 times less smoothed).
+      auto axis_aligned = [](const Point_3d& n) {
+        return std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])}) > 0.999;
+      };
+      if (!region_mode_ && par_.split_fixed_saddles && !ns.empty() && best > -1.5 && best < 0.1 &&
+          static_cast<std::size_t>(copies[i].original) < split_vertex_.size() &&
+          split_vertex_[static_cast<std::size_t>(copies[i].original)] &&
+          !std::all_of(ns.begin(), ns.end(), axis_aligned)) {
+        std::size_t added = 0;
+        for (std::size_t k = 0; k < ns.size(); ++k) {
+          const Index h = normal_hex[i][k];
+          if (dir[i][0] * ns[k][0] + dir[i][1] * ns[k][1] + dir[i][2] * ns[k][2] < 0.1 &&
+              !split_[static_cast<std::size_t>(h)]) {
+            split.push_back(h);
+            ++added;
+          }
+        }
+        if (added > 0) continue;
+      }
       if (ns.empty() || best < needed)
         unplaceable.insert(unplaceable.end(), copies[i].hexes.begin(), copies[i].hexes.end());
     }
@@ -473,9 +508,11 @@ public:
         for (int k = 0; k < 3; ++k) y[k] = x[k] + step[i] * dir[i][k];
       }
     };
-    if (!unplaceable.empty()) {
+    if (!unplaceable.empty() || !split.empty()) {
       std::sort(unplaceable.begin(), unplaceable.end());
       unplaceable.erase(std::unique(unplaceable.begin(), unplaceable.end()), unplaceable.end());
+      std::sort(split.begin(), split.end());
+      split.erase(std::unique(split.begin(), split.end()), split.end());
       return Hex_mesh_data();
     }
     for (std::size_t i = 0; i < copies.size(); ++i) place(i);
@@ -592,6 +629,8 @@ public:
     std::vector<int>().swap(label_);
     std::vector<char>().swap(in_s_);
     std::vector<char>().swap(forced_out_);
+    std::vector<char>().swap(split_);
+    std::vector<char>().swap(split_vertex_);
     return std::move(data_);
   }
 
@@ -642,6 +681,22 @@ public:
         const int g = local_face(q.other_hex, key, q.hex);
         if (g < 0 || seen[6 * static_cast<std::size_t>(q.other_hex) + static_cast<std::size_t>(g)]++) refuse(which + ": listed twice");
       }
+    }
+  }
+
+  /// Algorithm 1 (`Pillow_parameters::split_fixed_saddles`): the fixed
+  /// vertices of the decomposition before pillowing.
+  void set_split_vertices(const Boundary_data& b) {
+    split_vertex_.assign(data_.points.size(), 0);
+    for (std::size_t v = 0; v < b.vertex_class.size() && v < split_vertex_.size(); ++v)
+      split_vertex_[v] = b.vertex_class[v] == Vertex_class::fixed;
+  }
+
+  /// Makes each of `hexes` a region of its own (a new label) from now on.
+  void split(const std::vector<Index>& hexes) {
+    for (Index h : hexes) {
+      split_[static_cast<std::size_t>(h)] = 1;
+      label_[static_cast<std::size_t>(h)] = labels_++;
     }
   }
 
@@ -766,6 +821,8 @@ private:
   const Boundary_data* before_ = nullptr;  ///< region mode: the decomposition before pillowing
   std::vector<char> in_s_;
   std::vector<char> forced_out_;
+  std::vector<char> split_vertex_;     ///< Algorithm 1: fixed vertices where saddles are split
+  std::vector<char> split_;            ///< hexes made regions of their own at fixed-vertex saddles
 };
 
 /// The common part of `pillow()` and `pillow_regions()` after the regions
@@ -805,6 +862,7 @@ Pillow_report run_pillower(
     report.hex_doublets_before = d0.hexes_with_two_faces_on_one_patch;
     report.quad_doublets_before = d0.quads_with_two_curve_edges;
     report.components = p.components();
+    if (par.split_fixed_saddles) p.set_split_vertices(before);
     const std::vector<char> selected = regions(p, before, d0, report);
     std::vector<std::pair<Index, int>> layer = p.shrink_set(selected, report);
     report.outer_layer_quads = layer.size();
@@ -818,10 +876,12 @@ Pillow_report run_pillower(
     if (par.dry_run || layer.empty()) return unchanged();
     Hex_mesh_data pillowed;
     for (int round = 0;; ++round) {
-      std::vector<Index> unplaceable;
-      pillowed = p.build(layer, report, unplaceable);
-      if (unplaceable.empty()) break;
+      std::vector<Index> unplaceable, split;
+      pillowed = p.build(layer, report, unplaceable, split);
+      if (unplaceable.empty() && split.empty()) break;
       if (round == 16) throw Input_error("pillowing: the layer could not be placed around saddle vertices");
+      report.split_hexes += split.size();
+      p.split(split);
       report.excluded_hexes += unplaceable.size();
       p.force_out(unplaceable);
       layer = p.shrink_set(selected, report);

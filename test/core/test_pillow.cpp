@@ -109,6 +109,7 @@ TEST_CASE("pillow: Voronoi polycrystal: no doublet left", "[core][pillow]") {
   check_valid(*r);
   CHECK(r->report.hex_doublets_after == 0);
   CHECK(r->report.excluded_hexes == 0);
+  CHECK(r->report.split_hexes == 0);  // a voxel staircase: its saddles are the fairing's
   // Staircase saddles: a few new corners cannot be positive with planar
   // faces; they are counted, and are flat or barely inverted.
   const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
@@ -129,6 +130,39 @@ TEST_CASE("pillow: Voronoi polycrystal: no doublet left", "[core][pillow]") {
     CHECK(min_jacobian(ds, ds.hexes.size() - s->report.new_hexes) > 0);
     CHECK(s->report.hex_doublets_after < s->report.hex_doublets_before / 2);
   }
+}
+
+TEST_CASE("pillow: saddles at fixed vertices off a staircase get a copy on each side", "[core][pillow]") {
+  // Interface vertices snapped onto the true grain boundaries (like the demo).
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data poly = make_voronoi_polycrystal(10, 8, 2, &seeds);
+  snap_to_voronoi_interfaces(poly, seeds, 0.05, 2, 0.75);
+  auto r = run(poly);
+  check_valid(*r);
+  Pillow_parameters off;
+  off.split_fixed_saddles = false;
+  auto o = run(poly, off);
+  check_valid(*o);
+  CHECK(o->report.split_hexes == 0);
+  // Flat or inverted corners of the new hexes at fixed vertices: those no
+  // later stage can open (a fixed vertex never moves).
+  auto flat_at_fixed = [](const Pillowed& x) {
+    const Hex_mesh_data d = to_hex_mesh_data(x.mesh);
+    std::size_t n = 0;
+    for (std::size_t h = d.hexes.size() - x.report.new_hexes; h < d.hexes.size(); ++h) {
+      const Hex_corners m = hex_corner_metrics(hex_points(d, static_cast<Index>(h)));
+      for (int c = 0; c < 8; ++c)
+        n += x.boundary.vertex_class[static_cast<std::size_t>(d.hexes[h][c])] == Vertex_class::fixed &&
+             m.scaled_jacobian[c] < 1e-3;
+    }
+    return n;
+  };
+  // 8 hexes split: 19 such corners instead of 27, no hex doublet left (4 without).
+  CHECK(r->report.split_hexes > 0);
+  CHECK(flat_at_fixed(*r) < flat_at_fixed(*o));
+  CHECK(r->report.hex_doublets_after <= o->report.hex_doublets_after);
+  // A split hex is wrapped by the layer on its faces towards its component too.
+  CHECK(r->report.new_hexes > o->report.new_hexes);
 }
 
 TEST_CASE("pillow: the Fig. 1 cube and a four-material junction stay conforming", "[core][pillow]") {
