@@ -30,7 +30,7 @@ int run_pillow(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
   for (const char* o : {"-o", "--offset", "--materials", "--report", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
-  for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--binary", "--curves"}) flags.push_back(o);
+  for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--no-split-saddles", "--binary", "--curves"}) flags.push_back(o);
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() > 1) throw Usage_error("pillow takes one mesh file");
   if (!args.has("-o") && !args.has("--dry-run")) throw Usage_error("pillow needs an output file: -o OUT");
@@ -41,6 +41,7 @@ int run_pillow(int argc, char** argv) {
   if (args.has("--materials")) { p.selection = Pillow_selection::materials; p.materials = parse_list(args.value("--materials")); }
   p.dry_run = args.has("--dry-run");
   p.exclude_saddles = args.has("--exclude-saddles");
+  p.split_fixed_saddles = !args.has("--no-split-saddles");
   p.decomposition.split_box_sides = !args.has("--no-box-sides");
   p.decomposition.feature_angle = args.number("--feature-angle", 0);
 
@@ -137,7 +138,8 @@ int run_pillow(int argc, char** argv) {
 const Register registered({"pillow", run_pillow,
     "  pillow [MESH] -o OUT              insert a layer inside the components with doublets (hexes with 2+\n"
     "                                   faces on one patch; Algorithm 1): [--all | --materials 1,2]\n"
-    "                                   [--offset 0.25] [--exclude-saddles] [--dry-run] [--report r.json];\n"
+    "                                   [--offset 0.25] [--exclude-saddles] [--no-split-saddles]\n"
+    "                                   [--dry-run] [--report r.json];\n"
     "                                   --curves then also pillows along the curves of the patches with quad\n"
     "                                   doublets (boundary quads with 2+ curve edges; pillow_curves)\n",
     30});

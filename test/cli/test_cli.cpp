@@ -163,6 +163,19 @@ TEST_CASE("cli: generate writes meshes that read back", "[cli]") {
   CHECK(run_cli("generate cube --n 3 -o " + out.string()).code == 2);  // odd n
 }
 
+TEST_CASE("cli: pillow splits saddles at fixed vertices unless --no-split-saddles", "[cli]") {
+  // A perturbed polycrystal: its faces are not axis-aligned, so its fixed-vertex saddles are split.
+  const fs::path in = scratch() / "pert.vtk", out = scratch() / "pert_p.vtk", rep = scratch() / "pert_p.json";
+  REQUIRE(run_cli("generate voronoi --n 10 --grains 8 --seed 2 --perturb 0.2 -o " + in.string()).code == 0);
+  const Run split = run_cli("pillow " + in.string() + " -o " + out.string() + " --report " + rep.string());
+  REQUIRE(split.code == 0);
+  CHECK_THAT(split.out, Catch::Contains("hexes split at fixed-vertex saddles: 12"));
+  CHECK_THAT(slurp(rep), Catch::Contains("\"split_hexes\": 12"));
+  const Run off = run_cli("pillow " + in.string() + " -o " + out.string() + " --no-split-saddles");
+  REQUIRE(off.code == 0);
+  CHECK_THAT(off.out, Catch::Contains("hexes split at fixed-vertex saddles: 0"));
+}
+
 TEST_CASE("cli: the writing options reach every writer, and bad ones are refused", "[cli]") {
   const std::string f = write_cube("write_options.vtk");
   const fs::path msh = scratch() / "cube22.msh", vtk = scratch() / "cube_binary.vtk",
