@@ -47,15 +47,26 @@ double Arguments::number(const std::string& name, double fallback) const {
   return v;
 }
 
+namespace {
+/// The whole of `s` as a decimal long: false when it is not one; `in_range`
+/// false when it overflows a long.
+bool parse_long(const std::string& s, long& v, bool& in_range) {
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtol(s.c_str(), &end, 10);
+  in_range = errno != ERANGE;
+  return !s.empty() && *end == '\0';
+}
+} // namespace
+
 long Arguments::integer(const std::string& name, long fallback) const {
   if (!has(name)) return fallback;
   const std::string& s = values_.at(name);
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0') throw Usage_error("option " + name + " expects an integer, got '" + s + "'");
+  long v = 0;
+  bool in_range = true;
+  if (!parse_long(s, v, in_range)) throw Usage_error("option " + name + " expects an integer, got '" + s + "'");
   // Every integer option but a seed is an int: a larger value must not wrap into range.
-  if (errno == ERANGE || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+  if (!in_range || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
     throw Usage_error("option " + name + " expects an integer, got '" + s + "' (out of range)");
   return v;
 }
@@ -63,10 +74,9 @@ long Arguments::integer(const std::string& name, long fallback) const {
 std::uint64_t Arguments::seed(const std::string& name, std::uint64_t fallback) const {
   if (!has(name)) return fallback;
   const std::string& s = values_.at(name);
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || errno == ERANGE || v < 0)
+  long v = 0;
+  bool in_range = true;
+  if (!parse_long(s, v, in_range) || !in_range || v < 0)
     throw Usage_error("option " + name + " expects a non-negative integer, got '" + s + "'");
   return static_cast<std::uint64_t>(v);
 }
