@@ -35,6 +35,18 @@ struct Pillow_curves_parameters {
   /// left out with its hexes, as in `Quad_pillow_parameters::small_angle`:
   /// a real corner of the patch. Default: 60. In [0, 180].
   double small_angle = 60;
+  /// A copy of a boundary vertex slides along the boundary, away from the
+  /// curve. Its cluster is left out when the slide enters one of the
+  /// cluster's layer quads at the vertex by less than this: the cosine
+  /// between the slide and the quad's inward normal (0: parallel to it, the
+  /// new hex there flat; below 0: inverted from the start). Default: 0.01,
+  /// just above parallel: exactly parallel slides are common on voxel
+  /// staircases. Measured through the whole pipeline against the earlier
+  /// 0.1 (tutorial 3): on the demo 786 instead of 1,060 quad doublets left
+  /// by the stage, and 115 / 116 instead of 120 / 130 negative hex / quad
+  /// corners at the end. In [-0.1, 1]; a copy is never placed with a
+  /// direction below -0.1.
+  double min_slide_entry = 0.01;
   /// Only count the doublets and the sheet that would be inserted; the mesh
   /// is not changed. Default: false.
   bool dry_run = false;
@@ -96,8 +108,7 @@ struct Pillow_curves_report {
 /// hex they were cut from. Copies of boundary vertices are placed on the
 /// boundary quads of their cluster that get no layer (on a boundary edge,
 /// or at a bilinear point of such a quad; a cluster whose best slide still
-/// makes more than ~84 degrees with a layer face's inward normal is left
-/// out; a copy whose boundary quads all get a layer moves inward as in
+/// enters a layer face by less than `min_slide_entry` is left out; a copy whose boundary quads all get a layer moves inward as in
 /// `pillow()`), the original vertices do not move: the interfaces, the skin and the
 /// material volumes are kept exactly where the boundary quads are planar (on
 /// non-planar quads the change is second order; `max_volume_change` reports

@@ -150,10 +150,12 @@ public:
   /// Region mode (`pillow_regions()`): the regions are `labels` (-1: none)
   /// instead of the material components, faces on the outer skin are not
   /// layer faces, and copies of the boundary vertices of `before` are placed
-  /// on the boundary.
-  void set_regions(std::vector<int> labels, const Boundary_data& before) {
+  /// on the boundary; a cluster whose slide enters one of its layer quads by
+  /// less than `min_slide_entry` (cosine with the inward normal) stays out.
+  void set_regions(std::vector<int> labels, const Boundary_data& before, double min_slide_entry) {
     if (labels.size() != data_.hexes.size()) throw Input_error("pillow: one region label per hex is needed");
     region_mode_ = true;
+    min_slide_entry_ = min_slide_entry;
     label_ = std::move(labels);
     labels_ = 0;
     for (int l : label_) labels_ = std::max(labels_, l + 1);
@@ -450,9 +452,10 @@ public:
           if (on_boundary > -2.5) {
             best = on_boundary;
             step[i] = t;
-            // Sliding along the boundary cannot open a new hex whose layer
-            // face is (nearly) parallel to the slide: leave such clusters out.
-            if (best < 0.1) best = -2;
+            // A slide that does not enter a layer face (parallel to it, or
+            // leaving it) makes that new hex flat or inverted from the start:
+            // leave such clusters out (`Pillow_curves_parameters::min_slide_entry`).
+            if (best < min_slide_entry_) best = -2;
           }
         }
       }
@@ -818,6 +821,7 @@ private:
   std::vector<int> label_;  ///< region of each hex: its component, or the labels of set_regions()
   int labels_ = 0;
   bool region_mode_ = false;
+  double min_slide_entry_ = 0.01;  ///< region mode: see set_regions()
   const Boundary_data* before_ = nullptr;  ///< region mode: the decomposition before pillowing
   std::vector<char> in_s_;
   std::vector<char> forced_out_;
@@ -931,7 +935,7 @@ Pillow_report pillow_regions(Segmented_hex_mesh& mesh, Boundary_data& boundary, 
   return run_pillower(mesh, boundary, setup.parameters,
                       [&](Hex_pillower& p, const Boundary_data& before, const Doublet_counts&, Pillow_report& report) {
                         std::vector<int> labels = setup.regions(p.data(), before);
-                        p.set_regions(std::move(labels), before);
+                        p.set_regions(std::move(labels), before, setup.min_slide_entry);
                         report.components_pillowed = static_cast<std::size_t>(p.labels());
                         return std::vector<char>();
                       });

@@ -9,6 +9,7 @@
 #include <hexflow/quality.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <set>
@@ -194,6 +195,37 @@ TEST_CASE("pillow_curves: a snapped polycrystal (demo-style, 14^3, 8 grains)", "
   CHECK(d1.materials == d2.materials);
 }
 
+TEST_CASE("pillow_curves: min_slide_entry leaves out the clusters whose slide does not enter the layer",
+          "[core][pillow_curves]") {
+  // Copies of boundary vertices slide along their patch. A cluster whose
+  // slide enters one of its layer quads by less than min_slide_entry (the
+  // cosine with the quad's inward normal) is left out, and its quad
+  // doublets stay. The default 0.01 places every slide that is not
+  // (nearly) parallel to a layer quad or against it; 0.1 (the earlier rule)
+  // also leaves out slides within about 6 degrees of parallel.
+  REQUIRE(Pillow_curves_parameters().min_slide_entry == 0.01);
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data input = make_voronoi_polycrystal(14, 8, 1, &seeds);
+  snap_to_voronoi_interfaces(input, seeds, 0.05, 2, 0.75);
+  std::map<double, std::unique_ptr<Curved>> runs;
+  for (double entry : {0.01, 0.1, 0.5}) {
+    Pillow_curves_parameters p;
+    p.min_slide_entry = entry;
+    runs[entry] = run(input, p);
+    check_valid(*runs[entry], 2e-3);
+  }
+  const Pillow_curves_report &r0 = runs[0.01]->curves, &r1 = runs[0.1]->curves, &r5 = runs[0.5]->curves;
+  INFO("quad doublets left " << r0.quad_doublets_after << " / " << r1.quad_doublets_after << " / "
+                             << r5.quad_doublets_after << ", excluded hexes " << r0.excluded_hexes << " / "
+                             << r1.excluded_hexes << " / " << r5.excluded_hexes);
+  CHECK(r0.quad_doublets_before == r1.quad_doublets_before);
+  CHECK(r0.quad_doublets_after < r1.quad_doublets_after);
+  CHECK(r1.quad_doublets_after < r5.quad_doublets_after);
+  CHECK(r0.excluded_hexes < r1.excluded_hexes);
+  CHECK(r1.excluded_hexes < r5.excluded_hexes);
+  CHECK(r0.new_hexes > r1.new_hexes);
+}
+
 TEST_CASE("pillow_curves: the sheet never closes round a vertex with two quads", "[core][pillow_curves]") {
   // Where a grain touches itself diagonally along an edge, the sheet could
   // close round a vertex with two quads: the edge from the vertex to its copy
@@ -236,6 +268,13 @@ TEST_CASE("pillow_curves: dry run and bad parameters leave the mesh untouched", 
       Pillow_curves_parameters p;
       p.small_angle = angle;
       CHECK(pillow_curves(mesh, b, p).status == Status::invalid_input);
+    }
+    for (double entry : {-0.2, 1.5, std::nan("")}) {
+      Pillow_curves_parameters p;
+      p.min_slide_entry = entry;
+      const Pillow_curves_report r = pillow_curves(mesh, b, p);
+      CHECK(r.status == Status::invalid_input);
+      CHECK(r.message.find("min_slide_entry") != std::string::npos);
     }
   }
   SECTION("a given boundary that does not fit") {

@@ -31,6 +31,11 @@ struct Region_pillowing {
   /// The region of every hex (-1: in no region, never shrunk), from the
   /// mesh's arrays and the decomposition before pillowing. Called once.
   std::function<std::vector<int>(const Hex_mesh_data& data, const Boundary_data& before)> regions;
+  /// A copy of a boundary vertex slides along the boundary; its cluster
+  /// leaves the region when the slide enters one of the cluster's layer
+  /// quads at the vertex by less than this (the cosine between the slide and
+  /// the quad's inward normal). As `Pillow_curves_parameters::min_slide_entry`.
+  double min_slide_entry = 0.01;
 };
 
 /// Inserts a layer inside every region along its faces towards hexes outside
@@ -40,7 +45,8 @@ struct Region_pillowing {
 /// boundary edge, or inside such a quad at its bilinear point), so the
 /// boundary and every material's volume are kept exactly where the boundary
 /// quads are planar; a copy with no such quad moves inward as in
-/// `pillow()`. Other copies are placed as
+/// `pillow()`; a cluster whose slide does not enter every layer quad at the
+/// vertex by `min_slide_entry` leaves the region. Other copies are placed as
 /// in `pillow()`, at most half the shortest region edge at the vertex from
 /// it. A cluster whose layer quads close round its vertex with only two
 /// quads leaves the region (the two new hexes there would share two faces). `boundary` is updated as in `pillow()`. Throws nothing: errors are in
