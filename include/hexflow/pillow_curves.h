@@ -47,6 +47,20 @@ struct Pillow_curves_parameters {
   /// corners at the end. In [-0.1, 1]; a copy is never placed with a
   /// direction below -0.1.
   double min_slide_entry = 0.01;
+  /// A boundary copy inside a boundary quad goes to its bilinear point
+  /// (offset, offset), on the quad's diagonal from the vertex, or, when true
+  /// and some layer normal at the vertex is off the coordinate axes, to
+  /// (offset, k offset) or (k offset, offset), k = 0.1, 0.25, 0.5 or 0.75,
+  /// whichever enters the layer quads best: where the slab's side faces are
+  /// tilted, a slide nearer one of the quad's edges enters them when the
+  /// diagonal does not. Default: true. `improve_segmented_hex_mesh()` uses
+  /// it only when the input is not a voxel staircase (tutorial 3: on the
+  /// demo it took the doublets the stage leaves from 786 to 486 and the
+  /// negative hex / quad corners at the end from 115 / 116 to 112 / 108;
+  /// on staircases, where the stage runs on the already faired mesh, it made
+  /// three of twelve small voxel polycrystals end less smooth, one falling
+  /// back to its input).
+  bool off_diagonal_slides = true;
   /// Only count the doublets and the sheet that would be inserted; the mesh
   /// is not changed. Default: false.
   bool dry_run = false;

@@ -204,6 +204,20 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   }
   input = to_hex_mesh_data(mesh);
   report.before = compute_statistics(input, b0);
+  // A voxel staircase: every boundary quad of the input flat across an axis.
+  // Curve pillowing's off-diagonal slides are used only off staircases
+  // (Pillow_curves_parameters::off_diagonal_slides, measured in tutorial 3).
+  const bool staircase_input = std::all_of(b0.quads.begin(), b0.quads.end(), [&](const Boundary_quad& q) {
+    const Point_3d& x0 = input.points[static_cast<std::size_t>(q.vertices[0])];
+    const Point_3d& x1 = input.points[static_cast<std::size_t>(q.vertices[1])];
+    const Point_3d& x2 = input.points[static_cast<std::size_t>(q.vertices[2])];
+    const Point_3d& x3 = input.points[static_cast<std::size_t>(q.vertices[3])];
+    const double a[3] = {x2[0] - x0[0], x2[1] - x0[1], x2[2] - x0[2]};
+    const double b[3] = {x3[0] - x1[0], x3[1] - x1[1], x3[2] - x1[2]};
+    const double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    return l > 0 && std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])}) > 0.999 * l;
+  });
   report.after = report.before;  // until a result is accepted: the input is what the caller has
   const std::map<int, int> components_before = components_per_material(mesh);
   const std::map<int, double> input_volumes = material_volumes(input);
@@ -255,6 +269,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     Stage_report& s = stage("pillow curves");
     const auto ts = Clock::now();
     Pillow_curves_parameters cp = par.curve_pillowing;
+    if (staircase_input) cp.off_diagonal_slides = false;
     if (same_decomposition(cp.decomposition, par.pillowing.decomposition)) cp.use_given_boundary = true;
     const Pillow_curves_report cr = pillow_curves(work, bw, cp);
     s.ran = true;
@@ -456,6 +471,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
           return finish();
         }
         Pillow_curves_parameters cp = par.curve_pillowing;
+        if (staircase_input) cp.off_diagonal_slides = false;
         // bw is still the decomposition of `data` (the stages since pillowing
         // move vertices only), made with the pillowing's options: reuse it
         // when they agree.

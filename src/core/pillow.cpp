@@ -30,6 +30,9 @@ namespace internal {
 
 namespace {
 
+/// A unit normal along a coordinate axis (to rounding): a voxel staircase's face.
+bool axis_aligned(const Point_3d& n) { return std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])}) > 0.999; }
+
 struct Dsu {
   std::vector<int> p;
   explicit Dsu(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
@@ -152,10 +155,12 @@ public:
   /// layer faces, and copies of the boundary vertices of `before` are placed
   /// on the boundary; a cluster whose slide enters one of its layer quads by
   /// less than `min_slide_entry` (cosine with the inward normal) stays out.
-  void set_regions(std::vector<int> labels, const Boundary_data& before, double min_slide_entry) {
+  void set_regions(std::vector<int> labels, const Boundary_data& before, double min_slide_entry,
+                   bool off_diagonal_slides) {
     if (labels.size() != data_.hexes.size()) throw Input_error("pillow: one region label per hex is needed");
     region_mode_ = true;
     min_slide_entry_ = min_slide_entry;
+    off_diagonal_slides_ = off_diagonal_slides;
     label_ = std::move(labels);
     labels_ = 0;
     for (int l : label_) labels_ = std::max(labels_, l + 1);
@@ -371,9 +376,11 @@ public:
     // Region mode: copies of boundary vertices stay on the boundary. kind 1:
     // on the boundary edge from the vertex to target[i][0], at the fraction
     // step[i]; kind 2: inside the boundary quad (vertex, target 0, 2, 1) at
-    // its bilinear point (step[i], step[i]); kind 0: vertex + step * dir.
+    // its bilinear point (step[i], step[i]); kind 3: the same quad's point
+    // (ratio[i][0] step[i], ratio[i][1] step[i]); kind 0: vertex + step * dir.
     std::vector<int> kind(copies.size(), 0);
     std::vector<std::array<Point_3d, 3>> target(copies.size());
+    std::vector<std::array<double, 2>> ratio(copies.size(), {{1, 1}});  // kind 3: the bilinear parameters / step
     std::unordered_map<Index, std::vector<std::size_t>> quads_at_vertex;
     if (region_mode_)
       for (std::size_t qi = 0; qi < before_->quads.size(); ++qi)
@@ -448,7 +455,7 @@ public:
           // layer faces moves inward as in Algorithm 1.
           double t = step[i];
           const double on_boundary =
-              place_on_boundary(copies[i].original, copies[i].hexes, ns, quads_at_vertex, kind[i], target[i], t);
+              place_on_boundary(copies[i].original, copies[i].hexes, ns, quads_at_vertex, kind[i], target[i], t, ratio[i]);
           if (on_boundary > -2.5) {
             best = on_boundary;
             step[i] = t;
@@ -476,9 +483,6 @@ public:
       // curve fairing turns the curve edges and bends the faces, as at any
       // staircase saddle; split there, the valid first result stops the
       // fairing rounds (measured: interfaces 3-4 times less smoothed).
-      auto axis_aligned = [](const Point_3d& n) {
-        return std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])}) > 0.999;
-      };
       if (!region_mode_ && par_.split_fixed_saddles && !ns.empty() && best > -1.5 && best < 0.1 &&
           static_cast<std::size_t>(copies[i].original) < split_vertex_.size() &&
           split_vertex_[static_cast<std::size_t>(copies[i].original)] &&
@@ -504,6 +508,10 @@ public:
       const auto& tg = target[i];
       if (kind[i] == 1) {
         for (int k = 0; k < 3; ++k) y[k] = x[k] + t * (tg[0][k] - x[k]);
+      } else if (kind[i] == 3) {
+        const double a = ratio[i][0] * t, c = ratio[i][1] * t;
+        for (int k = 0; k < 3; ++k)
+          y[k] = (1 - a) * (1 - c) * x[k] + a * (1 - c) * tg[0][k] + a * c * tg[2][k] + (1 - a) * c * tg[1][k];
       } else if (kind[i] == 2) {
         for (int k = 0; k < 3; ++k)
           y[k] = (1 - t) * (1 - t) * x[k] + t * (1 - t) * (tg[0][k] + tg[1][k]) + t * t * tg[2][k];
@@ -728,12 +736,17 @@ private:
   /// shared by two fan quads), and the bilinear point (t, t) of each fan
   /// quad seen from v; the one whose direction best enters the layer quads
   /// at v (largest smallest dot product with their inward `normals`) wins.
-  /// Returns that score (-2: no candidate; -3: no fan, the copy is placed
-  /// as in Algorithm 1), sets kind (1 edge, 2 quad), target and the
-  /// fraction t = offset.
+  /// With `off_diagonal_slides`, off voxel staircases (some layer normal not along an axis), also the
+  /// bilinear points (t, k t) and (k t, t) of each fan quad, k = 0.1, 0.25,
+  /// 0.5, 0.75: where the side faces are tilted, a slide nearer one of the
+  /// quad's edges enters them when the diagonal does not. Returns that score
+  /// (-2: no candidate; -3: no fan, the copy is placed as in Algorithm 1),
+  /// sets kind (1 edge, 2 quad diagonal, 3 quad off the diagonal, with the
+  /// two bilinear parameters `ratio` times t), target and the fraction
+  /// t = offset.
   double place_on_boundary(Index v, const std::vector<Index>& hexes, const std::vector<Point_3d>& normals,
                            const std::unordered_map<Index, std::vector<std::size_t>>& quads_at_vertex, int& kind,
-                           std::array<Point_3d, 3>& target, double& t) const {
+                           std::array<Point_3d, 3>& target, double& t, std::array<double, 2>& ratio) const {
     kind = 0;
     t = std::min(par_.offset, 0.5);
     const auto it = quads_at_vertex.find(v);
@@ -786,6 +799,30 @@ private:
       // A fan inner edge wins ties: the split then follows the mesh lines.
       if (s > best + 1e-9) { best = s; kind = 2; target[0] = p1; target[1] = p3; target[2] = p2; }
     }
+    // On a staircase the diagonal is the best slide, and more placed slides
+    // there measured worse (one of twelve voxel polycrystals fell back to
+    // its input, tutorial 3).
+    if (!off_diagonal_slides_ || std::all_of(normals.begin(), normals.end(), axis_aligned)) return best;
+    for (const auto& q : fan) {
+      const Point_3d& p1 = data_.points[static_cast<std::size_t>(q[1])];
+      const Point_3d& p2 = data_.points[static_cast<std::size_t>(q[2])];
+      const Point_3d& p3 = data_.points[static_cast<std::size_t>(q[3])];
+      for (double k : {0.1, 0.25, 0.5, 0.75})
+        for (int side = 0; side < 2; ++side) {
+          const double a = side ? 1 : k, c = side ? k : 1;  // bilinear parameters / t
+          Point_3d y;
+          for (int j = 0; j < 3; ++j)
+            y[j] = (1 - a * t) * (1 - c * t) * x[j] + a * t * (1 - c * t) * p1[j] + a * t * c * t * p2[j] +
+                   (1 - a * t) * c * t * p3[j];
+          const double s = score(y);
+          if (s > best + 1e-9) {
+            best = s;
+            kind = 3;
+            target[0] = p1; target[1] = p3; target[2] = p2;
+            ratio = {{a, c}};
+          }
+        }
+    }
     return best;
   }
 
@@ -822,6 +859,7 @@ private:
   int labels_ = 0;
   bool region_mode_ = false;
   double min_slide_entry_ = 0.01;  ///< region mode: see set_regions()
+  bool off_diagonal_slides_ = true;  ///< region mode: see place_on_boundary()
   const Boundary_data* before_ = nullptr;  ///< region mode: the decomposition before pillowing
   std::vector<char> in_s_;
   std::vector<char> forced_out_;
@@ -935,7 +973,7 @@ Pillow_report pillow_regions(Segmented_hex_mesh& mesh, Boundary_data& boundary, 
   return run_pillower(mesh, boundary, setup.parameters,
                       [&](Hex_pillower& p, const Boundary_data& before, const Doublet_counts&, Pillow_report& report) {
                         std::vector<int> labels = setup.regions(p.data(), before);
-                        p.set_regions(std::move(labels), before, setup.min_slide_entry);
+                        p.set_regions(std::move(labels), before, setup.min_slide_entry, setup.off_diagonal_slides);
                         report.components_pillowed = static_cast<std::size_t>(p.labels());
                         return std::vector<char>();
                       });

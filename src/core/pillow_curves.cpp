@@ -103,6 +103,7 @@ Pillow_curves_report pillow_curves(Segmented_hex_mesh& mesh, Boundary_data& boun
   setup.parameters.decomposition = par.decomposition;
   setup.parameters.use_given_boundary = par.use_given_boundary;
   setup.min_slide_entry = par.min_slide_entry;
+  setup.off_diagonal_slides = par.off_diagonal_slides;
   setup.regions = [&](const Hex_mesh_data& data, const Boundary_data& before) {
     return curve_regions(data, before, par, r);
   };

@@ -777,3 +777,28 @@ TEST_CASE("improve: the sides of the bounding box stay planes and its corners st
   };
   CHECK(box_patches(r->boundary) == box_patches(b_in));
 }
+
+TEST_CASE("improve: curve pillowing slides off the quad diagonal only off staircase inputs", "[core][improve]") {
+  // Pillow_curves_parameters::off_diagonal_slides lets boundary copies slide
+  // off their quad's diagonal. The pipeline uses it only when the input is
+  // not a voxel staircase: there the stage runs on the faired mesh, and the
+  // extra slides measured worse (tutorial 3).
+  REQUIRE(Pillow_curves_parameters().off_diagonal_slides);
+  auto both = [](const Hex_mesh_data& d) {
+    Improve_parameters p;  // the defaults: on 12^3 / 8 grains / seed 3 only the later fairing rounds differ
+    p.curve_pillowing.off_diagonal_slides = true;
+    auto on = run("off-diagonal on", d, p);
+    p.curve_pillowing.off_diagonal_slides = false;
+    auto off = run("off-diagonal off", d, p);
+    check_guarantees(*on);
+    check_guarantees(*off);
+    return std::make_pair(std::move(on), std::move(off));
+  };
+  // Without the rule this one fell back to its input (tutorial 3).
+  const auto voxel = both(make_voronoi_polycrystal(12, 8, 3));
+  CHECK(voxel.first->report.fallback.empty());
+  CHECK(voxel.first->output.points == voxel.second->output.points);
+  CHECK(voxel.first->output.hexes == voxel.second->output.hexes);
+  const auto snapped = both(snapped_polycrystal(10, 6, 2));
+  CHECK(snapped.first->output.points != snapped.second->output.points);
+}

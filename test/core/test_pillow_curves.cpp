@@ -226,6 +226,26 @@ TEST_CASE("pillow_curves: min_slide_entry leaves out the clusters whose slide do
   CHECK(r0.new_hexes > r1.new_hexes);
 }
 
+TEST_CASE("pillow_curves: off-diagonal slides place more clusters", "[core][pillow_curves]") {
+  // A boundary copy may slide off its quad's diagonal (bilinear points
+  // (t, k t) and (k t, t)) where the slab's side faces are tilted. (After
+  // Algorithm 1 even a voxel staircase has tilted layer faces at its new
+  // corner hexes; the pipeline's staircase rule is tested in test_improve.)
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data snapped = make_voronoi_polycrystal(14, 8, 1, &seeds);
+  snap_to_voronoi_interfaces(snapped, seeds, 0.05, 2, 0.75);
+  Pillow_curves_parameters off;
+  off.off_diagonal_slides = false;
+  auto on_run = run(snapped), off_run = run(snapped, off);
+  check_valid(*on_run, 2e-3);
+  check_valid(*off_run, 2e-3);
+  INFO("quad doublets left " << on_run->curves.quad_doublets_after << " / " << off_run->curves.quad_doublets_after
+                             << ", excluded hexes " << on_run->curves.excluded_hexes << " / "
+                             << off_run->curves.excluded_hexes);
+  CHECK(on_run->curves.quad_doublets_after < off_run->curves.quad_doublets_after);  // measured 44 / 45
+  CHECK(on_run->curves.excluded_hexes < off_run->curves.excluded_hexes);            // measured 42 / 48
+}
+
 TEST_CASE("pillow_curves: the sheet never closes round a vertex with two quads", "[core][pillow_curves]") {
   // Where a grain touches itself diagonally along an edge, the sheet could
   // close round a vertex with two quads: the edge from the vertex to its copy

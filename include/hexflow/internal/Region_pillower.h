@@ -36,6 +36,8 @@ struct Region_pillowing {
   /// quads at the vertex by less than this (the cosine between the slide and
   /// the quad's inward normal). As `Pillow_curves_parameters::min_slide_entry`.
   double min_slide_entry = 0.01;
+  /// As `Pillow_curves_parameters::off_diagonal_slides`.
+  bool off_diagonal_slides = true;
 };
 
 /// Inserts a layer inside every region along its faces towards hexes outside
