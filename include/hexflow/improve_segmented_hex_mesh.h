@@ -71,7 +71,10 @@ struct Improve_parameters {
   /// dihedral angle 3.7 degrees (5.1), in about half the time; see
   /// doc/tutorials/07_pipeline.md. Default: false.
   bool pillow_curves_first = false;
-  Pillow_curves_parameters curve_pillowing;  ///< its parameters (patches with quad doublets, offset 0.25)
+  /// Its parameters (patches with quad doublets, offset 0.25). Its
+  /// `off_diagonal_slides` is used only when the input is not a voxel
+  /// staircase (some input boundary quad off the axes; tutorial 3).
+  Pillow_curves_parameters curve_pillowing;
   bool untangle = true;                  ///< stage 4: local max-min LP. Default: on
   bool optimize = true;                  ///< stage 5: global energy (20). Default: on
   bool threshold = true;                 ///< stage 6: lift corners below the target. Default: on
