@@ -7,6 +7,7 @@
 #include <hexflow/IO/read_hex_mesh.h>
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/boundary_decomposition.h>
+#include <hexflow/pillow_curves.h>
 
 #include <cstdint>
 #include <iosfwd>
@@ -69,6 +70,16 @@ const std::vector<std::string>& write_valued_options();  // --material-array, --
 const std::vector<std::string>& write_flag_options();    // --binary
 /// The writing options those flags select (throws Usage_error on a bad value).
 IO_options write_options(const Arguments& args);
+/// Options of curve pillowing (`pillow --curves`, `improve`):
+/// --min-slide-entry X, --small-angle DEG (valued) and
+/// --no-off-diagonal-slides (flag).
+const std::vector<std::string>& curve_pillowing_valued_options();
+const std::vector<std::string>& curve_pillowing_flag_options();
+/// Sets those options in `p` (throws Usage_error on a value out of range);
+/// the ones not given keep `p`'s values.
+void curve_pillowing_options(const Arguments& args, Pillow_curves_parameters& p);
+/// Whether any curve-pillowing option was given.
+bool has_curve_pillowing_options(const Arguments& args);
 /// Writes `text` to `file` under a temporary name, renamed into place when
 /// complete (never a half-written file); throws Bad_input naming the file.
 void write_text_file(const std::string& file, const std::string& text);

@@ -52,6 +52,7 @@ const std::vector<std::string>& improve_valued() {
     std::vector<std::string> o = load_valued_options();
     for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
+    for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
   }();
   return v;
@@ -62,6 +63,7 @@ const std::vector<std::string>& improve_flags() {
     for (const char* x : {"--no-pillow", "--no-pillow-curves", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
                           "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--quiet", "--binary"})
       o.push_back(x);
+    for (const auto& x : curve_pillowing_flag_options()) o.push_back(x);
     return o;
   }();
   return v;
@@ -75,6 +77,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.curve_pillowing.decomposition = p.decomposition;  // the fairing rounds fair on its decomposition
   p.pillow = !args.has("--no-pillow");
   p.pillow_curves = !args.has("--no-pillow-curves");
+  curve_pillowing_options(args, p.curve_pillowing);
   p.fair_curves = !args.has("--no-fair-curves");
   p.fair_surfaces = !args.has("--no-fair-surfaces");
   p.untangle = !args.has("--no-untangle");
@@ -387,7 +390,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
-    "                                   [--no-fallback]\n"
+    "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
+    "                                   [--no-off-diagonal-slides] (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",

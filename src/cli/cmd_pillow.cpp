@@ -31,6 +31,8 @@ int run_pillow(int argc, char** argv) {
   for (const char* o : {"-o", "--offset", "--materials", "--report", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--no-split-saddles", "--binary", "--curves"}) flags.push_back(o);
+  for (const auto& o : curve_pillowing_valued_options()) valued.push_back(o);
+  for (const auto& o : curve_pillowing_flag_options()) flags.push_back(o);
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() > 1) throw Usage_error("pillow takes one mesh file");
   if (!args.has("-o") && !args.has("--dry-run")) throw Usage_error("pillow needs an output file: -o OUT");
@@ -44,6 +46,11 @@ int run_pillow(int argc, char** argv) {
   p.split_fixed_saddles = !args.has("--no-split-saddles");
   p.decomposition.split_box_sides = !args.has("--no-box-sides");
   p.decomposition.feature_angle = args.number("--feature-angle", 0);
+  const bool curves = args.has("--curves");
+  if (!curves && has_curve_pillowing_options(args))
+    throw Usage_error("--min-slide-entry, --small-angle and --no-off-diagonal-slides need --curves");
+  Pillow_curves_parameters cp;
+  curve_pillowing_options(args, cp);
 
   std::unique_ptr<Loaded_mesh> m = args.positional().empty()
                                        ? load_arrays(embedded_default(), embedded_default_name(), args)
@@ -58,9 +65,7 @@ int run_pillow(int argc, char** argv) {
             << ", hexes split at fixed-vertex saddles: " << r.split_hexes << "\n";
   // --curves: curve pillowing after Algorithm 1 (on the pillowed mesh).
   Pillow_curves_report c;
-  const bool curves = args.has("--curves");
   if (curves) {
-    Pillow_curves_parameters cp;
     cp.offset = p.offset;
     cp.dry_run = p.dry_run;
     cp.decomposition = p.decomposition;
@@ -141,7 +146,8 @@ const Register registered({"pillow", run_pillow,
     "                                   [--offset 0.25] [--exclude-saddles] [--no-split-saddles]\n"
     "                                   [--dry-run] [--report r.json];\n"
     "                                   --curves then also pillows along the curves of the patches with quad\n"
-    "                                   doublets (boundary quads with 2+ curve edges; pillow_curves)\n",
+    "                                   doublets (boundary quads with 2+ curve edges; pillow_curves):\n"
+    "                                   [--min-slide-entry 0.01] [--small-angle 60] [--no-off-diagonal-slides]\n",
     30});
 
 } // namespace

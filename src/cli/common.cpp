@@ -114,6 +114,34 @@ IO_options write_options(const Arguments& args) {
   return io;
 }
 
+const std::vector<std::string>& curve_pillowing_valued_options() {
+  static const std::vector<std::string> v{"--min-slide-entry", "--small-angle"};
+  return v;
+}
+
+const std::vector<std::string>& curve_pillowing_flag_options() {
+  static const std::vector<std::string> v{"--no-off-diagonal-slides"};
+  return v;
+}
+
+void curve_pillowing_options(const Arguments& args, Pillow_curves_parameters& p) {
+  p.min_slide_entry = args.number("--min-slide-entry", p.min_slide_entry);
+  if (!(p.min_slide_entry >= -0.1 && p.min_slide_entry <= 1))
+    throw Usage_error("--min-slide-entry must be in [-0.1, 1] (the cosine between a boundary copy's slide and a "
+                      "layer quad's inward normal)");
+  p.small_angle = args.number("--small-angle", p.small_angle);
+  if (!(p.small_angle >= 0 && p.small_angle <= 180)) throw Usage_error("--small-angle must be between 0 and 180 degrees");
+  if (args.has("--no-off-diagonal-slides")) p.off_diagonal_slides = false;
+}
+
+bool has_curve_pillowing_options(const Arguments& args) {
+  for (const auto& o : curve_pillowing_valued_options())
+    if (args.has(o)) return true;
+  for (const auto& o : curve_pillowing_flag_options())
+    if (args.has(o)) return true;
+  return false;
+}
+
 std::unique_ptr<Loaded_mesh> load_arrays(Hex_mesh_data data, const std::string& name, const Arguments& args) {
   auto m = std::make_unique<Loaded_mesh>();
   m->name = name;

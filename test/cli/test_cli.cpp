@@ -176,6 +176,72 @@ TEST_CASE("cli: pillow splits saddles at fixed vertices unless --no-split-saddle
   CHECK_THAT(off.out, Catch::Contains("hexes split at fixed-vertex saddles: 0"));
 }
 
+TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, bad ones are refused", "[cli]") {
+  // pillow --curves on a perturbed polycrystal (10^3, 8 grains): 273 quad
+  // doublets before; how many each setting leaves (measured).
+  const fs::path in = scratch() / "cp_pert.vtk", out = scratch() / "cp_out.vtk", rep = scratch() / "cp.json";
+  REQUIRE(run_cli("generate voronoi --n 10 --grains 8 --seed 2 --perturb 0.2 -o " + in.string()).code == 0);
+  auto left = [&](const std::string& options) {
+    fs::remove(rep);
+    const Run r = run_cli("pillow " + in.string() + " -o " + out.string() + " --curves --report " + rep.string() + " " +
+                          options);
+    REQUIRE(r.code == 0);
+    CHECK_THAT(r.out, Catch::Contains("quads with 2+ edges on curves: 273 -> "));
+    const std::string j = slurp(rep);
+    const std::size_t k = j.find("\"quad_doublets_after\": ");
+    REQUIRE(k != std::string::npos);
+    return std::stol(j.substr(k + 23));
+  };
+  CHECK(left("") == 22);
+  CHECK(left("--min-slide-entry 0.01 --small-angle 60") == 22);  // the defaults, written out
+  CHECK(left("--min-slide-entry 0.5") == 239);                   // more clusters refused
+  CHECK(left("--no-off-diagonal-slides") == 27);                 // copies on the quad diagonal only
+  CHECK(left("--small-angle 120") == 257);                       // more quads taken for patch corners
+  // Refused before anything is read or written.
+  fs::remove(out);
+  for (const char* bad : {"--min-slide-entry 2", "--min-slide-entry -0.2", "--min-slide-entry x", "--small-angle 181",
+                          "--small-angle -1"}) {
+    const Run r = run_cli("pillow " + in.string() + " -o " + out.string() + " --curves " + bad);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains(std::string(bad).substr(0, std::string(bad).find(' '))));
+    CHECK_FALSE(fs::exists(out));
+  }
+  const Run no_curves = run_cli("pillow " + in.string() + " -o " + out.string() + " --no-off-diagonal-slides");
+  CHECK(no_curves.code == 2);
+  CHECK_THAT(no_curves.err, Catch::Contains("need --curves"));
+  CHECK_FALSE(fs::exists(out));
+
+  // improve: the same options reach the pipeline's curve-pillowing stage
+  // (snapped 10^3 polycrystal, 6 grains, one fairing round; 200 quad
+  // doublets when the stage starts).
+  std::vector<hexflow::Point_3d> seeds;
+  hexflow::Hex_mesh_data snapped = hexflow::make_voronoi_polycrystal(10, 6, 2, &seeds);
+  hexflow::snap_to_voronoi_interfaces(snapped, seeds, 0.05, 2, 0.75);
+  const fs::path sin = scratch() / "cp_snapped.vtk", sout = scratch() / "cp_snapped_out.vtk";
+  REQUIRE(hexflow::write_hex_mesh(sin.string(), snapped).ok());
+  auto stage = [&](const std::string& options) {
+    fs::remove(rep);
+    const Run r = run_cli("improve " + sin.string() + " -o " + sout.string() + " --fairing-rounds 1 --quiet --report " +
+                          rep.string() + " " + options);
+    REQUIRE((r.code == 0 || r.code == 3));
+    const std::string j = slurp(rep);
+    const std::size_t k = j.find("\"pillow curves\"");
+    REQUIRE(k != std::string::npos);
+    const std::size_t m = j.find("\"message\": \"", k);
+    REQUIRE(m != std::string::npos);
+    return j.substr(m + 12, j.find(" boundary quads", m) - m - 12);
+  };
+  CHECK(stage("") == "200 -> 9");
+  CHECK(stage("--min-slide-entry 0.5") == "200 -> 151");
+  CHECK(stage("--no-off-diagonal-slides") == "200 -> 23");
+  CHECK(stage("--small-angle 120") == "200 -> 124");
+  fs::remove(sout);
+  const Run bad = run_cli("improve " + sin.string() + " -o " + sout.string() + " --min-slide-entry 1.5");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Catch::Contains("--min-slide-entry must be in [-0.1, 1]"));
+  CHECK_FALSE(fs::exists(sout));
+}
+
 TEST_CASE("cli: the writing options reach every writer, and bad ones are refused", "[cli]") {
   const std::string f = write_cube("write_options.vtk");
   const fs::path msh = scratch() / "cube22.msh", vtk = scratch() / "cube_binary.vtk",
