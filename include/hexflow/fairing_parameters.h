@@ -205,6 +205,22 @@ struct Improve_surface_parameters {
   /// Run the surface flow (false: only the curve steps and the
   /// regularizations run, `steps` times). Default: true.
   bool fair_surfaces = true;
+  /// With a hex mesh attached (`improve_surface(surface, hex_mesh, ...)`):
+  /// after the first regularization and after every this many steps, the
+  /// interior vertices of the hex mesh follow the boundary. Each moves
+  /// toward its start plus the boundary's displacement so far, extended
+  /// inward: a vertex next to the boundary (a pillow copy) takes the mean
+  /// displacement of its boundary neighbours whole, the deeper ones
+  /// `interior_follow_passes` Jacobi sweeps of it. The moves are guarded as
+  /// the boundary's are (halved, then refused, when a positive hex corner
+  /// would turn non-positive); the vertices of the hexes at a fixed vertex
+  /// stay. Without it the thin pillow layer behind the boundary does not
+  /// move and the guard stops the boundary where it would cross it: on
+  /// perturbed and voxel polycrystals most of the staircase stayed (tutorial
+  /// 4). 0: never. Default: 10.
+  int interior_follow_every = 10;
+  /// Jacobi sweeps of that extension; at least 1. Default: 10.
+  int interior_follow_passes = 10;
   /// Record the area and the volume after every step. Default: true.
   bool record_history = true;
   /// The surface flow and its time step (`smoothing.steps` is ignored: the

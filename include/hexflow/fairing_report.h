@@ -37,7 +37,7 @@ struct Fairing_report {
   Surface_statistics regularized;  ///< improve_surface(): after the first regularization
   Surface_statistics after;        ///< the result
 
-  double max_displacement = 0;     ///< largest distance of a vertex from its start
+  double max_displacement = 0;     ///< largest distance of a surface vertex (not interior) from its start
   std::size_t moves = 0;           ///< vertex moves applied (whole or shortened)
   std::size_t shortened_moves = 0; ///< halved to keep the attached hexes positive
   std::size_t refused_moves = 0;   ///< dropped: every halving still inverted a hex corner
@@ -50,6 +50,8 @@ struct Fairing_report {
   std::size_t flow_quad_refused_moves = 0;    ///< flow moves refused: every halving still folded a quad corner
   std::size_t quad_certified_moves = 0;  ///< guarded moves (flows and regularization) whose quad check a per-step bound made unnecessary
   std::size_t hex_certified_moves = 0;   ///< moves whose attached-hex check a per-step bound made unnecessary
+  std::size_t interior_moves = 0;          ///< hex-interior vertex moves of `Improve_surface_parameters::interior_follow_every`
+  std::size_t interior_refused_moves = 0;  ///< of those: refused (every halving still turned a hex corner non-positive)
   std::size_t wider_ring_fits = 0; ///< quadric fits redone over the 2-ring (rank deficient 1-ring)
   std::size_t planar_fits = 0;     ///< fits left with the basis {1, u, v}
 

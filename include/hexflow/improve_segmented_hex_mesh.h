@@ -125,8 +125,11 @@ struct Improve_parameters {
   /// them with a lower worst hex corner than the input's, without
   /// making the boundary smoother (`Improve_report::boundary_dihedral_*`
   /// lowered by less than 10 %; a smoothed voxel staircase is smoother): run
-  /// again without fairing (`fair_curves` and `fair_surfaces` off), then,
-  /// if `pillow` is on and that fails too, without fairing and pillowing;
+  /// again, first (when `fairing.interior_follow_every` > 0 and the fairing
+  /// is guarded) without the interior following the fairing
+  /// (`interior_follow_every` 0: the guard then keeps the boundary nearer
+  /// the input), then without fairing (`fair_curves` and `fair_surfaces`
+  /// off), then, if `pillow` is on, without fairing and pillowing;
   /// hand back the first result that keeps the guarantees and those limits
   /// (its report names the fallback and why the run as asked was not used). When
   /// none does, the first fallback that meets the targets with a lower worst
@@ -196,7 +199,8 @@ struct Improve_report {
   std::vector<double> fairing_area_history, fairing_volume_history, fairing_material_volume_change_history;
   std::vector<std::size_t> fairing_round_starts;
   /// Empty when the run as asked is the result; otherwise the fallback that
-  /// was used ("without fairing", "without fairing and pillowing") and why
+  /// was used ("without the interior following the fairing", "without
+  /// fairing", "without fairing and pillowing") and why
   /// the run as asked was not (`Improve_parameters::fallback`). `stages`
   /// then are the fallback's, `seconds` the time of every run.
   std::string fallback, fallback_reason;

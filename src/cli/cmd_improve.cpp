@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -96,6 +96,8 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.fairing_round_max_distance = args.number("--fairing-round-max-distance", p.fairing_round_max_distance);
   if (!(p.fairing_round_max_distance >= 0) || !std::isfinite(p.fairing_round_max_distance))
     throw Usage_error("--fairing-round-max-distance must be a number >= 0 (mean edge lengths)");
+  p.fairing.interior_follow_every = static_cast<int>(args.integer("--interior-follow-every", p.fairing.interior_follow_every));
+  if (p.fairing.interior_follow_every < 0) throw Usage_error("--interior-follow-every must be >= 0 (0: the interior stays while the boundary is faired)");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
@@ -390,6 +392,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
+    "                                   [--interior-follow-every 10]\n"
     "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
     "                                   [--no-off-diagonal-slides] (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"

@@ -777,8 +777,15 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
         << first.boundary_dihedral_after << " deg)";
   Improve_parameters p = par;
   p.fallback = false;
+  std::vector<std::pair<std::string, Improve_parameters>> tries;
+  if (par.fairing.interior_follow_every > 0 && par.fairing_hex_guard) {
+    // First the fairing whose interior stays put (the guard then holds the
+    // boundary closer to the input).
+    p.fairing.interior_follow_every = 0;
+    tries.emplace_back("without the interior following the fairing", p);
+  }
   p.fair_curves = p.fair_surfaces = false;
-  std::vector<std::pair<std::string, Improve_parameters>> tries{{"without fairing", p}};
+  tries.emplace_back("without fairing", p);
   if (par.pillow) {
     p.pillow = false;
     tries.emplace_back("without fairing and pillowing", p);

@@ -50,6 +50,8 @@ std::string check(const Surface_smoothing_parameters& p) {
 std::string check(const Improve_surface_parameters& p) {
   if (p.steps < 0) return "steps must be >= 0";
   if (p.regularize_every < 0) return "regularize_every must be >= 0";
+  if (p.interior_follow_every < 0) return "interior_follow_every must be >= 0";
+  if (p.interior_follow_passes < 1) return "interior_follow_passes must be >= 1";
   if (p.initial_regularization_iterations < 0) return "initial_regularization_iterations must be >= 0";
   std::string m = check(p.smoothing);
   if (m.empty()) m = check(p.regularization);
@@ -139,6 +141,13 @@ Fairing_report do_improve(Quad_surface& s, Hex_mesh_data* hex, const Improve_sur
       r.seconds_regularization += since(t);
     };
     regularize(p.initial_regularization_iterations);
+    const bool follow = hex != nullptr && p.interior_follow_every > 0;
+    auto follow_interior = [&]() {
+      const auto t = Clock::now();
+      f.follow_interior(p.interior_follow_passes, p.smoothing.moves.halvings);
+      r.seconds_flow += since(t);
+    };
+    if (follow) follow_interior();
     auto ts = Clock::now();
     r.regularized = compute_surface_statistics(s);
     r.seconds_statistics += since(ts);
@@ -155,6 +164,7 @@ Fairing_report do_improve(Quad_surface& s, Hex_mesh_data* hex, const Improve_sur
         r.seconds_flow += since(t);
       }
       if (p.regularize_every > 0 && step % p.regularize_every == 0) regularize(p.regularization.iterations);
+      if (follow && step % p.interior_follow_every == 0 && !f.failed()) follow_interior();
       if (p.record_history) {
         ts = Clock::now();
         f.record_history();

@@ -1223,6 +1223,90 @@ void Surface_fairer::record_history() {
   report_.material_volume_change_history.push_back(change);
 }
 
+void Surface_fairer::follow_interior(int passes, int halvings) {
+  if (!hex_ || passes <= 0) return;
+  const std::size_t n = hex_->points.size();
+  if (interior_nb_.size() != n) {
+    interior_nb_.assign(n, {});
+    interior_pinned_.assign(n, 0);
+    auto is = [&](std::size_t v, Vertex_class c) { return v < s_.vertex_class.size() && s_.vertex_class[v] == c; };
+    for (const Hex& h : hex_->hexes) {
+      for (const auto& e : hex_edges) {
+        const std::size_t a = static_cast<std::size_t>(h[e[0]]), b = static_cast<std::size_t>(h[e[1]]);
+        if (is(a, Vertex_class::interior)) interior_nb_[a].push_back(h[e[1]]);
+        if (is(b, Vertex_class::interior)) interior_nb_[b].push_back(h[e[0]]);
+      }
+      // The hexes at a fixed vertex (which never moves) keep their interior
+      // vertices: there the guard holds the curves' ends as without the
+      // following (measured: on the demo 98 / 95 negative hex / quad corners
+      // at the end with it, 108 / 91 when they follow too).
+      if (std::any_of(h.begin(), h.end(), [&](Index u) { return is(static_cast<std::size_t>(u), Vertex_class::fixed); }))
+        for (Index u : h) interior_pinned_[static_cast<std::size_t>(u)] = 1;
+    }
+    for (auto& l : interior_nb_) {
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+  }
+  // The displacement of every surface vertex since prepare(), extended into
+  // the interior by Jacobi sweeps from zero (as the pipeline's unguarded
+  // carry of the interior; the interior vertices' own moves do not enter it).
+  // An interior vertex next to the surface (a pillow copy) takes the mean
+  // displacement of its surface neighbours whole, so that the thin layer
+  // behind the boundary keeps its thickness; the Jacobi sweeps start behind it.
+  std::vector<P> disp(n, P{}), next(n, P{});
+  std::vector<char> fixed(n, 0);
+  for (std::size_t v = 0; v < n; ++v)
+    if (interior_nb_[v].empty()) {
+      disp[v] = hex_->points[v] - start_hex_points_[v];
+      fixed[v] = 1;
+    }
+  for (std::size_t v = 0; v < n; ++v) {
+    if (fixed[v]) continue;
+    P m{};
+    int k = 0;
+    for (Index u : interior_nb_[v])
+      if (interior_nb_[static_cast<std::size_t>(u)].empty()) {
+        m = m + disp[static_cast<std::size_t>(u)];
+        ++k;
+      }
+    if (k > 0) {
+      disp[v] = (1.0 / k) * m;  // reads only surface entries, which stay as they are
+      fixed[v] = 2;
+    }
+  }
+  next = disp;
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t v = 0; v < n; ++v) {
+      const auto& nb = interior_nb_[v];
+      if (fixed[v]) continue;
+      P m{};
+      for (Index u : nb) m = m + disp[static_cast<std::size_t>(u)];
+      next[v] = (1.0 / static_cast<double>(nb.size())) * m;
+    }
+    disp.swap(next);
+    for (std::size_t v = 0; v < n; ++v)
+      if (fixed[v]) next[v] = disp[v];
+  }
+  for (std::size_t v = 0; v < n; ++v) {
+    if (interior_nb_[v].empty() || interior_pinned_[v]) continue;
+    P d = (start_hex_points_[v] + disp[v]) - hex_->points[v];
+    double len = norm(d);
+    if (!(len > 0) || !std::isfinite(len)) continue;
+    bool done = false;
+    for (int k = 0; k <= halvings && !done; ++k, d = 0.5 * d, len *= 0.5) {
+      const P target = hex_->points[v] + d;
+      if (!hex_move_ok(static_cast<Index>(v), target)) continue;
+      hex_->points[v] = target;
+      if (v < s_.points.size()) s_.points[v] = target;  // the surface's copy of the vertex, unused by its quads
+      move_sum_[v] += len * (1 + 1e-12);  // keeps the hex certificates sound
+      ++report_.interior_moves;
+      done = true;
+    }
+    if (!done) ++report_.interior_refused_moves;
+  }
+}
+
 void Surface_fairer::restore() {
   s_.points = start_points_;
   if (hex_) hex_->points = start_hex_points_;
@@ -1234,7 +1318,7 @@ void Surface_fairer::restore() {
 void Surface_fairer::finish() {
   double m = 0;
   for (std::size_t v = 0; v < s_.points.size() && v < start_points_.size(); ++v)
-    m = std::max(m, norm(s_.points[v] - start_points_[v]));
+    if (s_.vertex_class[v] != Vertex_class::interior) m = std::max(m, norm(s_.points[v] - start_points_[v]));
   report_.max_displacement = m;
 }
 

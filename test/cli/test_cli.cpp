@@ -176,7 +176,7 @@ TEST_CASE("cli: pillow splits saddles at fixed vertices unless --no-split-saddle
   CHECK_THAT(off.out, Catch::Contains("hexes split at fixed-vertex saddles: 0"));
 }
 
-TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, bad ones are refused", "[cli]") {
+TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, so does --interior-follow-every, bad ones are refused", "[cli]") {
   // pillow --curves on a perturbed polycrystal (10^3, 8 grains): 273 quad
   // doublets before; how many each setting leaves (measured).
   const fs::path in = scratch() / "cp_pert.vtk", out = scratch() / "cp_out.vtk", rep = scratch() / "cp.json";
@@ -231,14 +231,21 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, b
     REQUIRE(m != std::string::npos);
     return j.substr(m + 12, j.find(" boundary quads", m) - m - 12);
   };
-  CHECK(stage("") == "200 -> 9");
-  CHECK(stage("--min-slide-entry 0.5") == "200 -> 151");
-  CHECK(stage("--no-off-diagonal-slides") == "200 -> 23");
-  CHECK(stage("--small-angle 120") == "200 -> 124");
+  CHECK(stage("") == "200 -> 8");
+  CHECK(stage("--min-slide-entry 0.5") == "200 -> 156");
+  CHECK(stage("--no-off-diagonal-slides") == "200 -> 15");
+  CHECK(stage("--small-angle 120") == "200 -> 116");
+  // --interior-follow-every reaches the fairing before it (0: the interior
+  // stays while the boundary is faired).
+  CHECK(stage("--interior-follow-every 0") == "200 -> 9");
   fs::remove(sout);
   const Run bad = run_cli("improve " + sin.string() + " -o " + sout.string() + " --min-slide-entry 1.5");
   CHECK(bad.code == 2);
   CHECK_THAT(bad.err, Catch::Contains("--min-slide-entry must be in [-0.1, 1]"));
+  CHECK_FALSE(fs::exists(sout));
+  const Run bad_follow = run_cli("improve " + sin.string() + " -o " + sout.string() + " --interior-follow-every -1");
+  CHECK(bad_follow.code == 2);
+  CHECK_THAT(bad_follow.err, Catch::Contains("--interior-follow-every must be >= 0"));
   CHECK_FALSE(fs::exists(sout));
 }
 

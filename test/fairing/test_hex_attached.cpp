@@ -8,6 +8,8 @@
 #include <hexflow/boundary_decomposition.h>
 #include <hexflow/generators.h>
 #include <hexflow/improve_surface.h>
+#include <hexflow/interface_metrics.h>
+#include <hexflow/pillow.h>
 #include <hexflow/internal/Surface_fairer.h>
 #include <hexflow/quality.h>
 #include <hexflow/regularize.h>
@@ -90,12 +92,10 @@ TEST_CASE("improve_surface: fixed vertices never move, attached hexes do not inv
   std::size_t moved_curve = 0, moved_surface = 0;
   for (std::size_t v = 0; v < start.points.size(); ++v) {
     const Vertex_class c = start.vertex_class[v];
-    if (c == Vertex_class::fixed || c == Vertex_class::interior) {
-      CHECK(d.surface.points[v] == start.points[v]);
-    }
+    if (c == Vertex_class::fixed) CHECK(d.surface.points[v] == start.points[v]);
     moved_curve += c == Vertex_class::curve && d.surface.points[v] != start.points[v];
     moved_surface += c == Vertex_class::surface && d.surface.points[v] != start.points[v];
-    CHECK(d.data.points[v] == d.surface.points[v]);  // written to the hex mesh too
+    CHECK(d.data.points[v] == d.surface.points[v]);  // written to the hex mesh too (interior vertices: as followed)
   }
   CHECK(moved_curve > 0.9 * static_cast<double>(start.count(Vertex_class::curve)));
   CHECK(moved_surface > 0.9 * static_cast<double>(start.count(Vertex_class::surface)));
@@ -377,4 +377,61 @@ TEST_CASE("improve_surface: the material volume change history follows the grain
   CHECK(largest > 0.005);
   CHECK(r.material_volume_change_history.back() == Approx(largest).epsilon(1e-12));
   CHECK(std::fabs(r.volume_history.back() - r.volume_history.front()) < 1e-9 * r.volume_history.front());
+}
+
+TEST_CASE("improve_surface: the interior of an attached hex mesh follows the boundary", "[fairing][hex]") {
+  // A perturbed 10^3 polycrystal (6 grains) with Algorithm 1's layer behind
+  // every interface: the boundary can move only as far as the thin pillow
+  // hexes behind it allow, unless their inner vertices follow.
+  Hex_mesh_data poly = make_voronoi_polycrystal(10, 6, 1);
+  perturb_vertices(poly, 0.2, 1001);
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(poly, mesh).ok());
+  Boundary_data boundary;
+  REQUIRE(decompose_boundary(mesh, boundary).ok());
+  REQUIRE(pillow(mesh, boundary).ok());
+  const Hex_mesh_data pillowed = to_hex_mesh_data(mesh);
+  const std::vector<Hex_corners> corners_before = hex_corner_metrics(pillowed);
+  auto run = [&](int every, Hex_mesh_data& data) {
+    data = pillowed;
+    Quad_surface s;
+    REQUIRE(make_quad_surface(data, boundary, s).ok());
+    Improve_surface_parameters p;
+    p.interior_follow_every = every;
+    const Fairing_report r = improve_surface(s, data, p);
+    REQUIRE(r.ok());
+    CHECK(newly_inverted(corners_before, data) == 0);  // the guard holds for the interior moves too
+    for (std::size_t v = 0; v < s.points.size(); ++v) CHECK(s.points[v] == data.points[v]);
+    return r;
+  };
+  REQUIRE(Improve_surface_parameters().interior_follow_every == 10);
+  Hex_mesh_data fixed_interior, followed;
+  const Fairing_report off = run(0, fixed_interior), on = run(10, followed);
+  std::size_t interior = 0, moved = 0;
+  for (std::size_t v = 0; v < pillowed.points.size(); ++v) {
+    if (boundary.vertex_class[v] != Vertex_class::interior) continue;
+    ++interior;
+    CHECK(fixed_interior.points[v] == pillowed.points[v]);
+    moved += followed.points[v] != pillowed.points[v];
+  }
+  CHECK(off.interior_moves == 0);
+  CHECK(on.interior_moves > 0);
+  CHECK(moved > interior / 2);
+  // Measured: 142,049 boundary moves refused by the hex guard with the
+  // interior fixed, 73,936 with it following; the interfaces' mean dihedral
+  // angle 18.8 deg at the start, 16.3 and 6.4 deg after.
+  CHECK(on.refused_moves < 0.6 * static_cast<double>(off.refused_moves));
+  const double start = patch_dihedral_angles(pillowed, boundary).mean;
+  const double a = patch_dihedral_angles(fixed_interior, boundary).mean, b = patch_dihedral_angles(followed, boundary).mean;
+  CHECK(a < start);
+  CHECK(b < a / 2);
+  // Invalid values are refused.
+  Quad_surface s;
+  REQUIRE(make_quad_surface(fixed_interior, boundary, s).ok());
+  Improve_surface_parameters bad;
+  bad.interior_follow_every = -1;
+  CHECK(improve_surface(s, fixed_interior, bad).status == Status::invalid_input);
+  bad.interior_follow_every = 10;
+  bad.interior_follow_passes = 0;
+  CHECK(improve_surface(s, fixed_interior, bad).status == Status::invalid_input);
 }

@@ -108,6 +108,8 @@ TEST_CASE("fairing parameters: the tutorial and the header state the code's defa
       {"Improve_surface_parameters::initial_regularization_iterations", text(ip.initial_regularization_iterations)},
       {"Improve_surface_parameters::fair_curves", text(ip.fair_curves)},
       {"Improve_surface_parameters::fair_surfaces", text(ip.fair_surfaces)},
+      {"Improve_surface_parameters::interior_follow_every", text(ip.interior_follow_every)},
+      {"Improve_surface_parameters::interior_follow_passes", text(ip.interior_follow_passes)},
       {"Improve_surface_parameters::record_history", text(ip.record_history)},
       {"Surface_smoothing_parameters::flow", text(sp.flow)},
       {"Surface_smoothing_parameters::steps", text(sp.steps)},

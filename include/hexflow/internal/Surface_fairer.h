@@ -48,6 +48,18 @@ public:
   /// One step of the surface flow.
   void flow_step(const Surface_smoothing_parameters& p);
 
+  /// With a hex mesh attached: every interior vertex of it (not on the
+  /// surface) moves toward its start plus the harmonic extension of the
+  /// surface's displacement since `prepare()` (`passes` Jacobi sweeps from
+  /// zero), guarded as a surface move is (halved up to `halvings` times,
+  /// refused when a positive hex corner would turn non-positive). Gives
+  /// the pillow layers room to follow the faired boundary. A vertex next to
+  /// the surface takes the mean displacement of its surface neighbours
+  /// whole (the thin layer keeps its thickness); the vertices of the hexes
+  /// at fixed vertices stay. Counted in the report's interior_moves /
+  /// interior_refused_moves.
+  void follow_interior(int passes, int halvings);
+
   /// Appends the current area and volume to the report's histories.
   void record_history();
   /// True when a step produced a non-finite position (then `restore()`).
@@ -157,6 +169,8 @@ private:
   std::vector<unsigned char> box_axes_;       // vertex: bit k set when it is on a box side normal to axis k
   std::vector<double> quad_rho_;               // kept quad certificate of each vertex (radius < 0: none)
   std::vector<double> quad_ref_self_, quad_ref_;  // move_sum_ of the vertex / of each ring_ entry when it was computed
+  std::vector<std::vector<Index>> interior_nb_;  // follow_interior(): hex-edge neighbours (empty: not interior)
+  std::vector<char> interior_pinned_;            // follow_interior(): in a hex at a fixed vertex, stays
   std::vector<unsigned> hex_hint_;          // 1 + (incidence << 2 | corner) that last refused a move of v, 0: none
   std::size_t step_attempts_ = 0, step_outliers_ = 0, run_outliers_ = 0, max_attempts_ = 0;
   Index step_first_outlier_ = -1;
