@@ -1250,19 +1250,20 @@ void Surface_fairer::follow_interior(int passes, int halvings) {
   }
   // The displacement of every surface vertex since prepare(), extended into
   // the interior by Jacobi sweeps from zero (as the pipeline's unguarded
-  // carry of the interior; the interior vertices' own moves do not enter it).
+  // carry of the interior; the interior vertices' own moves do not enter it,
+  // so a refused move is tried again toward the same target next time).
   // An interior vertex next to the surface (a pillow copy) takes the mean
   // displacement of its surface neighbours whole, so that the thin layer
   // behind the boundary keeps its thickness; the Jacobi sweeps start behind it.
   std::vector<P> disp(n, P{}), next(n, P{});
-  std::vector<char> fixed(n, 0);
+  std::vector<char> known(n, 0);  // 1: surface, 2: next to it (set before the sweeps)
   for (std::size_t v = 0; v < n; ++v)
     if (interior_nb_[v].empty()) {
       disp[v] = hex_->points[v] - start_hex_points_[v];
-      fixed[v] = 1;
+      known[v] = 1;
     }
   for (std::size_t v = 0; v < n; ++v) {
-    if (fixed[v]) continue;
+    if (known[v]) continue;
     P m{};
     int k = 0;
     for (Index u : interior_nb_[v])
@@ -1272,21 +1273,21 @@ void Surface_fairer::follow_interior(int passes, int halvings) {
       }
     if (k > 0) {
       disp[v] = (1.0 / k) * m;  // reads only surface entries, which stay as they are
-      fixed[v] = 2;
+      known[v] = 2;
     }
   }
   next = disp;
   for (int pass = 0; pass < passes; ++pass) {
     for (std::size_t v = 0; v < n; ++v) {
       const auto& nb = interior_nb_[v];
-      if (fixed[v]) continue;
+      if (known[v]) continue;
       P m{};
       for (Index u : nb) m = m + disp[static_cast<std::size_t>(u)];
       next[v] = (1.0 / static_cast<double>(nb.size())) * m;
     }
     disp.swap(next);
     for (std::size_t v = 0; v < n; ++v)
-      if (fixed[v]) next[v] = disp[v];
+      if (known[v]) next[v] = disp[v];
   }
   for (std::size_t v = 0; v < n; ++v) {
     if (interior_nb_[v].empty() || interior_pinned_[v]) continue;
