@@ -31,7 +31,13 @@ struct Improve_parameters {
   Pillow_parameters pillowing;           ///< its parameters (components with doublets)
   bool fair_curves = true;               ///< stage 2: curve diffusion + regularization. Default: on
   bool fair_surfaces = true;             ///< stage 3: surface flow (SDF) + regularization. Default: on
-  Improve_surface_parameters fairing;    ///< their parameters (400 steps, regularize every 100)
+  /// Their parameters (400 steps, regularize every 100). Its
+  /// `interior_follow_every` is used only when the input has no inverted
+  /// hex corner (voxel staircases, perturbed or smooth meshes): on snapped,
+  /// tangled polycrystals the interior following left more inverted corners
+  /// at the end (1M hexes: 479 / 593 negative hex / quad corners instead of
+  /// 293 / 236; tutorial 4).
+  Improve_surface_parameters fairing;
   /// true (default): the surface flows run with the hex mesh attached, and
   /// no move turns a valid hex corner invalid (improve_surface with a hex
   /// mesh). false: the boundary is faired alone, as in the paper, the
@@ -125,8 +131,9 @@ struct Improve_parameters {
   /// them with a lower worst hex corner than the input's, without
   /// making the boundary smoother (`Improve_report::boundary_dihedral_*`
   /// lowered by less than 10 %; a smoothed voxel staircase is smoother): run
-  /// again, first (when `fairing.interior_follow_every` > 0 and the fairing
-  /// is guarded) without the interior following the fairing
+  /// again, first (when the run as asked had the interior follow the
+  /// guarded fairing: `fairing.interior_follow_every` > 0, no inverted hex
+  /// corner in the input) without the interior following the fairing
   /// (`interior_follow_every` 0: the guard then keeps the boundary nearer
   /// the input), then without fairing (`fair_curves` and `fair_surfaces`
   /// off), then, if `pillow` is on, without fairing and pillowing;

@@ -218,6 +218,12 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     return l > 0 && std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])}) > 0.999 * l;
   });
+  // The interior follows the guarded fairing (Improve_surface_parameters::
+  // interior_follow_every) only when the input has no inverted hex corner:
+  // on the snapped (tangled) polycrystals it left more inverted corners at
+  // the end (tutorial 4), on voxel and perturbed ones none, and far
+  // smoother interfaces.
+  const bool follow_interior = report.before.hex.negative == 0;
   report.after = report.before;  // until a result is accepted: the input is what the caller has
   const std::map<int, int> components_before = components_per_material(mesh);
   const std::map<int, double> input_volumes = material_volumes(input);
@@ -305,6 +311,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       return out;
     }
     Improve_surface_parameters f = par.fairing;
+    if (!follow_interior) f.interior_follow_every = 0;
     f.steps = steps;
     f.fair_curves = par.fair_curves;
     f.fair_surfaces = par.fair_surfaces;
@@ -778,7 +785,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   Improve_parameters p = par;
   p.fallback = false;
   std::vector<std::pair<std::string, Improve_parameters>> tries;
-  if (par.fairing.interior_follow_every > 0 && par.fairing_hex_guard) {
+  if (par.fairing.interior_follow_every > 0 && par.fairing_hex_guard && first.status != Status::invalid_input &&
+      first.before.hex.negative == 0) {  // the run as asked had the interior follow the fairing
     // First the fairing whose interior stays put (the guard then holds the
     // boundary closer to the input).
     p.fairing.interior_follow_every = 0;

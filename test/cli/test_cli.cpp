@@ -231,13 +231,30 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
     REQUIRE(m != std::string::npos);
     return j.substr(m + 12, j.find(" boundary quads", m) - m - 12);
   };
-  CHECK(stage("") == "200 -> 8");
-  CHECK(stage("--min-slide-entry 0.5") == "200 -> 156");
-  CHECK(stage("--no-off-diagonal-slides") == "200 -> 15");
-  CHECK(stage("--small-angle 120") == "200 -> 116");
-  // --interior-follow-every reaches the fairing before it (0: the interior
-  // stays while the boundary is faired).
-  CHECK(stage("--interior-follow-every 0") == "200 -> 9");
+  CHECK(stage("") == "200 -> 9");
+  CHECK(stage("--min-slide-entry 0.5") == "200 -> 151");
+  CHECK(stage("--no-off-diagonal-slides") == "200 -> 23");
+  CHECK(stage("--small-angle 120") == "200 -> 124");
+  // --interior-follow-every reaches the fairing (0: the interior stays while
+  // the boundary is faired). The pipeline uses it on inputs without inverted
+  // hex corners, such as this voxel polycrystal: the guard refused 70,850
+  // boundary moves with the interior following, 135,083 without (measured).
+  const fs::path vox = scratch() / "cp_voxel.vtk";
+  REQUIRE(run_cli("generate voronoi --n 10 --grains 6 --seed 1 -o " + vox.string()).code == 0);
+  auto refused = [&](const std::string& options) {
+    fs::remove(rep);
+    const Run r = run_cli("improve " + vox.string() + " -o " + sout.string() + " --fairing-rounds 1 --quiet --report " +
+                          rep.string() + " " + options);
+    REQUIRE((r.code == 0 || r.code == 3));
+    const std::string j = slurp(rep);
+    const std::size_t k = j.find("\"fair boundary\"");
+    REQUIRE(k != std::string::npos);
+    const std::size_t m = j.find("flow steps, ", k);
+    REQUIRE(m != std::string::npos);
+    return std::stol(j.substr(m + 12));
+  };
+  const long follows = refused(""), fixed = refused("--interior-follow-every 0");
+  CHECK(follows < 0.6 * static_cast<double>(fixed));
   fs::remove(sout);
   const Run bad = run_cli("improve " + sin.string() + " -o " + sout.string() + " --min-slide-entry 1.5");
   CHECK(bad.code == 2);

@@ -634,9 +634,9 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
 
 TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
   Improve_parameters p = fewer_steps(100);
-  // Measured with the interior fixed during the fairing (with it following,
-  // the first fairing already takes the boundary as far as the second round
-  // would, and the strict round below is kept).
+  // Measured with the interior fixed during the fairing, as the pipeline
+  // has it on this snapped input, which has inverted corners (set here so
+  // that the measurements below stay the same if that rule changes).
   p.fairing.interior_follow_every = 0;
   CHECK(p.fairing_rounds == 4);
   CHECK(p.fairing_round_steps == 25);
@@ -809,4 +809,33 @@ TEST_CASE("improve: curve pillowing slides off the quad diagonal only off stairc
   CHECK(voxel.first->output.hexes == voxel.second->output.hexes);
   const auto snapped = both(snapped_polycrystal(10, 6, 2));
   CHECK(snapped.first->output.points != snapped.second->output.points);
+}
+
+TEST_CASE("improve: the interior follows the fairing only on inputs without inverted hex corners", "[core][improve]") {
+  // Improve_surface_parameters::interior_follow_every lets the interior
+  // vertices follow the guarded fairing. The pipeline uses it only when the
+  // input has no inverted hex corner (tutorial 4: on snapped polycrystals it
+  // left more inverted corners at the end).
+  auto both = [](const Hex_mesh_data& d) {
+    Improve_parameters p;
+    REQUIRE(p.fairing.interior_follow_every == 10);
+    auto on = run("interior follows", d, p);
+    p.fairing.interior_follow_every = 0;
+    auto off = run("interior fixed", d, p);
+    check_guarantees(*on);
+    check_guarantees(*off);
+    return std::make_pair(std::move(on), std::move(off));
+  };
+  const auto snapped = both(snapped_polycrystal(10, 6, 1));
+  REQUIRE(snapped.first->negative_in > 0);
+  CHECK(snapped.first->output.points == snapped.second->output.points);
+  CHECK(snapped.first->output.hexes == snapped.second->output.hexes);
+  // A voxel polycrystal (10^3, 6 grains): measured 46.6 -> 8.3 deg with the
+  // interior following, 46.6 -> 37.8 deg without (the guard stopped the
+  // boundary at the pillow layer), no inverted corner either way.
+  const auto voxel = both(make_voronoi_polycrystal(10, 6, 1));
+  REQUIRE(voxel.first->negative_in == 0);
+  CHECK(voxel.first->report.fallback.empty());
+  CHECK(voxel.first->negative_out == 0);
+  CHECK(voxel.first->report.interface_dihedral_after < voxel.second->report.interface_dihedral_after / 3);
 }
