@@ -217,7 +217,9 @@ struct Improve_surface_parameters {
   /// stay. Without it the thin pillow layer behind the boundary does not
   /// move and the guard stops the boundary where it would cross it: on
   /// perturbed and voxel polycrystals most of the staircase stayed (tutorial
-  /// 4). 0: never. Default: 10.
+  /// 4). `improve_segmented_hex_mesh()` uses it only when its input has no
+  /// inverted hex corner (on snapped, tangled inputs it left more inverted
+  /// corners at the end). 0: never. Default: 10.
   int interior_follow_every = 10;
   /// Jacobi sweeps of that extension; at least 1. Default: 10.
   int interior_follow_passes = 10;
