@@ -219,17 +219,23 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
   hexflow::snap_to_voronoi_interfaces(snapped, seeds, 0.05, 2, 0.75);
   const fs::path sin = scratch() / "cp_snapped.vtk", sout = scratch() / "cp_snapped_out.vtk";
   REQUIRE(hexflow::write_hex_mesh(sin.string(), snapped).ok());
-  auto stage = [&](const std::string& options) {
+  // The message of one stage of `improve`'s JSON report, from `from` on.
+  auto stage_message = [&](const fs::path& in, const std::string& options, const std::string& name,
+                           const std::string& from) {
     fs::remove(rep);
-    const Run r = run_cli("improve " + sin.string() + " -o " + sout.string() + " --fairing-rounds 1 --quiet --report " +
+    const Run r = run_cli("improve " + in.string() + " -o " + sout.string() + " --fairing-rounds 1 --quiet --report " +
                           rep.string() + " " + options);
     REQUIRE((r.code == 0 || r.code == 3));
     const std::string j = slurp(rep);
-    const std::size_t k = j.find("\"pillow curves\"");
+    const std::size_t k = j.find("\"" + name + "\"");
     REQUIRE(k != std::string::npos);
-    const std::size_t m = j.find("\"message\": \"", k);
+    const std::size_t m = j.find(from, j.find("\"message\": \"", k));
     REQUIRE(m != std::string::npos);
-    return j.substr(m + 12, j.find(" boundary quads", m) - m - 12);
+    return j.substr(m + from.size());
+  };
+  auto stage = [&](const std::string& options) {
+    const std::string m = stage_message(sin, options, "pillow curves", "\"message\": \"");
+    return m.substr(0, m.find(" boundary quads"));
   };
   CHECK(stage("") == "200 -> 9");
   CHECK(stage("--min-slide-entry 0.5") == "200 -> 151");
@@ -242,16 +248,7 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
   const fs::path vox = scratch() / "cp_voxel.vtk";
   REQUIRE(run_cli("generate voronoi --n 10 --grains 6 --seed 1 -o " + vox.string()).code == 0);
   auto refused = [&](const std::string& options) {
-    fs::remove(rep);
-    const Run r = run_cli("improve " + vox.string() + " -o " + sout.string() + " --fairing-rounds 1 --quiet --report " +
-                          rep.string() + " " + options);
-    REQUIRE((r.code == 0 || r.code == 3));
-    const std::string j = slurp(rep);
-    const std::size_t k = j.find("\"fair boundary\"");
-    REQUIRE(k != std::string::npos);
-    const std::size_t m = j.find("flow steps, ", k);
-    REQUIRE(m != std::string::npos);
-    return std::stol(j.substr(m + 12));
+    return std::stol(stage_message(vox, options, "fair boundary", "flow steps, "));
   };
   const long follows = refused(""), fixed = refused("--interior-follow-every 0");
   CHECK(follows < 0.6 * static_cast<double>(fixed));
