@@ -176,6 +176,14 @@ struct Threshold_parameters {
   double lp_threshold = 0.05;
   /// Trust region of those LP moves (fraction of l_v). Default: 0.3.
   double trust_region = 0.3;
+  /// Before the thresholds: every boundary-quad corner below this is raised
+  /// by moves of the sliding vertices of its quad along its gradient (no hex
+  /// corner of the moved vertex's star falls below min(the star's minimum,
+  /// `target`), no quad corner at it below min(where they were,
+  /// Motion_parameters::min_quad_scaled_jacobian)). Default: 0.2.
+  double quad_threshold = 0.2;
+  /// Sweeps of those quad moves (0: none). Default: 10.
+  int quad_sweeps = 10;
   /// Smallest gain (of the deficit for gradient moves, of the star minimum
   /// for LP moves) for a move to be kept. Default: 1e-4.
   double min_improvement = 1e-4;

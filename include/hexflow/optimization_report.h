@@ -72,7 +72,10 @@ struct Optimization_report {
   double energy_before = 0, energy_after = 0;  ///< E of Eq. (20) (0 for the other stages)
   // improve_jacobians()
   std::vector<double> thresholds;   ///< the thresholds used, in order
-  std::size_t gradient_moves = 0;   ///< accepted gradient moves (the rest of `moves_accepted` are LP moves)
+  std::size_t gradient_moves = 0;   ///< accepted gradient moves of hex corners
+  /// accepted moves raising a boundary-quad corner (`Threshold_parameters::
+  /// quad_threshold`); the rest of `moves_accepted` are LP moves
+  std::size_t quad_moves = 0;
 
   bool ok() const { return status == Status::success; }
 };
@@ -92,7 +95,7 @@ struct Hex_optimization_report {
   std::vector<Optimization_report> stages;  ///< in the order run
   std::vector<Material_volume_change> volumes;  ///< reference = input
   double max_relative_volume_change = 0;
-  bool restored_best = false;  ///< a later stage lowered the minimum and the best earlier mesh was restored
+  bool restored_best = false;  ///< a later stage ranked lower (optimize_hex_mesh.h) and the best earlier mesh was restored
 
   bool ok() const { return status == Status::success; }
 };

@@ -21,8 +21,9 @@ namespace hexflow {
 /// (`parameters.motion.reference_points`, by default the positions at
 /// entry), so sliding vertices stay on the input interface across stages.
 /// Of the meshes after each stage the best one is kept (fewest inverted or
-/// flat corners, then the highest minimum scaled Jacobian): the result never
-/// has more inverted corners than the input. Returns invalid_input (mesh
+/// flat hex corners, then fewest inverted boundary-quad corners, then the
+/// highest minimum scaled Jacobian): the result never has more inverted hex
+/// corners than the input. Returns invalid_input (mesh
 /// untouched); success when no corner is inverted and every corner reaches
 /// `target`; target_not_reached otherwise; solver_failed when a stage's
 /// solver failed (the input positions are restored).

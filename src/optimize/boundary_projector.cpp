@@ -244,25 +244,39 @@ Point_3d Boundary_projector::surface_normal(Index v, const std::vector<Point_3d>
   return normalized(n);
 }
 
-double Boundary_projector::quad_min(Index v, const std::vector<Point_3d>& points) const {
-  double m = std::numeric_limits<double>::infinity();
-  for (std::size_t k = vq_offset_[v]; k < vq_offset_[v + 1]; ++k) {
-    const Boundary_quad& q = boundary_.quads[vq_[k]];
-    for (int j = 0; j < 4; ++j) {
-      const Index w = q.vertices[j];
-      Point_3d n{{0, 0, 0}};
-      for (std::size_t i = vq_offset_[w]; i < vq_offset_[w + 1]; ++i) {
-        const Boundary_quad& o = boundary_.quads[vq_[i]];
-        if (o.patch != q.patch) continue;
-        n += cross(points[o.vertices[2]] - points[o.vertices[0]], points[o.vertices[3]] - points[o.vertices[1]]);
-      }
-      const Point_3d a = points[q.vertices[(j + 1) % 4]] - points[w];
-      const Point_3d b = points[q.vertices[(j + 3) % 4]] - points[w];
-      const double la = norm(a), lb = norm(b), ln = norm(n);
-      const double sj = la > 0 && lb > 0 && ln > 0 ? dot(cross(a, b), n) / (la * lb * ln) : -1.0;
-      m = std::min(m, sj);
-    }
+double Boundary_projector::quad_corner(int q, int j, const std::vector<Point_3d>& points) const {
+  const Boundary_quad& quad = boundary_.quads[static_cast<std::size_t>(q)];
+  const Index w = quad.vertices[j];
+  Point_3d n{{0, 0, 0}};
+  for (std::size_t i = vq_offset_[w]; i < vq_offset_[w + 1]; ++i) {
+    const Boundary_quad& o = boundary_.quads[vq_[i]];
+    if (o.patch != quad.patch) continue;
+    n += cross(points[o.vertices[2]] - points[o.vertices[0]], points[o.vertices[3]] - points[o.vertices[1]]);
   }
+  const Point_3d a = points[quad.vertices[(j + 1) % 4]] - points[w];
+  const Point_3d b = points[quad.vertices[(j + 3) % 4]] - points[w];
+  const double la = norm(a), lb = norm(b), ln = norm(n);
+  return la > 0 && lb > 0 && ln > 0 ? dot(cross(a, b), n) / (la * lb * ln) : -1.0;
+}
+
+double Boundary_projector::quad_min(Index v, const std::vector<Point_3d>& points) const {
+  // Every corner whose value depends on x_v: the corners at the vertices of
+  // the quads at v, of every quad there (a corner's normal sums the quads of
+  // its patch at its vertex, so moving v turns corners of quads without v).
+  thread_local std::vector<Index> around;
+  around.clear();
+  for (std::size_t k = vq_offset_[v]; k < vq_offset_[v + 1]; ++k)
+    for (Index w : boundary_.quads[vq_[k]].vertices) around.push_back(w);
+  std::sort(around.begin(), around.end());
+  around.erase(std::unique(around.begin(), around.end()), around.end());
+  double m = std::numeric_limits<double>::infinity();
+  for (Index w : around)
+    for (std::size_t i = vq_offset_[w]; i < vq_offset_[w + 1]; ++i) {
+      const Boundary_quad& o = boundary_.quads[vq_[i]];
+      int j = 0;
+      while (o.vertices[j] != w) ++j;
+      m = std::min(m, quad_corner(vq_[i], j, points));
+    }
   return m;
 }
 

@@ -561,29 +561,11 @@ bool Hex_optimizer::lp_move(Index v, double trust_region, int halvings, double m
   if (!(t > linear_min + min_improvement)) return false;  // already optimal within its box
   Point_3d dx{{0, 0, 0}};
   for (int j = 0; j < d; ++j) dx += (radius * u[j]) * b[j];
-  const Point_3d x0 = mesh_.points[v];
-  Star_state after;
-  bool volume_refused = false;
-  double s = 1;
-  for (int i = 0; i <= halvings; ++i, s *= 0.5) {
-    int foot = -1;
-    const Point_3d p = constrain(v, x0 + s * dx, foot);
-    if (!finite(p)) continue;
-    if (!evaluate_at(v, p, 0.0, after, old_min + min_improvement, true) || !(after.min > old_min + min_improvement))
-      continue;
-    if (!volume_allows(v, p, scratch_delta_)) {
-      volume_refused = true;
-      continue;
-    }
-    keep(v, p, foot);
-    ++r.moves_accepted;
-    if (i > 0) ++r.moves_shortened;
-    if (mobility_[v] != free_3d) ++r.boundary_moves;
-    return true;
-  }
-  if (volume_refused) ++r.moves_refused_volume;
-  else ++r.moves_refused;
-  return false;
+  auto accept = [&](const Point_3d& p) {
+    Star_state after;
+    return evaluate_at(v, p, 0.0, after, old_min + min_improvement, true) && after.min > old_min + min_improvement;
+  };
+  return halving_move(v, mesh_.points[v], dx, 1.0, halvings, accept, nullptr, r, false);
 }
 
 void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_sweeps, int halvings,
@@ -655,6 +637,32 @@ void Hex_optimizer::lp_sweeps(double threshold, double trust_region, int max_swe
   }
 }
 
+template <class Accept>
+bool Hex_optimizer::halving_move(Index v, Point_3d x0, const Point_3d& dir, double s, int halvings,
+                                 Accept accept, std::size_t Optimization_report::*kind, Optimization_report& r,
+                                 bool visit) {
+  if (visit) ++r.vertices_visited;
+  bool volume_refused = false;
+  for (int i = 0; i <= halvings; ++i, s *= 0.5) {
+    int foot = -1;
+    const Point_3d p = constrain(v, x0 + s * dir, foot);
+    if (!finite(p) || !accept(p)) continue;
+    if (!volume_allows(v, p, scratch_delta_)) {
+      volume_refused = true;
+      continue;
+    }
+    keep(v, p, foot);
+    ++r.moves_accepted;
+    if (kind) ++(r.*kind);
+    if (i > 0) ++r.moves_shortened;
+    if (mobility_[v] != free_3d) ++r.boundary_moves;
+    return true;
+  }
+  if (volume_refused) ++r.moves_refused_volume;
+  else ++r.moves_refused;
+  return false;
+}
+
 bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings, double min_improvement,
                                  Optimization_report& r) {
   std::array<Point_3d, 3> b;
@@ -679,31 +687,12 @@ bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings,
   const Point_3d dir = normalized(gt);
   const double l = local_edge_length(v);
   if (norm(dir) == 0 || !finite(dir) || !(l > 0)) return false;
-  const Point_3d x0 = mesh_.points[v];
-  ++r.vertices_visited;
-  bool volume_refused = false;
-  double s = step * l;
-  for (int i = 0; i <= halvings; ++i, s *= 0.5) {
-    int foot = -1;
-    const Point_3d p = constrain(v, x0 + s * dir, foot);
-    if (!finite(p)) continue;
+  auto accept = [&](const Point_3d& p) {
     Star_state after;
-    if (!evaluate_at(v, p, tau, after, old_min)) continue;
-    if (!(after.deficit < old_deficit - min_improvement) || !(after.min >= old_min)) continue;
-    if (!volume_allows(v, p, scratch_delta_)) {
-      volume_refused = true;
-      continue;
-    }
-    keep(v, p, foot);
-    ++r.moves_accepted;
-    ++r.gradient_moves;
-    if (i > 0) ++r.moves_shortened;
-    if (mobility_[v] != free_3d) ++r.boundary_moves;
-    return true;
-  }
-  if (volume_refused) ++r.moves_refused_volume;
-  else ++r.moves_refused;
-  return false;
+    return evaluate_at(v, p, tau, after, old_min) && after.deficit < old_deficit - min_improvement &&
+           after.min >= old_min;
+  };
+  return halving_move(v, mesh_.points[v], dir, step * l, halvings, accept, &Optimization_report::gradient_moves, r);
 }
 
 bool Hex_optimizer::laplacian_presmoothing(int passes, int rings, Optimization_report& r) {
@@ -975,31 +964,77 @@ bool Hex_optimizer::gradient_move(Index m, Index hk, double tau, double step, in
     old_min = std::min(old_min, sj_[c]);
     if (sj_[c] < tau) old_deficit += tau - sj_[c];
   }
-  const Point_3d x0 = mesh_.points[m];
-  ++r.vertices_visited;
-  bool volume_refused = false;
-  double s = step * l;
-  for (int i = 0; i <= halvings; ++i, s *= 0.5) {
-    int foot = -1;
-    const Point_3d p = constrain(m, x0 + s * dir, foot);
-    if (!finite(p)) continue;
+  auto accept = [&](const Point_3d& p) {
     Star_state after;
-    if (!evaluate_at(m, p, tau, after, old_min)) continue;
-    if (!(after.deficit < old_deficit - min_improvement) || !(after.min >= old_min)) continue;
-    if (!volume_allows(m, p, scratch_delta_)) {
-      volume_refused = true;
-      continue;
-    }
-    keep(m, p, foot);
-    ++r.moves_accepted;
-    ++r.gradient_moves;
-    if (i > 0) ++r.moves_shortened;
-    if (mobility_[m] != free_3d) ++r.boundary_moves;
-    return true;
+    return evaluate_at(m, p, tau, after, old_min) && after.deficit < old_deficit - min_improvement &&
+           after.min >= old_min;
+  };
+  return halving_move(m, mesh_.points[m], dir, step * l, halvings, accept, &Optimization_report::gradient_moves, r);
+}
+
+bool Hex_optimizer::quad_move(Index v, int q, int j, double hex_floor, double step, int halvings,
+                              double min_improvement, Optimization_report& r) {
+  std::array<Point_3d, 3> b;
+  const int d = basis(v, b);
+  const double l = local_edge_length(v);
+  if (d == 0 || !(l > 0)) return false;
+  // The corner's gradient at x_v, by central differences along the basis
+  // (the normal at the corner depends on every quad of the patch there).
+  const Point_3d x0 = mesh_.points[v];
+  const double before = projector_->quad_corner(q, j, mesh_.points);
+  const double eps = 1e-6 * l;
+  Point_3d g{{0, 0, 0}};
+  for (int i = 0; i < d; ++i) {
+    mesh_.points[v] = x0 + eps * b[i];
+    const double up = projector_->quad_corner(q, j, mesh_.points);
+    mesh_.points[v] = x0 - eps * b[i];
+    const double down = projector_->quad_corner(q, j, mesh_.points);
+    g += ((up - down) / (2 * eps)) * b[i];
   }
-  if (volume_refused) ++r.moves_refused_volume;
-  else ++r.moves_refused;
-  return false;
+  mesh_.points[v] = x0;
+  const Point_3d dir = normalized(g);
+  if (norm(dir) == 0 || !finite(dir)) return false;
+  const double star_floor = std::min(star_min(v), hex_floor);
+  auto accept = [&](const Point_3d& p) {
+    mesh_.points[v] = p;
+    const double after = projector_->quad_corner(q, j, mesh_.points);
+    mesh_.points[v] = x0;
+    if (!(after > before + min_improvement)) return false;
+    // Hex corners may give way down to the quad corner's new value: every
+    // corner is one of the paper's, hex or quad, and the smallest of the
+    // star's hex corners and this one does not fall. A valid corner never
+    // turns non-positive (evaluate_at), nor does a dependent quad corner
+    // fall below min(their minimum, min_quad_scaled_jacobian).
+    Star_state st;
+    return evaluate_at(v, p, 0.0, st, std::min(star_floor, after));
+  };
+  return halving_move(v, x0, dir, step * l, halvings, accept, &Optimization_report::quad_moves, r);
+}
+
+void Hex_optimizer::quad_sweeps(double threshold, double hex_floor, int sweeps, double step, int halvings,
+                                double min_improvement, Optimization_report& r) {
+  const std::size_t nq = boundary_.quads.size();
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    std::size_t moved = 0;
+    bool any = false;
+    for (std::size_t q = 0; q < nq; ++q) {
+      const auto& verts = boundary_.quads[q].vertices;
+      for (int j = 0; j < 4; ++j) {
+        if (!(projector_->quad_corner(static_cast<int>(q), j, mesh_.points) < threshold)) continue;
+        any = true;
+        // the corner's own vertex, its two edge neighbours, the opposite one
+        const int order[4] = {j, (j + 1) % 4, (j + 3) % 4, (j + 2) % 4};
+        for (int o : order) {
+          const Index m = verts[o];
+          if (mobility_[m] != on_surface && mobility_[m] != on_curve) continue;
+          if (!(projector_->quad_corner(static_cast<int>(q), j, mesh_.points) < threshold)) break;
+          if (quad_move(m, static_cast<int>(q), j, hex_floor, step, halvings, min_improvement, r)) ++moved;
+        }
+      }
+    }
+    ++r.sweeps;
+    if (!any || moved == 0) break;
+  }
 }
 
 void Hex_optimizer::threshold_pass(const Threshold_parameters& p, Optimization_report& r) {
@@ -1017,6 +1052,10 @@ void Hex_optimizer::threshold_pass(const Threshold_parameters& p, Optimization_r
       std::fill(stuck.begin() + static_cast<std::ptrdiff_t>(h8), stuck.begin() + static_cast<std::ptrdiff_t>(h8 + 8), 0);
     }
   };
+  // The boundary quads first: their corners are the paper's metric too, and
+  // the hex moves below never lower a quad corner at a sliding vertex under
+  // min(its value, min_quad_scaled_jacobian).
+  if (p.quad_sweeps > 0) quad_sweeps(p.quad_threshold, p.target, p.quad_sweeps, p.step, p.halvings, p.min_improvement, r);
   for (double tau : levels) {
     r.thresholds.push_back(tau);
     std::fill(stuck.begin(), stuck.end(), 0);

@@ -5,6 +5,7 @@
 #include <hexflow/internal/Hex_optimizer.h>
 #include <hexflow/optimize_hex_mesh.h>
 #include <hexflow/optimize_interior.h>
+#include <hexflow/quality.h>
 #include <hexflow/untangle.h>
 
 #include <chrono>
@@ -44,6 +45,8 @@ std::string check(const Threshold_parameters& p) {
   if (!finite_in(p.target, -1, 1)) return "improve_jacobians: target must be in [-1, 1]";
   if (!finite_in(p.start, -1, 1)) return "improve_jacobians: start must be in [-1, 1]";
   if (!finite_in(p.lp_threshold, -1, 1)) return "improve_jacobians: lp_threshold must be in [-1, 1]";
+  if (!finite_in(p.quad_threshold, -1, 1)) return "improve_jacobians: quad_threshold must be in [-1, 1]";
+  if (p.quad_sweeps < 0) return "improve_jacobians: quad_sweeps must be >= 0";
   if (p.levels < 1 || p.levels > 1000) return "improve_jacobians: levels must be in [1, 1000]";
   if (p.gradient_sweeps < 0 || p.lp_sweeps < 0) return "improve_jacobians: sweeps must be >= 0";
   if (!finite_in(p.step, 0, 10)) return "improve_jacobians: step must be in [0, 10]";
@@ -136,10 +139,26 @@ Optimization_report improve_jacobians(Hex_mesh_data& mesh, const Boundary_data& 
 }
 
 namespace {
-// Fewer inverted or flat corners first, then a higher minimum.
-bool better(const Corner_summary& a, const Corner_summary& b) {
-  if (a.non_positive != b.non_positive) return a.non_positive < b.non_positive;
-  return a.min_scaled_jacobian > b.min_scaled_jacobian;
+// What optimize_hex_mesh() ranks the meshes of its stages by.
+struct Ranked {
+  Corner_summary hex;
+  std::size_t quad_negative = 0;  // boundary-quad corners with a negative Jacobian (quality.h)
+};
+
+Ranked rank(const Hex_mesh_data& mesh, const Boundary_data& boundary, const Corner_summary& hex) {
+  Ranked r;
+  r.hex = hex;
+  for (const Quad_corners& c : quad_corner_metrics(mesh.points, boundary.quads))
+    for (double j : c.jacobian) r.quad_negative += j < 0;
+  return r;
+}
+
+// Fewer inverted or flat hex corners first, then fewer inverted boundary-quad
+// corners, then a higher minimum.
+bool better(const Ranked& a, const Ranked& b) {
+  if (a.hex.non_positive != b.hex.non_positive) return a.hex.non_positive < b.hex.non_positive;
+  if (a.quad_negative != b.quad_negative) return a.quad_negative < b.quad_negative;
+  return a.hex.min_scaled_jacobian > b.hex.min_scaled_jacobian;
 }
 } // namespace
 
@@ -168,13 +187,14 @@ Hex_optimization_report optimize_hex_mesh(Hex_mesh_data& mesh, const Boundary_da
   r.corners_before = internal::summarize_corners(mesh, p.target);
 
   std::vector<Point_3d> best = mesh.points;
-  Corner_summary best_summary = r.corners_before;
+  Ranked best_summary = rank(mesh, boundary, r.corners_before);
   auto record = [&](Optimization_report s) {
     const bool failed = s.status == Status::solver_failed;
-    if (!failed && better(s.after, best_summary)) {
+    const Ranked after = failed ? Ranked() : rank(mesh, boundary, s.after);
+    if (!failed && better(after, best_summary)) {
       best = mesh.points;
-      best_summary = s.after;
-    } else if (!failed && !better(best_summary, s.after)) {
+      best_summary = after;
+    } else if (!failed && !better(best_summary, after)) {
       best = mesh.points;  // as good: keep the later mesh
     }
     r.stages.push_back(std::move(s));
@@ -212,7 +232,7 @@ Hex_optimization_report optimize_hex_mesh(Hex_mesh_data& mesh, const Boundary_da
     const bool reuse = !r.stages.empty() && r.stages.back().stage == "improve_jacobians" &&
                        r.stages.back().status != Status::invalid_input;
     const Corner_summary now = reuse ? r.stages.back().after : internal::summarize_corners(mesh, p.target);
-    if (better(best_summary, now)) {
+    if (better(best_summary, rank(mesh, boundary, now))) {
       mesh.points = best;
       r.restored_best = true;
       r.corners_after = internal::summarize_corners(mesh, p.target);

@@ -54,6 +54,7 @@ void write(internal::Json_writer& w, const Optimization_report& r) {
       .member("moves_shortened", r.moves_shortened)
       .member("boundary_moves", r.boundary_moves)
       .member("gradient_moves", r.gradient_moves)
+      .member("quad_moves", r.quad_moves)
       .member("max_displacement", r.max_displacement)
       .member("energy_before", r.energy_before)
       .member("energy_after", r.energy_after);

@@ -14,6 +14,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace hexflow;
@@ -105,4 +106,38 @@ TEST_CASE("cli optimize: usage errors exit 2, unreadable input exits 1", "[optim
   CHECK(run_cli("optimize " + in + " -o x.vtk --target-sj 7").code == 2);          // out of range
   CHECK(run_cli("optimize " + in + " -o x.vtk --frobnicate").code == 2);           // unknown option
   CHECK(run_cli("optimize /nonexistent.vtk -o x.vtk").code == 1);
+}
+
+TEST_CASE("cli optimize: --quad-threshold: the negative boundary-quad corners are raised first, or left",
+          "[optimize][cli]") {
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35`: valid hexes, 4 negative quad corners
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 2);
+  perturb_vertices(m, 0.35, 1002);
+  const fs::path in = scratch() / "quads.vtk", out = scratch() / "quads_out.vtk";
+  REQUIRE(write_hex_mesh(in.string(), m).ok());
+  // The "before" / "after" rows end with the quad minimum and the negative quad corners.
+  auto quads = [](const std::string& text, const std::string& row) {
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind(row + " ", 0) == 0) {
+        std::istringstream words(line);
+        std::vector<std::string> w;
+        for (std::string x; words >> x;) w.push_back(x);
+        REQUIRE(w.size() >= 2);
+        return std::make_pair(std::stod(w[w.size() - 2]), std::stoul(w.back()));
+      }
+    FAIL("no row " << row);
+    return std::make_pair(0.0, 0ul);
+  };
+  const Run r = run_cli("optimize " + in.string() + " -o " + out.string());
+  CAPTURE(r.out, r.err);
+  CHECK(r.code == 0);
+  CHECK(quads(r.out, "before").second == 4);
+  CHECK(quads(r.out, "after").second == 0);
+  CHECK(quads(r.out, "after").first >= 0.2);
+  const Run off = run_cli("optimize " + in.string() + " -o " + out.string() + " --quad-threshold -1");
+  CAPTURE(off.out, off.err);
+  CHECK(off.code == 0);
+  CHECK(quads(off.out, "after").second == 4);
+  CHECK(run_cli("optimize " + in.string() + " -o x.vtk --quad-threshold 1.5").code == 2);
 }

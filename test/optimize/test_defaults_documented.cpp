@@ -57,6 +57,8 @@ TEST_CASE("optimization parameters: the documented defaults are the code's", "[o
       {"Threshold_parameters::lp_sweeps", number(t.lp_sweeps)},
       {"Threshold_parameters::lp_threshold", number(t.lp_threshold)},
       {"Threshold_parameters::trust_region", number(t.trust_region)},
+      {"Threshold_parameters::quad_threshold", number(t.quad_threshold)},
+      {"Threshold_parameters::quad_sweeps", number(t.quad_sweeps)},
       {"Threshold_parameters::min_improvement", number(t.min_improvement)},
       {"Hex_optimization_parameters::target", number(h.target)},
       {"Hex_optimization_parameters::statistics", h.statistics ? "true" : "false"},

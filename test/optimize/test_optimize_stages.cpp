@@ -9,6 +9,7 @@
 #include <hexflow/optimize_hex_mesh.h>
 #include <hexflow/optimize_interior.h>
 #include <hexflow/quality.h>
+#include <hexflow/statistics.h>
 #include <hexflow/untangle.h>
 
 #include <catch2/catch.hpp>
@@ -199,6 +200,75 @@ TEST_CASE("improve_jacobians: the LP sweeps take only the corners below lp_thres
   CHECK(rb.status == Status::invalid_input);
   CHECK(rb.message.find("lp_threshold") != std::string::npos);
   CHECK(bad.points == g.mesh.points);
+}
+
+TEST_CASE("improve_jacobians: the negative boundary-quad corners of a valid polycrystal are raised to the target",
+          "[optimize][threshold][quad]") {
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35`:
+  // every hex corner above 0.16, four boundary-quad corners negative.
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 2);
+  perturb_vertices(d, 0.35, 1002);
+  const Boundary_data b = boundary_of(d);
+  const Mesh_statistics s0 = compute_statistics(d, b);
+  REQUIRE(s0.hex.negative == 0);
+  REQUIRE(s0.hex.min > 0.16);
+  REQUIRE(s0.quad.negative == 4);
+  REQUIRE(s0.quad.min < -0.16);
+  const std::map<int, double> v0 = volumes(d);
+
+  Threshold_parameters t;
+  REQUIRE(t.quad_threshold == 0.2);
+  REQUIRE(t.quad_sweeps == 10);
+  Hex_mesh_data m = d;
+  const Optimization_report r = improve_jacobians(m, b, t);
+  const Mesh_statistics s1 = compute_statistics(m, b);
+  CHECK(r.quad_moves > 0);
+  CHECK(s1.quad.negative == 0);
+  CHECK(s1.quad.min >= 0.2);
+  CHECK(s1.hex.negative == 0);
+  CHECK(s1.hex.min >= s0.hex.min);  // the hex corners were raised as well
+  for (const auto& e : volumes(m)) CHECK(std::fabs(e.second - v0.at(e.first)) <= 0.004 * std::fabs(v0.at(e.first)));
+
+  // Without the quad sweeps the hex moves leave the quad corners as they are.
+  t.quad_sweeps = 0;
+  Hex_mesh_data n = d;
+  const Optimization_report rn = improve_jacobians(n, b, t);
+  const Mesh_statistics sn = compute_statistics(n, b);
+  CHECK(rn.quad_moves == 0);
+  CHECK(sn.quad.negative == 4);
+  CHECK(sn.quad.min < -0.16);
+
+  // Out of range: refused, the mesh untouched.
+  for (const auto& bad : {std::make_pair(1.5, 10), std::make_pair(0.2, -1)}) {
+    t.quad_threshold = bad.first;
+    t.quad_sweeps = bad.second;
+    Hex_mesh_data u = d;
+    const Optimization_report ru = improve_jacobians(u, b, t);
+    CHECK(ru.status == Status::invalid_input);
+    CHECK(ru.message.find("quad") != std::string::npos);
+    CHECK(u.points == d.points);
+  }
+}
+
+TEST_CASE("optimize_hex_mesh: the stages are ranked by inverted quad corners too", "[optimize][quad]") {
+  // `hexflow generate voronoi --n 14 --grains 8 --seed 2 --perturb 0.3`: valid hexes (worst 0.31),
+  // 11 negative boundary-quad corners. The threshold pass raises them and lowers the worst hex
+  // corner a little; ranked by the hex minimum alone it was thrown away whole.
+  Hex_mesh_data d = make_voronoi_polycrystal(14, 8, 2);
+  perturb_vertices(d, 0.3, 1002);
+  const Boundary_data b = boundary_of(d);
+  const Mesh_statistics s0 = compute_statistics(d, b);
+  REQUIRE(s0.hex.negative == 0);
+  REQUIRE(s0.quad.negative == 11);
+  Hex_mesh_data m = d;
+  const Hex_optimization_report r = optimize_hex_mesh(m, b);
+  const Mesh_statistics s1 = compute_statistics(m, b);
+  CHECK_FALSE(r.restored_best);
+  CHECK(s1.hex.negative == 0);
+  CHECK(s1.hex.min > s0.hex.min);
+  CHECK(s1.quad.negative == 0);
+  CHECK(s1.quad.min >= 0.2);
+  CHECK(r.stages.back().quad_moves > 0);
 }
 
 TEST_CASE("optimize_hex_mesh: per-material volumes of a perturbed Voronoi polycrystal stay within 0.5 %",

@@ -51,10 +51,18 @@ public:
   Point_3d curve_tangent(Index v, const std::vector<Point_3d>& points) const;
 
   /// Smallest scaled corner Jacobian det(a/|a|, b/|b|, n_j) (quality.h) of
-  /// the boundary quads at `v`, each n_j the normalised sum of the area
-  /// vectors of the quads of the same patch at that corner, at `points`
-  /// (+infinity when v is on no boundary quad; -1 for a degenerate corner).
+  /// every boundary-quad corner that depends on the position of `v`: the
+  /// corners at each vertex of the quads at v, of every quad there (n_j, the
+  /// normalised sum of the area vectors of the quads of the same patch at
+  /// that corner, moves with v too), at `points` (+infinity when v is on no
+  /// boundary quad; -1 for a degenerate corner).
   double quad_min(Index v, const std::vector<Point_3d>& points) const;
+  /// The scaled Jacobian of corner `j` of boundary quad `q` at `points`, as
+  /// in quad_min().
+  double quad_corner(int q, int j, const std::vector<Point_3d>& points) const;
+  /// The boundary quads at `v` (indices into the boundary's quads).
+  const int* quads_begin(Index v) const { return vq_.data() + vq_offset_[static_cast<std::size_t>(v)]; }
+  const int* quads_end(Index v) const { return vq_.data() + vq_offset_[static_cast<std::size_t>(v) + 1]; }
 
 private:
   double quad_distance2(int q, const Point_3d& p, Point_3d& foot) const;

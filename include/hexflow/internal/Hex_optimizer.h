@@ -61,6 +61,13 @@ public:
   void global_flow(const Global_optimization_parameters& p, Optimization_report& report);
   /// Sec. 4.6.3: gradient moves for the corners below each threshold, then LP sweeps.
   void threshold_pass(const Threshold_parameters& p, Optimization_report& report);
+  /// Sweeps over the boundary-quad corners below `threshold`: each vertex of
+  /// such a quad that slides moves along the gradient of that corner (in its
+  /// tangent plane or along its curve, projected back), while no hex corner
+  /// of its star falls below min(its star's minimum, `hex_floor`) and no
+  /// quad corner at it below where the quads at it were.
+  void quad_sweeps(double threshold, double hex_floor, int sweeps, double step, int halvings,
+                   double min_improvement, Optimization_report& report);
 
   /// Energy (20) at the current positions (the global flow's parameters).
   double energy(double lambda) const;
@@ -102,6 +109,16 @@ private:
   bool deficit_move(Index v, double tau, double step, int halvings, double min_improvement, Optimization_report& r);
   bool gradient_move(Index v, Index corner, double tau, double step, int halvings, double min_improvement,
                      Optimization_report& r);
+  /// Tries x0 + s dir, halving s up to `halvings` times; keeps the first
+  /// trial (constrained onto the interface) that `accept` passes and the
+  /// volume guard allows, counting it in `kind` of `r` (when not null) and
+  /// the attempt in `r.vertices_visited` (when `visit`).
+  template <class Accept>
+  bool halving_move(Index v, Point_3d x0, const Point_3d& dir, double s, int halvings, Accept accept,
+                    std::size_t Optimization_report::*kind, Optimization_report& r, bool visit = true);
+  /// Moves sliding vertex v along the gradient of corner j of boundary quad q.
+  bool quad_move(Index v, int q, int j, double hex_floor, double step, int halvings, double min_improvement,
+                 Optimization_report& r);
   double material_h(Index v) const;
   /// Gradient of (20) with respect to x_v as the paper's variation, with
   /// `weight` the trace of its Gauss-Newton Hessian and `energy` the terms
