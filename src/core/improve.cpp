@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -463,9 +464,14 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     if (par.pillow && par.pillow_curves) {
       const auto ts = Clock::now();
       // Kept only when it leaves no more negative hex corners, nor hex and
-      // boundary-quad corners together, nor a worse worst hex corner, than
-      // the optimiser did without it (on clean meshes the sheet only makes
-      // thinner hexes at the 90-degree corners of the box).
+      // boundary-quad corners together, than the optimiser did without it,
+      // and, when that left no negative hex corner, no worse worst hex
+      // corner (by more than 1e-6: on clean meshes the sheet only makes
+      // thinner hexes at the 90-degree corners of the box). On a mesh with
+      // inverted corners the count decides: the worst one alone dropped
+      // sheets that took the demo from 219 to 141 negative hex corners
+      // (worst -0.515 -> -0.602), and from 218 to 131 with the worst equal
+      // but for its last digits (-0.62916896121626475 against ...431).
       Hex_mesh_data kept = data;
       Boundary_data kept_boundary = bw;
       const Mesh_statistics before_curves = compute_statistics(data, bw);
@@ -514,8 +520,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         if (after_curves.hex.negative > before_curves.hex.negative ||
             after_curves.hex.negative + after_curves.quad.negative >
                 before_curves.hex.negative + before_curves.quad.negative ||
-            after_curves.hex.min < before_curves.hex.min) {
-          m << "; not kept: " << after_curves.hex.negative << " negative hex and " << after_curves.quad.negative
+            (before_curves.hex.negative == 0 && after_curves.hex.min < before_curves.hex.min - 1e-6)) {
+          m << std::setprecision(17) << "; not kept: " << after_curves.hex.negative << " negative hex and "
+            << after_curves.quad.negative
             << " negative quad corners, worst hex corner " << after_curves.hex.min << ", against "
             << before_curves.hex.negative << ", " << before_curves.quad.negative << " and " << before_curves.hex.min
             << " without it";
