@@ -64,8 +64,9 @@ public:
   /// Sweeps over the boundary-quad corners below `threshold`: each vertex of
   /// such a quad that slides moves along the gradient of that corner (in its
   /// tangent plane or along its curve, projected back), while no hex corner
-  /// of its star falls below min(its star's minimum, `hex_floor`) and no
-  /// quad corner at it below where the quads at it were.
+  /// of its star falls below min(its star's minimum, `hex_floor`, the quad
+  /// corner's new value), no valid one turns non-positive, and no dependent
+  /// quad corner falls below min(their minimum, min_quad_scaled_jacobian).
   void quad_sweeps(double threshold, double hex_floor, int sweeps, double step, int halvings,
                    double min_improvement, Optimization_report& report);
 
