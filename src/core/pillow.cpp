@@ -231,6 +231,9 @@ public:
       // Such an edge is harmless when the copies of its two end vertices
       // already separate its sheets: group its layer quads by the clusters of
       // their hexes at both ends; each group must hold exactly two quads.
+      // Where only one end separates them the other end's copy joins two
+      // faces through the edge: build() finds that (locked_clusters()), once
+      // the saddle splits, which often separate such sheets, are done.
       std::unordered_map<std::uint64_t, std::vector<std::size_t>> quads_at;
       if (!candidates.empty())
         for (std::size_t i = 0; i < layer.size(); ++i)
@@ -519,6 +522,9 @@ public:
         for (int k = 0; k < 3; ++k) y[k] = x[k] + step[i] * dir[i][k];
       }
     };
+    // Last, once nothing else is left out or split this round (a split at a
+    // saddle often separates the sheets itself).
+    if (exclude_locks_ && unplaceable.empty() && split.empty()) locked_clusters(layer, copy_of, unplaceable);
     if (!unplaceable.empty() || !split.empty()) {
       std::sort(unplaceable.begin(), unplaceable.end());
       unplaceable.erase(std::unique(unplaceable.begin(), unplaceable.end()), unplaceable.end());
@@ -717,7 +723,98 @@ public:
     for (Index h : hexes) forced_out_[static_cast<std::size_t>(h)] = 1;
   }
 
+  /// Whether build() leaves out the clusters of locked corner pairs (see
+  /// locked_clusters()). The caller turns it off after a few rounds, so that
+  /// a cascade cannot stop the pillowing.
+  void set_exclude_locks(bool on) { exclude_locks_ = on; }
+
 private:
+  /// The shrink-set hexes at a *locked corner pair* of the mesh build()
+  /// would make, appended to `unplaceable`. A corner pair (v; a, b) is a
+  /// vertex with two of its edge neighbours; in a conforming hex mesh it is
+  /// the corner of one face, so of at most two hexes. When more hexes share
+  /// it, two faces share the edges va and vb: in the link of v (the sphere of
+  /// directions round v) two arcs join a and b, which with straight edges is
+  /// possible only for a, v, b collinear, so the corner of every such hex at
+  /// v is flat, wherever the vertices go (measured on the snapped demo input:
+  /// 25 such pairs after Algorithm 1, 29 of the 101 negative hex corners of
+  /// the pipeline's output and 71 more flat ones). It comes from layers that
+  /// meet round saddles. Only pairs with a new vertex count: the input's own
+  /// are left as they are.
+  void locked_clusters(const std::vector<std::pair<Index, int>>& layer, const std::vector<std::array<Index, 8>>& copy_of,
+                       std::vector<Index>& unplaceable) const {
+    const std::size_t nh = data_.hexes.size();
+    const Index nv = static_cast<Index>(data_.points.size());
+    // The hexes of the new mesh with a copy among their corners (the
+    // reconnected shrink-set hexes, then the new ones), each with the
+    // shrink-set hex it comes from.
+    std::vector<Hex> xs;
+    std::vector<Index> owner;
+    for (std::size_t h = 0; h < nh; ++h) {
+      if (!in_s_[h]) continue;
+      Hex x = data_.hexes[h];
+      bool copied = false;
+      for (std::size_t c = 0; c < 8; ++c)
+        if (copy_of[h][c] >= 0) {
+          x[c] = copy_of[h][c];
+          copied = true;
+        }
+      if (!copied) continue;
+      xs.push_back(x);
+      owner.push_back(static_cast<Index>(h));
+    }
+    for (const auto& q : layer) {
+      const std::size_t h = static_cast<std::size_t>(q.first);
+      const auto& fc = hex_faces[static_cast<std::size_t>(q.second)];
+      Hex x;
+      for (std::size_t k = 0; k < 4; ++k) {
+        x[k] = copy_of[h][static_cast<std::size_t>(fc[k])];
+        x[4 + k] = data_.hexes[h][static_cast<std::size_t>(fc[k])];
+      }
+      xs.push_back(x);
+      owner.push_back(q.first);
+    }
+    // vertex -> corners (8 k + c) of those hexes
+    Index n = nv;
+    for (const Hex& x : xs)
+      for (Index v : x) n = std::max(n, v + 1);
+    std::vector<std::size_t> first(static_cast<std::size_t>(n) + 1, 0);
+    for (const Hex& x : xs)
+      for (Index v : x) ++first[static_cast<std::size_t>(v) + 1];
+    for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) first[v + 1] += first[v];
+    std::vector<std::size_t> at(first.back());
+    {
+      std::vector<std::size_t> fill(first.begin(), first.end() - 1);
+      for (std::size_t k = 0; k < xs.size(); ++k)
+        for (std::size_t c = 0; c < 8; ++c) at[fill[static_cast<std::size_t>(xs[k][c])]++] = 8 * k + c;
+    }
+    // Per vertex: its corner pairs, sorted; a pair with a new vertex held by
+    // more than two hexes is locked.
+    struct Pair { Index a, b; std::size_t hex; };
+    std::vector<Pair> pairs;
+    for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) {
+      pairs.clear();
+      for (std::size_t i = first[v]; i < first[v + 1]; ++i) {
+        const Hex& x = xs[at[i] / 8];
+        const auto& nb = corner_neighbors[at[i] % 8];
+        for (std::size_t p = 0; p < 3; ++p)
+          for (std::size_t q = p + 1; q < 3; ++q) {
+            Index a = x[static_cast<std::size_t>(nb[p])], b = x[static_cast<std::size_t>(nb[q])];
+            if (a > b) std::swap(a, b);
+            if (static_cast<Index>(v) >= nv || b >= nv) pairs.push_back({a, b, at[i] / 8});
+          }
+      }
+      std::sort(pairs.begin(), pairs.end(), [](const Pair& p, const Pair& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; });
+      for (std::size_t i = 0; i < pairs.size();) {
+        std::size_t j = i + 1;
+        while (j < pairs.size() && pairs[j].a == pairs[i].a && pairs[j].b == pairs[i].b) ++j;
+        if (j - i > 2)
+          for (std::size_t k = i; k < j; ++k) unplaceable.push_back(owner[pairs[k].hex]);
+        i = j;
+      }
+    }
+  }
+
   /// True when every neighbour in `fan` (the two edge neighbours at a vertex
   /// of each of its layer quads) is shared by exactly two of the quads: the
   /// layer closes round the vertex.
@@ -858,6 +955,7 @@ private:
   std::vector<int> label_;  ///< region of each hex: its component, or the labels of set_regions()
   int labels_ = 0;
   bool region_mode_ = false;
+  bool exclude_locks_ = true;  ///< see set_exclude_locks()
   double min_slide_entry_ = 0.01;  ///< region mode: see set_regions()
   bool off_diagonal_slides_ = true;  ///< region mode: see place_on_boundary()
   const Boundary_data* before_ = nullptr;  ///< region mode: the decomposition before pillowing
@@ -919,6 +1017,7 @@ Pillow_report run_pillower(
     Hex_mesh_data pillowed;
     for (int round = 0;; ++round) {
       std::vector<Index> unplaceable, split;
+      p.set_exclude_locks(round < 8);  // then the locks that are left stay
       pillowed = p.build(layer, report, unplaceable, split);
       if (unplaceable.empty() && split.empty()) break;
       if (round == 16) throw Input_error("pillowing: the layer could not be placed around saddle vertices");

@@ -192,10 +192,10 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
     REQUIRE(k != std::string::npos);
     return std::stol(j.substr(k + 23));
   };
-  CHECK(left("") == 22);
-  CHECK(left("--min-slide-entry 0.01 --small-angle 60") == 22);  // the defaults, written out
+  CHECK(left("") == 28);
+  CHECK(left("--min-slide-entry 0.01 --small-angle 60") == 28);  // the defaults, written out
   CHECK(left("--min-slide-entry 0.5") == 239);                   // more clusters refused
-  CHECK(left("--no-off-diagonal-slides") == 27);                 // copies on the quad diagonal only
+  CHECK(left("--no-off-diagonal-slides") == 31);                 // copies on the quad diagonal only
   CHECK(left("--small-angle 120") == 257);                       // more quads taken for patch corners
   // Refused before anything is read or written.
   fs::remove(out);

@@ -8,6 +8,8 @@
 #include <hexflow/pillow.h>
 #include <hexflow/quality.h>
 
+#include "corner_pairs.h"
+
 #include <map>
 
 using namespace hexflow;
@@ -55,6 +57,8 @@ void check_valid(const Pillowed& r) {
   REQUIRE(decompose_boundary(r.mesh, fresh).ok());
   CHECK(fresh.vertex_class == r.boundary.vertex_class);
   CHECK(fresh.patches.size() == r.boundary.patches.size());
+  // No two faces share two edges at a vertex (their hexes would be flat there).
+  CHECK(hexflow_test::locked_corner_pairs(d) == 0);
 }
 
 double min_jacobian(const Hex_mesh_data& d, std::size_t from) {
@@ -102,13 +106,16 @@ TEST_CASE("pillow: staircase sphere in a box: no doublet left, new hexes valid",
   CHECK(r->boundary.curves.size() == static_cast<std::size_t>(r->before.curves));
 }
 
-TEST_CASE("pillow: Voronoi polycrystal: no doublet left", "[core][pillow]") {
+TEST_CASE("pillow: Voronoi polycrystal: doublets left only where hexes left the shrink set", "[core][pillow]") {
   const Hex_mesh_data poly = make_voronoi_polycrystal(12, 8, 5);
   auto r = run(poly);
-  REQUIRE(r->report.hex_doublets_before > 0);
+  REQUIRE(r->report.hex_doublets_before == 405);
   check_valid(*r);
-  CHECK(r->report.hex_doublets_after == 0);
-  CHECK(r->report.excluded_hexes == 0);
+  // Two layers would meet with one copy for two sheets (two locked corner
+  // pairs, 8 flat corners whatever the offsets): their 4 hexes stay out and
+  // keep their doublets.
+  CHECK(r->report.hex_doublets_after == 4);
+  CHECK(r->report.excluded_hexes == 4);
   CHECK(r->report.split_hexes == 0);  // a voxel staircase: its saddles are the fairing's
   // Staircase saddles: a few new corners cannot be positive with planar
   // faces; they are counted, and are flat or barely inverted.
@@ -144,23 +151,16 @@ TEST_CASE("pillow: saddles at fixed vertices off a staircase get a copy on each 
   auto o = run(poly, off);
   check_valid(*o);
   CHECK(o->report.split_hexes == 0);
-  // Flat or inverted corners of the new hexes at fixed vertices: those no
-  // later stage can open (a fixed vertex never moves).
-  auto flat_at_fixed = [](const Pillowed& x) {
-    const Hex_mesh_data d = to_hex_mesh_data(x.mesh);
-    std::size_t n = 0;
-    for (std::size_t h = d.hexes.size() - x.report.new_hexes; h < d.hexes.size(); ++h) {
-      const Hex_corners m = hex_corner_metrics(hex_points(d, static_cast<Index>(h)));
-      for (int c = 0; c < 8; ++c)
-        n += x.boundary.vertex_class[static_cast<std::size_t>(d.hexes[h][c])] == Vertex_class::fixed &&
-             m.scaled_jacobian[c] < 1e-3;
-    }
-    return n;
-  };
-  // 8 hexes split: 19 such corners instead of 27, no hex doublet left (4 without).
+  // 8 hexes split: no hex doublet left and nothing left out. Without the
+  // split the layers meet round those saddles with one copy for two sheets
+  // (locked corner pairs): 11 hexes leave the shrink set and 9 doublets
+  // stay. (Flat corners of new hexes at fixed vertices: 19 with the split,
+  // 16 without; before the locked pairs were left out, 19 and 27.)
   CHECK(r->report.split_hexes > 0);
-  CHECK(flat_at_fixed(*r) < flat_at_fixed(*o));
-  CHECK(r->report.hex_doublets_after <= o->report.hex_doublets_after);
+  CHECK(r->report.hex_doublets_after == 0);
+  CHECK(r->report.excluded_hexes == 0);
+  CHECK(o->report.hex_doublets_after > 0);
+  CHECK(o->report.excluded_hexes > 0);
   // A split hex is wrapped by the layer on its faces towards its component too.
   CHECK(r->report.new_hexes > o->report.new_hexes);
 }
@@ -187,14 +187,19 @@ TEST_CASE("pillow: the Fig. 1 cube and a four-material junction stay conforming"
 TEST_CASE("pillow: a component touching itself along an edge stays conforming", "[core][pillow]") {
   Pillow_parameters all;
   all.selection = Pillow_selection::all;
-  SECTION("the copies of the edge's ends separate the two sheets: nothing to exclude") {
-    // 2x2x2: material 1 at two diagonal cells of the bottom layer; around the
-    // bottom end of the centre edge the two material-0 hexes do not touch.
-    auto r = run(make_grid(2, 2, 2, [](const Point_3d&, Index i, Index j, Index k) {
+  SECTION("the copies of one end only separate the two sheets: the hexes around the edge leave too") {
+    // 2x2x2: material 1 at two diagonal cells of the bottom layer. Around the
+    // bottom end of the centre edge the two material-0 hexes do not touch,
+    // around its top end they join through the top layer: that end would get
+    // one copy for both sheets, and the two new faces through the edge would
+    // share its two edges there (four new corners flat whatever the offsets).
+    const Hex_mesh_data grid = make_grid(2, 2, 2, [](const Point_3d&, Index i, Index j, Index k) {
       return (k == 0 && i != j) ? 1 : 0;
-    }), all);
-    check_valid(*r);
-    CHECK(r->report.excluded_hexes == 0);
+    });
+    REQUIRE(hexflow_test::locked_corner_pairs(grid) == 0);
+    auto r = run(grid, all);
+    check_valid(*r);  // no locked corner pair
+    CHECK(r->report.excluded_hexes == 2);
   }
   SECTION("both ends join the sheets: the hexes around the edge leave the shrink set (Fig. 4c)") {
     // 2x2x3: the diagonal pair in the middle layer; material 0 closes around

@@ -8,6 +8,8 @@
 #include <hexflow/pillow_curves.h>
 #include <hexflow/quality.h>
 
+#include "corner_pairs.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -100,6 +102,8 @@ void check_valid(const Curved& r, double volume_tolerance) {
   CHECK(fresh.curves.size() == r.boundary_before.curves.size());
   // No sheet folds round a vertex: no new interior edge of two hexes.
   CHECK(interior_edges_of_two_hexes(d, fresh) == interior_edges_of_two_hexes(r.before, r.boundary_before));
+  // No two faces come to share two edges at a vertex.
+  CHECK(hexflow_test::locked_corner_pairs(d) == hexflow_test::locked_corner_pairs(r.before));
 }
 
 /// Boundary area per material pair: kept when the boundary surfaces are.
