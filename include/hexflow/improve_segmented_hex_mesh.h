@@ -97,8 +97,8 @@ struct Improve_parameters {
   /// round is kept when
   /// - it leaves no more negative hex corners, nor hex and boundary-quad
   ///   corners together;
-  /// - when there were none, its worst hex corner is no lower than before,
-  ///   or than the target;
+  /// - when there were none, its worst hex corner is no lower than before
+  ///   (by more than 1e-6), or than the target;
   /// - every boundary vertex stays within `fairing_round_max_distance` of
   ///   the input interface (or no farther than before the round), and every
   ///   material within `volume_tolerance_target` of its input volume (or no
@@ -138,7 +138,9 @@ struct Improve_parameters {
   /// the input), then without fairing (`fair_curves` and `fair_surfaces`
   /// off), then, if `pillow` is on, without fairing and pillowing;
   /// hand back the first result that keeps the guarantees and those limits
-  /// (its report names the fallback and why the run as asked was not used). When
+  /// (its report names the fallback and why the run as asked was not used;
+  /// a run without fairing never counts as smoother: there a lower mean
+  /// dihedral angle only means more flat quads in the mean). When
   /// none does, the first fallback that meets the targets with a lower worst
   /// corner, or, when the run as asked was refused, the first fallback that
   /// keeps the guarantees; otherwise the run as asked stands. Inverted or poor corners

@@ -596,11 +596,13 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       const double limit = std::max(par.fairing_round_max_distance,
                                     distance_before.ok() ? distance_before.relative_max : 0.0);
       // Without inverted corners the worst corner counts: it may fall to
-      // the target, not below it (nor below where it was).
+      // the target, not below it (nor below where it was, by more than 1e-6
+      // as for the curve pillowing: a flat worst corner of 6e-7 against
+      // 1e-9 stopped a voxel polycrystal's rounds at 22.7 degrees).
       const bool valid_before = before.hex.negative == 0 && before.quad.negative == 0;
       const bool no_worse = after.hex.negative <= before.hex.negative &&
                             after.hex.negative + after.quad.negative <= before.hex.negative + before.quad.negative &&
-                            (!valid_before || after.hex.min >= std::min(before.hex.min, par.target_scaled_jacobian)) &&
+                            (!valid_before || after.hex.min >= std::min(before.hex.min, par.target_scaled_jacobian) - 1e-6) &&
                             (!distance_after.ok() || distance_after.relative_max <= limit) &&
                             now_figures.volume_change <= std::max(par.volume_tolerance_target, was.volume_change);
       const bool gained = after.hex.negative + after.quad.negative < before.hex.negative + before.quad.negative ||
@@ -769,13 +771,19 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // strict: an input that met the corner targets must not lose worst-corner
   // quality either; lenient (for a fallback when no run is strictly
   // acceptable): meeting the targets is enough.
-  auto acceptable = [&](const Improve_report& r, bool strict = true) {
+  // `faired`: the run faired the boundary. Without fairing a lower mean
+  // dihedral angle is no smoothing, only more flat quads in the mean (the
+  // curve pillowing's): on automesh's sparse.inp the run without fairing
+  // went from 54.0 to 3.0 degrees with every quad where it was, and was
+  // taken over the untouched input (worst hex corner 0.10 instead of 1).
+  auto acceptable = [&](const Improve_report& r, bool faired, bool strict = true) {
     if (!(r.status == Status::success || r.status == Status::target_not_reached) || r.max_volume_change > volume_limit)
       return false;
-    const bool smoother = r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
+    const bool smoother = faired && r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
     return !input_met || (corners_met(r.after) && (!strict || r.after.hex.min >= r.before.hex.min)) || smoother;
   };
-  if (!may_fall_back || first.status == Status::invalid_input || acceptable(first)) return first;
+  auto fairs = [](const Improve_parameters& q) { return q.fair_curves || q.fair_surfaces; };
+  if (!may_fall_back || first.status == Status::invalid_input || acceptable(first, fairs(par))) return first;
   // The mesh holds the input (refused) or the run's result (volume target
   // missed); the fallbacks run on copies of the input.
   std::ostringstream why;
@@ -816,8 +824,9 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     Boundary_data b;
     Improve_report r = improve_once(m, b, t.second);
     seconds += r.seconds;
-    const bool take = acceptable(r) || (!have && (refused(first) || acceptable(r, false)) && !refused(r) &&
-                                        r.status != Status::invalid_input);
+    const bool faired = fairs(t.second);
+    const bool take = acceptable(r, faired) || (!have && (refused(first) || acceptable(r, faired, false)) &&
+                                                !refused(r) && r.status != Status::invalid_input);
     if (take) {
       r.fallback = t.first;
       r.fallback_reason = why.str();
@@ -825,7 +834,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
       chosen_mesh.swap(m);
       chosen_boundary = std::move(b);
       have = true;
-      if (acceptable(chosen)) break;
+      if (acceptable(chosen, faired)) break;
     }
   }
   if (!have) {

@@ -429,6 +429,37 @@ TEST_CASE("improve: a smooth input whose fairing only lowers the worst corner fa
   check_guarantees(*r);
 }
 
+TEST_CASE("improve: a run without fairing never counts as smoother", "[core][improve]") {
+  // Two materials and voids scattered over a 5^3 grid (hashed cells, like
+  // automesh's sparse.inp): perfect cubes, a refused run as asked. Without
+  // fairing, the pillowed and optimised mesh has a far lower mean dihedral
+  // angle with its boundary where it was: the curve pillowing's flat quads
+  // only dilute the mean. Taken for smoother, it was handed back (worst
+  // corner 0.086); the input, from the last fallback, is.
+  const Hex_mesh_data scattered = make_grid(5, 5, 5, [](const Point_3d&, Index i, Index j, Index k) {
+    unsigned h = static_cast<unsigned>(i * 73856093u) ^ static_cast<unsigned>(j * 19349663u) ^
+                 static_cast<unsigned>(k * 83492791u) ^ static_cast<unsigned>(27 * 2654435761u);
+    h ^= h >> 13;
+    h *= 0x5bd1e995u;
+    h ^= h >> 15;
+    return static_cast<int>(h % 3) - 1;  // -1: a void
+  });
+  REQUIRE(scattered.hexes.size() == 84);
+  Improve_parameters unfaired;
+  unfaired.fallback = false;
+  unfaired.fair_curves = unfaired.fair_surfaces = false;
+  auto plain = run("scattered cells, without fairing", scattered, unfaired);
+  INFO(plain->report.message);
+  CHECK(plain->report.boundary_dihedral_after < 0.5 * plain->report.boundary_dihedral_before);  // measured 49.0 -> 14.7
+  CHECK(plain->report.after.hex.min < 0.2);
+  auto r = run("scattered cells", scattered);
+  INFO(r->report.message);
+  CHECK(r->report.fallback == "without fairing and pillowing");
+  CHECK(r->min_sj_out == 1.0);
+  CHECK(r->output.hexes.size() == r->input.hexes.size());  // not pillowed
+  check_guarantees(*r);
+}
+
 TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core][improve]") {
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
