@@ -522,17 +522,6 @@ public:
         for (int k = 0; k < 3; ++k) y[k] = x[k] + step[i] * dir[i][k];
       }
     };
-    // Last, once nothing else is left out or split this round (a split at a
-    // saddle often separates the sheets itself).
-    if (exclude_locks_ && unplaceable.empty() && split.empty()) locked_clusters(layer, copy_of, unplaceable);
-    if (!unplaceable.empty() || !split.empty()) {
-      std::sort(unplaceable.begin(), unplaceable.end());
-      unplaceable.erase(std::unique(unplaceable.begin(), unplaceable.end()), unplaceable.end());
-      std::sort(split.begin(), split.end());
-      split.erase(std::unique(split.begin(), split.end()), split.end());
-      return Hex_mesh_data();
-    }
-    for (std::size_t i = 0; i < copies.size(); ++i) place(i);
     // Reconnect the shrink-set hexes, then one new hex per layer quad:
     // bottom = the copies (inner), top = the layer quad (outer).
     for (std::size_t h = 0; h < nh; ++h)
@@ -553,6 +542,17 @@ public:
       out.hexes.push_back(nh8);
       out.materials.push_back(data_.materials[h]);
     }
+    // Last, once nothing else is left out or split this round (a split at a
+    // saddle often separates the sheets itself).
+    if (exclude_locks_ && unplaceable.empty() && split.empty()) locked_clusters(out.hexes, first_new, layer, copy_of, unplaceable);
+    if (!unplaceable.empty() || !split.empty()) {
+      std::sort(unplaceable.begin(), unplaceable.end());
+      unplaceable.erase(std::unique(unplaceable.begin(), unplaceable.end()), unplaceable.end());
+      std::sort(split.begin(), split.end());
+      split.erase(std::unique(split.begin(), split.end()), split.end());
+      return Hex_mesh_data();
+    }
+    for (std::size_t i = 0; i < copies.size(); ++i) place(i);
     // Keep the inserted and the reconnected hexes valid: halve the offset at
     // the copies of any hex whose corners lose their sign. Only hexes with a
     // copy among their corners change (the shrink-set hexes touching the
@@ -741,52 +741,36 @@ private:
   /// the pipeline's output and 71 more flat ones). It comes from layers that
   /// meet round saddles. Only pairs with a new vertex count: the input's own
   /// are left as they are.
-  void locked_clusters(const std::vector<std::pair<Index, int>>& layer, const std::vector<std::array<Index, 8>>& copy_of,
-                       std::vector<Index>& unplaceable) const {
-    const std::size_t nh = data_.hexes.size();
+  /// `hexes`: the new mesh's connectivity, the new hexes from `first_new` on.
+  void locked_clusters(const std::vector<Hex>& hexes, std::size_t first_new, const std::vector<std::pair<Index, int>>& layer,
+                       const std::vector<std::array<Index, 8>>& copy_of, std::vector<Index>& unplaceable) const {
     const Index nv = static_cast<Index>(data_.points.size());
-    // The hexes of the new mesh with a copy among their corners (the
-    // reconnected shrink-set hexes, then the new ones), each with the
-    // shrink-set hex it comes from.
-    std::vector<Hex> xs;
+    // The hexes with a copy among their corners (the reconnected shrink-set
+    // hexes, then the new ones), each with the shrink-set hex it comes from.
+    std::vector<std::size_t> xs;
     std::vector<Index> owner;
-    for (std::size_t h = 0; h < nh; ++h) {
-      if (!in_s_[h]) continue;
-      Hex x = data_.hexes[h];
-      bool copied = false;
-      for (std::size_t c = 0; c < 8; ++c)
-        if (copy_of[h][c] >= 0) {
-          x[c] = copy_of[h][c];
-          copied = true;
-        }
-      if (!copied) continue;
-      xs.push_back(x);
-      owner.push_back(static_cast<Index>(h));
-    }
-    for (const auto& q : layer) {
-      const std::size_t h = static_cast<std::size_t>(q.first);
-      const auto& fc = hex_faces[static_cast<std::size_t>(q.second)];
-      Hex x;
-      for (std::size_t k = 0; k < 4; ++k) {
-        x[k] = copy_of[h][static_cast<std::size_t>(fc[k])];
-        x[4 + k] = data_.hexes[h][static_cast<std::size_t>(fc[k])];
+    for (std::size_t h = 0; h < first_new; ++h)
+      if (in_s_[h] && std::any_of(copy_of[h].begin(), copy_of[h].end(), [](Index c) { return c >= 0; })) {
+        xs.push_back(h);
+        owner.push_back(static_cast<Index>(h));
       }
-      xs.push_back(x);
-      owner.push_back(q.first);
+    for (std::size_t k = 0; k < layer.size(); ++k) {
+      xs.push_back(first_new + k);
+      owner.push_back(layer[k].first);
     }
     // vertex -> corners (8 k + c) of those hexes
     Index n = nv;
-    for (const Hex& x : xs)
-      for (Index v : x) n = std::max(n, v + 1);
+    for (std::size_t g : xs)
+      for (Index v : hexes[g]) n = std::max(n, v + 1);
     std::vector<std::size_t> first(static_cast<std::size_t>(n) + 1, 0);
-    for (const Hex& x : xs)
-      for (Index v : x) ++first[static_cast<std::size_t>(v) + 1];
+    for (std::size_t g : xs)
+      for (Index v : hexes[g]) ++first[static_cast<std::size_t>(v) + 1];
     for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) first[v + 1] += first[v];
     std::vector<std::size_t> at(first.back());
     {
       std::vector<std::size_t> fill(first.begin(), first.end() - 1);
       for (std::size_t k = 0; k < xs.size(); ++k)
-        for (std::size_t c = 0; c < 8; ++c) at[fill[static_cast<std::size_t>(xs[k][c])]++] = 8 * k + c;
+        for (std::size_t c = 0; c < 8; ++c) at[fill[static_cast<std::size_t>(hexes[xs[k]][c])]++] = 8 * k + c;
     }
     // Per vertex: its corner pairs, sorted; a pair with a new vertex held by
     // more than two hexes is locked.
@@ -795,7 +779,7 @@ private:
     for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) {
       pairs.clear();
       for (std::size_t i = first[v]; i < first[v + 1]; ++i) {
-        const Hex& x = xs[at[i] / 8];
+        const Hex& x = hexes[xs[at[i] / 8]];
         const auto& nb = corner_neighbors[at[i] % 8];
         for (std::size_t p = 0; p < 3; ++p)
           for (std::size_t q = p + 1; q < 3; ++q) {
