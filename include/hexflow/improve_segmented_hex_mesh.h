@@ -128,7 +128,10 @@ struct Improve_parameters {
   /// input would be kept), changes a material's volume by more than
   /// `fallback_volume_change`, or misses the corner targets (worst hex
   /// corner, no negative hex or quad corner) that the input met, or meets
-  /// them with a lower worst hex corner than the input's, without
+  /// them with a lower worst hex corner than the input's, or, for an input
+  /// without inverted hex corners that misses the targets, lowers the worst
+  /// hex corner below the input's and the target (by more than 1e-6) with
+  /// no fewer negative hex and quad corners, in each case without
   /// making the boundary smoother (`Improve_report::boundary_dihedral_*`
   /// lowered by less than 10 %; a smoothed voxel staircase is smoother): run
   /// again, first (when the run as asked had the interior follow the
@@ -143,7 +146,8 @@ struct Improve_parameters {
   /// dihedral angle only means more flat quads in the mean). When
   /// none does, the first fallback that meets the targets with a lower worst
   /// corner, or, when the run as asked was refused, the first fallback that
-  /// keeps the guarantees; otherwise the run as asked stands. Inverted or poor corners
+  /// keeps the guarantees, but never one worse than an input without
+  /// inverted hex corners in the sense above; otherwise the run as asked stands. Inverted or poor corners
   /// alone do not start a fallback. Default: on.
   bool fallback = true;
   /// The volume change that starts a fallback: above the volume target, as a

@@ -776,11 +776,28 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // curve pillowing's): on automesh's sparse.inp the run without fairing
   // went from 54.0 to 3.0 degrees with every quad where it was, and was
   // taken over the untouched input (worst hex corner 0.10 instead of 1).
+  auto smoother = [](const Improve_report& r, bool faired) {
+    return faired && r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
+  };
+  // A valid input (no inverted hex corner) that misses the targets, as a
+  // voxel grid with voids whose only flaw is boundary-quad corners at
+  // non-manifold vertices (perfect cubes, -0.577): a result is worse than
+  // it when its worst hex corner fell below the input's and the target (by
+  // more than 1e-6), with no fewer negative hex and quad corners and no
+  // smoother boundary. Such results were handed back: on 8 of 30 hashed
+  // 5^3 grids a worst hex corner 1 -> 0.00-0.02 with the same negative quad
+  // corners (tutorial 7).
+  const bool input_valid = first.status != Status::invalid_input && first.before.hex.negative == 0;
+  auto negatives = [](const Mesh_statistics& s) { return s.hex.negative + s.quad.negative; };
+  auto worse_than_input = [&](const Improve_report& r, bool faired) {
+    return input_valid && !input_met && !smoother(r, faired) && negatives(r.after) >= negatives(r.before) &&
+           r.after.hex.min < std::min(r.before.hex.min, sj_target) - 1e-6;
+  };
   auto acceptable = [&](const Improve_report& r, bool faired, bool strict = true) {
     if (!(r.status == Status::success || r.status == Status::target_not_reached) || r.max_volume_change > volume_limit)
       return false;
-    const bool smoother = faired && r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
-    return !input_met || (corners_met(r.after) && (!strict || r.after.hex.min >= r.before.hex.min)) || smoother;
+    if (!input_met) return !worse_than_input(r, faired);
+    return (corners_met(r.after) && (!strict || r.after.hex.min >= r.before.hex.min)) || smoother(r, faired);
   };
   auto fairs = [](const Improve_parameters& q) { return q.fair_curves || q.fair_surfaces; };
   if (!may_fall_back || first.status == Status::invalid_input || acceptable(first, fairs(par))) return first;
@@ -788,6 +805,11 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // missed); the fallbacks run on copies of the input.
   std::ostringstream why;
   if (refused(first)) why << first.message;
+  else if (worse_than_input(first, fairs(par)))
+    why << "the input has no inverted hex corner, its result a lower worst hex corner (" << first.before.hex.min
+        << " -> " << first.after.hex.min << "), no fewer negative hex and quad corners (" << negatives(first.before)
+        << " -> " << negatives(first.after) << ") and a boundary that is not smoother (mean dihedral angle "
+        << first.boundary_dihedral_before << " -> " << first.boundary_dihedral_after << " deg)";
   else if (first.max_volume_change > volume_limit)
     why << "largest volume change " << 100 * first.max_volume_change << " % (fallback above " << 100 * volume_limit
         << " %)";
@@ -825,8 +847,12 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     Improve_report r = improve_once(m, b, t.second);
     seconds += r.seconds;
     const bool faired = fairs(t.second);
-    const bool take = acceptable(r, faired) || (!have && (refused(first) || acceptable(r, faired, false)) &&
-                                                !refused(r) && r.status != Status::invalid_input);
+    // A fallback worse than a valid input is never taken, not even when
+    // the run as asked was refused: the last one (the optimiser alone) is
+    // at least the input there.
+    const bool take = !worse_than_input(r, faired) &&
+                      (acceptable(r, faired) || (!have && (refused(first) || acceptable(r, faired, false)) &&
+                                                 !refused(r) && r.status != Status::invalid_input));
     if (take) {
       r.fallback = t.first;
       r.fallback_reason = why.str();

@@ -429,21 +429,27 @@ TEST_CASE("improve: a smooth input whose fairing only lowers the worst corner fa
   check_guarantees(*r);
 }
 
-TEST_CASE("improve: a run without fairing never counts as smoother", "[core][improve]") {
-  // Two materials and voids scattered over a 5^3 grid (hashed cells, like
-  // automesh's sparse.inp): perfect cubes, a refused run as asked. Without
-  // fairing, the pillowed and optimised mesh has a far lower mean dihedral
-  // angle with its boundary where it was: the curve pillowing's flat quads
-  // only dilute the mean. Taken for smoother, it was handed back (worst
-  // corner 0.086); the input, from the last fallback, is.
-  const Hex_mesh_data scattered = make_grid(5, 5, 5, [](const Point_3d&, Index i, Index j, Index k) {
+/// Two materials and voids scattered over a 5^3 grid (hashed cells, like
+/// automesh's sparse.inp): perfect cubes, touching along edges and at
+/// vertices. `salt` picks the scatter.
+Hex_mesh_data scattered_cells(unsigned salt) {
+  return make_grid(5, 5, 5, [salt](const Point_3d&, Index i, Index j, Index k) {
     unsigned h = static_cast<unsigned>(i * 73856093u) ^ static_cast<unsigned>(j * 19349663u) ^
-                 static_cast<unsigned>(k * 83492791u) ^ static_cast<unsigned>(27 * 2654435761u);
+                 static_cast<unsigned>(k * 83492791u) ^ static_cast<unsigned>(salt * 2654435761u);
     h ^= h >> 13;
     h *= 0x5bd1e995u;
     h ^= h >> 15;
     return static_cast<int>(h % 3) - 1;  // -1: a void
   });
+}
+
+TEST_CASE("improve: a run without fairing never counts as smoother", "[core][improve]") {
+  // Scattered cells, a refused run as asked. Without fairing, the pillowed
+  // and optimised mesh has a far lower mean dihedral angle with its
+  // boundary where it was: the curve pillowing's flat quads only dilute the
+  // mean. Taken for smoother, it was handed back (worst corner 0.086); the
+  // input, from the last fallback, is.
+  const Hex_mesh_data scattered = scattered_cells(27);
   REQUIRE(scattered.hexes.size() == 84);
   Improve_parameters unfaired;
   unfaired.fallback = false;
@@ -458,6 +464,30 @@ TEST_CASE("improve: a run without fairing never counts as smoother", "[core][imp
   CHECK(r->min_sj_out == 1.0);
   CHECK(r->output.hexes.size() == r->input.hexes.size());  // not pillowed
   check_guarantees(*r);
+}
+
+TEST_CASE("improve: a valid input that misses the targets is not handed back worse", "[core][improve]") {
+  // Scattered cells whose only flaw is negative boundary-quad corners at
+  // non-manifold vertices (perfect cubes, worst hex corner 1). Results with
+  // a worst hex corner near 0, the same negative corners and no smoother
+  // boundary were handed back: the run as asked for salt 22 (1 -> 7e-5,
+  // 56.2 -> 51.0 degrees), the run without fairing for salt 0 (the run as
+  // asked refused). The last fallback, the optimiser alone, keeps the cubes.
+  for (unsigned salt : {22u, 0u}) {
+    auto r = run("scattered cells with negative quad corners", scattered_cells(salt));
+    INFO("salt " << salt << ": " << r->report.message);
+    REQUIRE(r->report.before.hex.negative == 0);
+    REQUIRE(r->report.before.hex.min == 1.0);
+    REQUIRE(r->report.before.quad.negative > 0);  // the target is out of reach
+    CHECK(r->report.fallback == "without fairing and pillowing");
+    CHECK(r->report.status == Status::target_not_reached);
+    CHECK(r->min_sj_out == 1.0);
+    CHECK(r->output.hexes.size() == r->input.hexes.size());
+    CHECK(r->report.after.quad.negative == r->report.before.quad.negative);
+    // Why the run as asked was not used (for salt 0: a guarantee failed).
+    if (salt == 22) CHECK(r->report.fallback_reason.find("no fewer negative hex and quad corners") != std::string::npos);
+    check_guarantees(*r);
+  }
 }
 
 TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core][improve]") {
