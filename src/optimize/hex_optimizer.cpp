@@ -348,20 +348,25 @@ double Hex_optimizer::star_min(Index v) const {
 
 bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after, double reject_below,
                                bool reject_equal) {
-  star(v, scratch_corners_);
-  scratch_sj_.resize(scratch_corners_.size());
   const Point_3d old = mesh_.points[v];
-  // edges at v before the move
-  scratch_length_.clear();
-  double l_old = 0;
-  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-    const Hex& hex = mesh_.hexes[vh_[i] / 8];
-    for (int j = 0; j < 3; ++j) {
-      scratch_length_.push_back(distance(old, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]));
-      l_old += scratch_length_.back();
+  // The star and the edges at v before the move: the same for every trial of
+  // v until a vertex moves (keep() and the pre-smoothing forget them).
+  if (star_cache_vertex_ != v) {
+    star(v, scratch_corners_);
+    scratch_length_.clear();
+    double sum = 0;
+    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+      const Hex& hex = mesh_.hexes[vh_[i] / 8];
+      for (int j = 0; j < 3; ++j) {
+        scratch_length_.push_back(distance(old, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]));
+        sum += scratch_length_.back();
+      }
     }
+    star_cache_mean_length_ = scratch_length_.empty() ? 0 : sum / static_cast<double>(scratch_length_.size());
+    star_cache_vertex_ = v;
   }
-  if (!scratch_length_.empty()) l_old /= static_cast<double>(scratch_length_.size());
+  scratch_sj_.resize(scratch_corners_.size());
+  const double l_old = star_cache_mean_length_;
   const double shortest = motion_.min_edge_fraction * l_old;
   {
     std::size_t e = 0;
@@ -417,7 +422,7 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
 
 void Hex_optimizer::keep(Index v, const Point_3d& p, int foot) {
   mesh_.points[v] = p;
-  quad_cache_vertex_ = volume_cache_vertex_ = -1;
+  quad_cache_vertex_ = volume_cache_vertex_ = star_cache_vertex_ = -1;
   if (!lp_stuck_.empty())  // every star that depends on v may have changed
     for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
       for (Index u : mesh_.hexes[vh_[i] / 8]) lp_stuck_[u] = 0;
@@ -729,7 +734,7 @@ bool Hex_optimizer::laplacian_presmoothing(int passes, int rings, Optimization_r
   if (moving.empty()) return false;
   std::vector<Point_3d> saved(moving.size()), next(moving.size());
   for (std::size_t i = 0; i < moving.size(); ++i) saved[i] = mesh_.points[moving[i]];
-  quad_cache_vertex_ = volume_cache_vertex_ = -1;
+  quad_cache_vertex_ = volume_cache_vertex_ = star_cache_vertex_ = -1;
   std::vector<Index> nb;
   for (int pass = 0; pass < passes; ++pass) {
     for (std::size_t i = 0; i < moving.size(); ++i) {

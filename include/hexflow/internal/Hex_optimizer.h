@@ -145,6 +145,8 @@ private:
   std::vector<double> scratch_sj_;
   std::vector<double> scratch_delta_;
   std::vector<double> scratch_length_;
+  Index star_cache_vertex_ = -1;        // evaluate_at: the vertex whose star and edge lengths before its move are cached
+  double star_cache_mean_length_ = 0;
   Index quad_cache_vertex_ = -1;        // evaluate_at: the vertex whose quad minimum before its move is cached
   double quad_cache_min_ = 0;
   mutable Index volume_cache_vertex_ = -1;      // volume_allows: the vertex whose hex volumes before its move are cached
