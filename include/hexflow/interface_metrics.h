@@ -100,6 +100,13 @@ struct Dihedral_report {
   double max = 0;            ///< largest angle (0 when none)
   std::vector<double> patch_mean;        ///< mean angle per patch (index = patch id; 0 when it has no pair)
   std::vector<std::size_t> patch_count;  ///< pairs per patch
+  /// The same means with each pair weighted by the area of its two quads
+  /// (|(x2 - x0) x (x3 - x1)| / 2 each): a sheet of thin new quads (curve
+  /// pillowing) dilutes the plain mean with near-zero angles, much less
+  /// this one. `patch_area` is each patch's total weight.
+  double area_weighted_mean = 0;
+  std::vector<double> patch_area_weighted_mean;
+  std::vector<double> patch_area;
   double seconds = 0;
   bool ok() const { return status == Status::success; }
 };

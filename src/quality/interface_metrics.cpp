@@ -406,12 +406,14 @@ Dihedral_report patch_dihedral_angles(const Hex_mesh_data& mesh, const Boundary_
   const std::size_t nq = boundary.quads.size();
   // Unit normals from the diagonals; zero when they vanish.
   std::vector<Point_3d> normal(nq);
+  std::vector<double> area(nq, 0.0);
   for (std::size_t i = 0; i < nq; ++i) {
     const auto& q = boundary.quads[i].vertices;
     auto x = [&](int j) { return mesh.points[static_cast<std::size_t>(q[j])]; };
     const Point_3d n = cross(x(2) - x(0), x(3) - x(1));
     const double l = std::sqrt(squared_length(n));
     normal[i] = l > 0 && std::isfinite(l) ? (1.0 / l) * n : Point_3d{{0, 0, 0}};
+    if (l > 0 && std::isfinite(l)) area[i] = 0.5 * l;
   }
   // Curve edges: consecutive vertices of every curve chain.
   using Edge = std::pair<Index, Index>;
@@ -436,8 +438,9 @@ Dihedral_report patch_dihedral_angles(const Hex_mesh_data& mesh, const Boundary_
 
   r.patch_mean.assign(boundary.patches.size(), 0.0);
   r.patch_count.assign(boundary.patches.size(), 0);
-  std::vector<Sum> patch_sum(boundary.patches.size());
-  Sum sum;
+  std::vector<Sum> patch_sum(boundary.patches.size()), patch_weighted(boundary.patches.size()),
+      patch_weight(boundary.patches.size());
+  Sum sum, weighted, weight;
   for (std::size_t k = 0; k < qe.size();) {
     std::size_t end = k + 1;
     while (end < qe.size() && qe[end].e == qe[k].e) ++end;
@@ -458,6 +461,11 @@ Dihedral_report patch_dihedral_angles(const Hex_mesh_data& mesh, const Boundary_
           const std::size_t patch = static_cast<std::size_t>(a.patch);
           ++r.patch_count[patch];
           patch_sum[patch].add(angle);
+          const double w = area[qe[k].quad] + area[qe[k + 1].quad];
+          weighted.add(w * angle);
+          weight.add(w);
+          patch_weighted[patch].add(w * angle);
+          patch_weight[patch].add(w);
         }
       }
     }
@@ -466,6 +474,13 @@ Dihedral_report patch_dihedral_angles(const Hex_mesh_data& mesh, const Boundary_
   if (r.count > 0) r.mean = sum.value() / static_cast<double>(r.count);
   for (std::size_t i = 0; i < r.patch_mean.size(); ++i)
     if (r.patch_count[i] > 0) r.patch_mean[i] = patch_sum[i].value() / static_cast<double>(r.patch_count[i]);
+  if (weight.value() > 0) r.area_weighted_mean = weighted.value() / weight.value();
+  r.patch_area_weighted_mean.assign(boundary.patches.size(), 0.0);
+  r.patch_area.assign(boundary.patches.size(), 0.0);
+  for (std::size_t i = 0; i < r.patch_area.size(); ++i) {
+    r.patch_area[i] = patch_weight[i].value();
+    if (r.patch_area[i] > 0) r.patch_area_weighted_mean[i] = patch_weighted[i].value() / r.patch_area[i];
+  }
   r.seconds = seconds_since(t0);
   return r;
 }

@@ -292,6 +292,7 @@ TEST_CASE("patch_dihedral_angles: a 2 x 2 x 2 cube inside a 4 x 4 x 4 box", "[qu
   CHECK(r.patch_mean[static_cast<std::size_t>(cube)] == Approx(45.0).epsilon(1e-12));
   CHECK(r.count == 48 + 6 * 24);
   CHECK(r.mean == Approx(24 * 90.0 / 192).epsilon(1e-12));
+  CHECK(r.area_weighted_mean == Approx(24 * 90.0 / 192).epsilon(1e-12));  // unit quads
   CHECK(r.max == Approx(90.0).epsilon(1e-12));
 }
 
@@ -308,6 +309,21 @@ TEST_CASE("patch_dihedral_angles: a voxel staircase", "[quality][dihedral]") {
   CHECK(r.patch_count[stairs] == 10);
   CHECK(r.patch_mean[stairs] == Approx(6 * 90.0 / 10).epsilon(1e-12));
   CHECK(r.max == Approx(90.0).epsilon(1e-12));
+  // Unit quads: the area-weighted mean is the plain one (weight 2 a pair).
+  CHECK(r.patch_area_weighted_mean[stairs] == Approx(6 * 90.0 / 10).epsilon(1e-12));
+  CHECK(r.patch_area[stairs] == Approx(20.0).epsilon(1e-12));
+
+  // The column x in [2, 3] squashed to [2, 2.1]: the top step's quads (z = 2)
+  // are 0.1 x 1. Per y layer the three steps weigh 2, 2 and 1.1; along y the
+  // four pairs (flat) weigh 2, 2, 2 and 0.2. Plain mean unchanged (54).
+  Hex_mesh_data squashed = d.data;
+  for (Point_3d& x : squashed.points)
+    if (x[0] > 2.5) x[0] = 2.1;
+  const Dihedral_report w = patch_dihedral_angles(squashed, d.boundary);
+  REQUIRE(w.ok());
+  CHECK(w.patch_mean[stairs] == Approx(6 * 90.0 / 10).epsilon(1e-12));
+  CHECK(w.patch_area[stairs] == Approx(2 * 5.1 + 6.2).epsilon(1e-12));
+  CHECK(w.patch_area_weighted_mean[stairs] == Approx(90.0 * 2 * 5.1 / (2 * 5.1 + 6.2)).epsilon(1e-12));
 
   // The same chain moved onto the plane x - z = 1/2 (each vertex projected
   // along (1, 0, -1)): every quad of the patch in one plane, all angles 0.
