@@ -67,6 +67,16 @@ struct Improve_parameters {
   /// the hexes and 20-60 s more. Earlier in the pipeline it made the result
   /// worse (see `doc/tutorials/03_pillowing.md`).
   bool pillow_curves = true;
+  /// When the curve sheet is not kept, try it again up to this many times,
+  /// each time without the hexes round its bad corners: the hexes of the
+  /// mesh before the stage that share a vertex with a hex next to the sheet
+  /// (one with a new vertex) that has an inverted corner, or, on a mesh
+  /// without inverted hex corners, a corner below the worst one before the
+  /// stage (by more than 1e-6), or with a boundary quad with an inverted
+  /// corner (`Pillow_curves_parameters::excluded_hexes`). Each try costs a
+  /// curve pillowing and an optimisation. Default: 3 (0: keep or drop the
+  /// whole sheet, as before 2026-12-23).
+  int curve_retries = 3;
   /// Curve pillowing right after Algorithm 1 instead (stage 1b), as the
   /// paper pillows the quad doublets before any fairing (Sec. 4.1); no keep
   /// rule then, nor a second optimisation. Meant with `fairing_hex_guard` =
@@ -132,8 +142,9 @@ struct Improve_parameters {
   /// without inverted hex corners that misses the targets, lowers the worst
   /// hex corner below the input's and the target (by more than 1e-6) with
   /// no fewer negative hex and quad corners, in each case without
-  /// making the boundary smoother (`Improve_report::boundary_dihedral_*`
-  /// lowered by less than 10 %; a smoothed voxel staircase is smoother): run
+  /// making the boundary smoother (`Improve_report::
+  /// boundary_dihedral_area_weighted_*` lowered by less than 10 %; a
+  /// smoothed voxel staircase is smoother): run
   /// again, first (when the run as asked had the interior follow the
   /// guarded fairing: `fairing.interior_follow_every` > 0, no inverted hex
   /// corner in the input) without the interior following the fairing
@@ -200,6 +211,12 @@ struct Improve_report {
   /// The same over every patch off the bounding box's sides: the interfaces
   /// and a curved outer skin (a single material's staircase).
   double boundary_dihedral_before = 0, boundary_dihedral_after = 0;
+  /// The same with each pair of quads weighted by their area
+  /// (`Dihedral_report::patch_area_weighted_mean`): the thin quads of a curve
+  /// sheet dilute the plain mean without any smoothing (Mesquite's
+  /// par_untangle_smoothed: 24.5 -> 18.7 degrees with the sheet, 23.5 -> 22.0
+  /// weighted), so the fallback's "smoother" is judged on these.
+  double boundary_dihedral_area_weighted_before = 0, boundary_dihedral_area_weighted_after = 0;
   /// Total area and enclosed volume of the boundary after every fairing step
   /// (`Fairing_report::area_history`, `volume_history`), and the largest
   /// relative volume change of one material (`material_volume_change_history`);

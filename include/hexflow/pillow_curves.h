@@ -15,6 +15,7 @@
 #include <hexflow/boundary_decomposition.h>
 
 #include <string>
+#include <vector>
 
 namespace hexflow {
 
@@ -61,6 +62,11 @@ struct Pillow_curves_parameters {
   /// three of twelve small voxel polycrystals end less smooth, one falling
   /// back to its input).
   bool off_diagonal_slides = true;
+  /// Hexes (indices into the mesh's `to_hex_mesh_data()` order) left out of
+  /// every slab, as if they had faces on two patches: no sheet runs through
+  /// them. Default: none. An index outside the mesh is refused with
+  /// `invalid_input`.
+  std::vector<Index> excluded_hexes;
   /// Only count the doublets and the sheet that would be inserted; the mesh
   /// is not changed. Default: false.
   bool dry_run = false;

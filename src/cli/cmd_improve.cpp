@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -89,6 +89,8 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.pillow_curves_first = args.has("--pillow-curves-first");
   p.optimization_rounds = static_cast<int>(args.integer("--optimization-rounds", p.optimization_rounds));
   if (p.optimization_rounds < 1 || p.optimization_rounds > 100) throw Usage_error("--optimization-rounds must be in [1, 100]");
+  p.curve_retries = static_cast<int>(args.integer("--curve-retries", p.curve_retries));
+  if (p.curve_retries < 0 || p.curve_retries > 100) throw Usage_error("--curve-retries must be in [0, 100]");
   p.fairing_rounds = static_cast<int>(args.integer("--fairing-rounds", p.fairing_rounds));
   if (p.fairing_rounds < 1 || p.fairing_rounds > 100) throw Usage_error("--fairing-rounds must be in [1, 100]");
   p.fairing_round_steps = static_cast<int>(args.integer("--fairing-round-steps", p.fairing_round_steps));
@@ -165,6 +167,8 @@ std::string report_json(const std::string& input, const Improve_report& r) {
   j.member("interface_dihedral_after_deg", r.interface_dihedral_after);
   j.member("boundary_dihedral_before_deg", r.boundary_dihedral_before);
   j.member("boundary_dihedral_after_deg", r.boundary_dihedral_after);
+  j.member("boundary_dihedral_area_weighted_before_deg", r.boundary_dihedral_area_weighted_before);
+  j.member("boundary_dihedral_area_weighted_after_deg", r.boundary_dihedral_area_weighted_after);
   j.end_object();
   j.end_object();
   return j.str();
@@ -394,7 +398,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
     "                                   [--interior-follow-every 10]\n"
     "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
-    "                                   [--no-off-diagonal-slides] (curve pillowing)\n"
+    "                                   [--no-off-diagonal-slides] [--curve-retries 3] (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",

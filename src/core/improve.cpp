@@ -146,6 +146,18 @@ double mean_over(const Dihedral_report& d, const Boundary_data& b, bool with_ski
   return count ? sum / static_cast<double>(count) : 0.0;
 }
 
+/// The same, each patch's mean weighted by the area of its quad pairs
+/// (`Dihedral_report::patch_area_weighted_mean`).
+double area_weighted_mean_over(const Dihedral_report& d, const Boundary_data& b, bool with_skin) {
+  double sum = 0, weight = 0;
+  for (std::size_t p = 0; p < d.patch_area.size() && p < b.patches.size(); ++p)
+    if (b.patches[p].other_material >= 0 || (with_skin && b.patches[p].box_side == no_box_side)) {
+      sum += d.patch_area_weighted_mean[p] * d.patch_area[p];
+      weight += d.patch_area[p];
+    }
+  return weight > 0 ? sum / weight : 0.0;
+}
+
 /// One run of the pipeline. `input_out` (optional) receives the arrays of the
 /// input mesh (empty when the run stopped before reading them: invalid input).
 Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Improve_parameters& par,
@@ -182,6 +194,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   if (!(par.fairing_round_max_distance >= 0)) {
     report.status = Status::invalid_input;
     report.message = "improve: fairing_round_max_distance must be a number >= 0";
+    return finish();
+  }
+  if (par.curve_retries < 0 || par.curve_retries > 100) {
+    report.status = Status::invalid_input;
+    report.message = "improve: curve_retries must be in [0, 100]";
     return finish();
   }
   if (par.optimization_rounds < 1 || par.optimization_rounds > 100) {
@@ -475,60 +492,101 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       Hex_mesh_data kept = data;
       Boundary_data kept_boundary = bw;
       const Mesh_statistics before_curves = compute_statistics(data, bw);
-      Pillow_curves_report cr;
-      {
-        Segmented_hex_mesh curved;
-        if (!build_segmented_hex_mesh(data, curved).ok()) {
-          s.status = report.status = Status::solver_failed;
-          s.message = report.message = "pillow curves: the optimised mesh could not be rebuilt";
-          return finish();
-        }
-        Pillow_curves_parameters cp = par.curve_pillowing;
-        if (staircase_input) cp.off_diagonal_slides = false;
-        // bw is still the decomposition of `data` (the stages since pillowing
-        // move vertices only), made with the pillowing's options: reuse it
-        // when they agree.
-        if (same_decomposition(cp.decomposition, par.pillowing.decomposition)) cp.use_given_boundary = true;
-        cr = pillow_curves(curved, bw, cp);
-        if (cr.ok() && cr.new_hexes > 0) data = to_hex_mesh_data(curved);
-      }
-      s.ran = true;
-      s.status = cr.status;
+      // A sheet not kept for a few bad corners is tried again without the
+      // hexes round them (`curve_retries` times): where the rest of it is
+      // good, the retry keeps it.
+      std::vector<Index> left_out;  // hexes of `kept` out of every slab
       std::ostringstream m;
-      m << curve_message(cr);
-      if (!cr.ok()) {
-        s.seconds = since(ts);
-        s.message = m.str();
-        report.status = cr.status;
-        report.message = "pillow curves: " + cr.message;
-        return finish();
-      }
-      if (cr.new_hexes > 0 && (par.untangle || par.optimize || par.threshold)) {
-        std::string rounds;
-        const Hex_optimization_report orp = optimize_rounds(data, rounds);
-        m << "; optimised again: " << orp.message << rounds;
-        if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
+      for (int attempt = 0;; ++attempt) {
+        Pillow_curves_report cr;
+        {
+          Segmented_hex_mesh curved;
+          if (!build_segmented_hex_mesh(data, curved).ok()) {
+            s.status = report.status = Status::solver_failed;
+            s.message = report.message = "pillow curves: the optimised mesh could not be rebuilt";
+            return finish();
+          }
+          Pillow_curves_parameters cp = par.curve_pillowing;
+          if (staircase_input) cp.off_diagonal_slides = false;
+          // bw is still the decomposition of `data` (the stages since pillowing
+          // move vertices only), made with the pillowing's options: reuse it
+          // when they agree.
+          if (same_decomposition(cp.decomposition, par.pillowing.decomposition)) cp.use_given_boundary = true;
+          cp.excluded_hexes.insert(cp.excluded_hexes.end(), left_out.begin(), left_out.end());
+          cr = pillow_curves(curved, bw, cp);
+          if (cr.ok() && cr.new_hexes > 0) data = to_hex_mesh_data(curved);
+        }
+        s.ran = true;
+        s.status = cr.status;
+        m << (attempt > 0 ? "; again without " + std::to_string(left_out.size()) + " hexes: " : std::string())
+          << curve_message(cr);
+        if (!cr.ok()) {
           s.seconds = since(ts);
           s.message = m.str();
-          s.status = report.status = Status::solver_failed;
-          report.message = "pillow curves: optimising again: " + orp.message;
+          report.status = cr.status;
+          report.message = "pillow curves: " + cr.message;
           return finish();
         }
-      }
-      if (cr.new_hexes > 0) {
-        const Mesh_statistics after_curves = compute_statistics(data, bw);
-        if (after_curves.hex.negative > before_curves.hex.negative ||
-            after_curves.hex.negative + after_curves.quad.negative >
-                before_curves.hex.negative + before_curves.quad.negative ||
-            (before_curves.hex.negative == 0 && after_curves.hex.min < before_curves.hex.min - 1e-6)) {
-          m << std::setprecision(17) << "; not kept: " << after_curves.hex.negative << " negative hex and "
-            << after_curves.quad.negative
-            << " negative quad corners, worst hex corner " << after_curves.hex.min << ", against "
-            << before_curves.hex.negative << ", " << before_curves.quad.negative << " and " << before_curves.hex.min
-            << " without it";
-          data = std::move(kept);
-          bw = std::move(kept_boundary);
+        if (cr.new_hexes > 0 && (par.untangle || par.optimize || par.threshold)) {
+          std::string rounds;
+          const Hex_optimization_report orp = optimize_rounds(data, rounds);
+          m << "; optimised again: " << orp.message << rounds;
+          if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
+            s.seconds = since(ts);
+            s.message = m.str();
+            s.status = report.status = Status::solver_failed;
+            report.message = "pillow curves: optimising again: " + orp.message;
+            return finish();
+          }
         }
+        if (cr.new_hexes == 0) break;
+        const Mesh_statistics after_curves = compute_statistics(data, bw);
+        const bool valid_before = before_curves.hex.negative == 0;
+        if (!(after_curves.hex.negative > before_curves.hex.negative ||
+              after_curves.hex.negative + after_curves.quad.negative >
+                  before_curves.hex.negative + before_curves.quad.negative ||
+              (valid_before && after_curves.hex.min < before_curves.hex.min - 1e-6)))
+          break;  // kept
+        m << std::setprecision(17) << "; not kept: " << after_curves.hex.negative << " negative hex and "
+          << after_curves.quad.negative << " negative quad corners, worst hex corner " << after_curves.hex.min
+          << ", against " << before_curves.hex.negative << ", " << before_curves.quad.negative << " and "
+          << before_curves.hex.min << " without it" << std::setprecision(6);
+        // The bad corners next to the sheet: inverted ones, and on a mesh
+        // that had none, those below its worst corner. Every hex of `kept`
+        // at one of their hexes' input vertices leaves the slabs.
+        const std::size_t n0 = kept.points.size();
+        const double floor = valid_before ? before_curves.hex.min - 1e-6 : 0.0;
+        std::vector<char> near(n0, 0);
+        std::size_t bad = 0;
+        for (std::size_t h = 0; h < data.hexes.size(); ++h) {
+          const Hex& hx = data.hexes[h];
+          if (std::none_of(hx.begin(), hx.end(), [&](Index v) { return static_cast<std::size_t>(v) >= n0; })) continue;
+          const Hex_corners c = hex_corner_metrics(hex_points(data, static_cast<Index>(h)));
+          if (std::none_of(c.scaled_jacobian.begin(), c.scaled_jacobian.end(), [&](double x) { return x < floor; }))
+            continue;
+          ++bad;
+          for (Index v : hx)
+            if (static_cast<std::size_t>(v) < n0) near[static_cast<std::size_t>(v)] = 1;
+        }
+        const std::vector<Quad_corners> qc = quad_corner_metrics(data.points, bw.quads);
+        for (std::size_t i = 0; i < bw.quads.size(); ++i) {
+          const Boundary_quad& q = bw.quads[i];
+          if (std::none_of(q.vertices.begin(), q.vertices.end(), [&](Index v) { return static_cast<std::size_t>(v) >= n0; }) ||
+              std::none_of(qc[i].scaled_jacobian.begin(), qc[i].scaled_jacobian.end(), [](double x) { return x < 0; }))
+            continue;
+          ++bad;
+          for (Index v : q.vertices)
+            if (static_cast<std::size_t>(v) < n0) near[static_cast<std::size_t>(v)] = 1;
+        }
+        const std::size_t before_size = left_out.size();
+        for (std::size_t h = 0; h < kept.hexes.size(); ++h)
+          if (std::any_of(kept.hexes[h].begin(), kept.hexes[h].end(), [&](Index v) { return near[static_cast<std::size_t>(v)] != 0; }))
+            left_out.push_back(static_cast<Index>(h));
+        std::sort(left_out.begin(), left_out.end());
+        left_out.erase(std::unique(left_out.begin(), left_out.end()), left_out.end());
+        data = kept;
+        bw = kept_boundary;
+        if (attempt >= par.curve_retries || bad == 0 || left_out.size() == before_size) break;
       }
       s.seconds = since(ts);
       s.message = m.str();
@@ -703,6 +761,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.interface_dihedral_after = mean_over(d1, br, false);
     report.boundary_dihedral_before = mean_over(d0, b0, true);
     report.boundary_dihedral_after = mean_over(d1, br, true);
+    report.boundary_dihedral_area_weighted_before = area_weighted_mean_over(d0, b0, true);
+    report.boundary_dihedral_area_weighted_after = area_weighted_mean_over(d1, br, true);
   }
   check.ran = true;
   check.seconds = since(tc);
@@ -725,6 +785,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.max_boundary_distance = report.mean_boundary_distance = 0;
     report.interface_dihedral_after = report.interface_dihedral_before;
     report.boundary_dihedral_after = report.boundary_dihedral_before;
+    report.boundary_dihedral_area_weighted_after = report.boundary_dihedral_area_weighted_before;
     return finish();
   }
   mesh.swap(result);
@@ -777,7 +838,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // went from 54.0 to 3.0 degrees with every quad where it was, and was
   // taken over the untouched input (worst hex corner 0.10 instead of 1).
   auto smoother = [](const Improve_report& r, bool faired) {
-    return faired && r.boundary_dihedral_after < 0.9 * r.boundary_dihedral_before;
+    return faired && r.boundary_dihedral_area_weighted_after < 0.9 * r.boundary_dihedral_area_weighted_before;
   };
   // A valid input (no inverted hex corner) that misses the targets, as a
   // voxel grid with voids whose only flaw is boundary-quad corners at
@@ -809,7 +870,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     why << "the input has no inverted hex corner, its result a lower worst hex corner (" << first.before.hex.min
         << " -> " << first.after.hex.min << "), no fewer negative hex and quad corners (" << negatives(first.before)
         << " -> " << negatives(first.after) << ") and a boundary that is not smoother (mean dihedral angle "
-        << first.boundary_dihedral_before << " -> " << first.boundary_dihedral_after << " deg)";
+        << first.boundary_dihedral_area_weighted_before << " -> " << first.boundary_dihedral_area_weighted_after
+        << " deg, area-weighted)";
   else if (first.max_volume_change > volume_limit)
     why << "largest volume change " << 100 * first.max_volume_change << " % (fallback above " << 100 * volume_limit
         << " %)";
@@ -817,8 +879,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     why << "the input met the corner targets, its result " << (corners_met(first.after) ? "meets them with a lower worst hex corner" : "misses them")
         << " (worst hex corner " << first.before.hex.min << " -> " << first.after.hex.min
         << ", negative quad corners " << first.before.quad.negative << " -> " << first.after.quad.negative
-        << ") and its boundary is not smoother (mean dihedral angle " << first.boundary_dihedral_before << " -> "
-        << first.boundary_dihedral_after << " deg)";
+        << ") and its boundary is not smoother (mean dihedral angle " << first.boundary_dihedral_area_weighted_before
+        << " -> " << first.boundary_dihedral_area_weighted_after << " deg, area-weighted)";
   Improve_parameters p = par;
   p.fallback = false;
   std::vector<std::pair<std::string, Improve_parameters>> tries;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
 
 namespace hexflow {
 namespace {
@@ -71,6 +72,7 @@ std::vector<int> curve_regions(const Hex_mesh_data& data, const Boundary_data& b
       label[k] = q.patch;
     }
   }
+  for (Index h : par.excluded_hexes) out[static_cast<std::size_t>(h)] = 1;
   for (std::size_t h = 0; h < nh; ++h)
     if (out[h] || label[h] < 0) label[h] = -1;
   // Dense labels in patch order.
@@ -96,6 +98,17 @@ Pillow_curves_report pillow_curves(Segmented_hex_mesh& mesh, Boundary_data& boun
     r.message = "pillow_curves: offset must be in (0, 0.5], small_angle in [0, 180] and min_slide_entry in [-0.1, 1]";
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
+  }
+  {
+    const std::size_t nh = mesh.number_of_hexes();
+    for (Index h : par.excluded_hexes)
+      if (h < 0 || static_cast<std::size_t>(h) >= nh) {
+        r.status = Status::invalid_input;
+        r.message = "pillow_curves: excluded hex " + std::to_string(h) + " is not in the mesh (" + std::to_string(nh) +
+                    " hexes)";
+        r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return r;
+      }
   }
   internal::Region_pillowing setup;
   setup.parameters.offset = par.offset;

@@ -137,6 +137,12 @@ TEST_CASE("cli: usage errors exit 2", "[cli]") {
     CHECK(run_cli("demo " + demo.string() + " " + bad).code == 2);
     CHECK_FALSE(fs::exists(demo));
   }
+  for (const char* bad : {"--curve-retries -1", "--curve-retries 101"}) {
+    const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--curve-retries must be in [0, 100]"));
+    CHECK_FALSE(fs::exists(out));
+  }
 }
 
 TEST_CASE("cli: boundary writes patches, curves and vertex classes for ParaView", "[cli]") {
@@ -174,6 +180,27 @@ TEST_CASE("cli: pillow splits saddles at fixed vertices unless --no-split-saddle
   const Run off = run_cli("pillow " + in.string() + " -o " + out.string() + " --no-split-saddles");
   REQUIRE(off.code == 0);
   CHECK_THAT(off.out, Catch::Contains("hexes split at fixed-vertex saddles: 0"));
+}
+
+TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
+  // A perturbed polycrystal whose curve sheet is dropped for one inverted
+  // boundary-quad corner, and kept when tried again without the hexes round
+  // it (tutorial 7).
+  const fs::path in = scratch() / "cr_in.vtk", out = scratch() / "cr_out.vtk", rep = scratch() / "cr.json";
+  REQUIRE(run_cli("generate voronoi --n 8 --grains 4 --seed 12 --perturb 0.35 -o " + in.string()).code == 0);
+  auto report = [&](const std::string& options) {
+    fs::remove(rep);
+    const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " --no-fallback --quiet --report " +
+                          rep.string() + " " + options);
+    INFO(r.out << r.err);
+    REQUIRE((r.code == 0 || r.code == 3));
+    return slurp(rep);
+  };
+  const std::string dropped = report("--curve-retries 0"), kept = report("");
+  CHECK_THAT(dropped, Catch::Contains("not kept"));
+  CHECK_THAT(dropped, !Catch::Contains("again without"));
+  CHECK_THAT(kept, Catch::Contains("again without"));
+  CHECK_THAT(kept, Catch::Contains("\"status\": \"success\""));
 }
 
 TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, so does --interior-follow-every, bad ones are refused", "[cli]") {

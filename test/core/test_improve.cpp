@@ -470,10 +470,11 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
   // Scattered cells whose only flaw is negative boundary-quad corners at
   // non-manifold vertices (perfect cubes, worst hex corner 1). Results with
   // a worst hex corner near 0, the same negative corners and no smoother
-  // boundary were handed back: the run as asked for salt 22 (1 -> 7e-5,
-  // 56.2 -> 51.0 degrees), the run without fairing for salt 0 (the run as
-  // asked refused). The last fallback, the optimiser alone, keeps the cubes.
-  for (unsigned salt : {22u, 0u}) {
+  // boundary were handed back: for salt 0 the run without fairing (the run
+  // as asked refused). For salt 91 the run as asked is worse in that way
+  // (worst 1 -> 0, 54.4 -> 53.3 degrees), and its fallback reason says so.
+  // The last fallback, the optimiser alone, keeps the cubes.
+  for (unsigned salt : {91u, 0u}) {
     auto r = run("scattered cells with negative quad corners", scattered_cells(salt));
     INFO("salt " << salt << ": " << r->report.message);
     REQUIRE(r->report.before.hex.negative == 0);
@@ -485,9 +486,44 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
     CHECK(r->output.hexes.size() == r->input.hexes.size());
     CHECK(r->report.after.quad.negative == r->report.before.quad.negative);
     // Why the run as asked was not used (for salt 0: a guarantee failed).
-    if (salt == 22) CHECK(r->report.fallback_reason.find("no fewer negative hex and quad corners") != std::string::npos);
+    if (salt == 91) CHECK(r->report.fallback_reason.find("no fewer negative hex and quad corners") != std::string::npos);
     check_guarantees(*r);
   }
+}
+
+TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again without the hexes round them",
+          "[core][improve]") {
+  // A perturbed polycrystal (hexflow generate voronoi --n 8 --grains 4
+  // --seed 12 --perturb 0.35) without inverted corners: its whole curve
+  // sheet was dropped for one inverted boundary-quad corner.
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 12);
+  perturb_vertices(d, 0.35, 1012);
+  Improve_parameters once;
+  once.fallback = false;
+  once.curve_retries = 0;
+  Improve_parameters again = once;
+  again.curve_retries = Improve_parameters().curve_retries;
+  auto dropped = run("perturbed, the sheet dropped", d, once);
+  auto retried = run("perturbed, tried again", d, again);
+  auto message = [](const Run& r) {
+    for (const Stage_report& st : r.report.stages)
+      if (st.name == "pillow curves") return st.message;
+    return std::string();
+  };
+  INFO(message(*dropped));
+  INFO(message(*retried));
+  REQUIRE(dropped->report.before.hex.negative == 0);
+  CHECK(message(*dropped).find("not kept: 0 negative hex and 1 negative quad corners") != std::string::npos);
+  CHECK(message(*dropped).find("again without") == std::string::npos);
+  CHECK(message(*retried).find("again without") != std::string::npos);
+  // Measured: worst hex corner 0.0000 -> 0.2013, volume change 2.66 % ->
+  // 0.06 %, interface dihedral angle 20.7 -> 10.4 degrees (from 43.6).
+  CHECK(dropped->min_sj_out < 0.01);
+  CHECK(retried->report.status == Status::success);
+  CHECK(retried->min_sj_out >= 0.2);
+  CHECK(retried->output.hexes.size() > dropped->output.hexes.size());  // the sheet is in
+  CHECK(retried->report.interface_dihedral_after < dropped->report.interface_dihedral_after);
+  check_guarantees(*retried);
 }
 
 TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core][improve]") {
@@ -501,6 +537,15 @@ TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core]
     const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
     CHECK(r.status == Status::invalid_input);
     CHECK_FALSE(r.message.empty());
+    CHECK(same_arrays(to_hex_mesh_data(mesh), before));
+  }
+  for (int n : {-1, 101}) {
+    Improve_parameters p;
+    p.curve_retries = n;
+    Boundary_data b;
+    const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(r.message.find("curve_retries") != std::string::npos);
     CHECK(same_arrays(to_hex_mesh_data(mesh), before));
   }
   for (double v : {-0.1, 1.5, std::nan("")}) {

@@ -148,6 +148,49 @@ TEST_CASE("pillow_curves: a flat two-material interface in a cube: the corner do
   CHECK(nonpositive(d, 0) == 0);
 }
 
+TEST_CASE("pillow_curves: excluded hexes stay out of the sheet", "[core][pillow_curves]") {
+  const Hex_mesh_data grid = make_grid(4, 4, 4, [](const Point_3d& c, Index, Index, Index) { return c[0] > 2 ? 1 : 0; });
+  auto full = run(grid, {}, true);
+  check_valid(*full, 1e-12);
+  REQUIRE(full->curves.quad_doublets_after == 0);
+  // Every hex at one corner of the interface square (a fixed vertex of the
+  // interface patch, on the skin) is left out.
+  const Boundary_data& b = full->boundary_before;
+  Index corner = -1;
+  for (const Boundary_quad& q : b.quads)
+    if (b.patches[static_cast<std::size_t>(q.patch)].other_material >= 0)
+      for (Index v : q.vertices)
+        if (corner < 0 && b.vertex_class[static_cast<std::size_t>(v)] == Vertex_class::fixed) corner = v;
+  REQUIRE(corner >= 0);
+  Pillow_curves_parameters p;
+  for (std::size_t h = 0; h < full->before.hexes.size(); ++h) {
+    const Hex& hx = full->before.hexes[h];
+    if (std::find(hx.begin(), hx.end(), corner) != hx.end()) p.excluded_hexes.push_back(static_cast<Index>(h));
+  }
+  REQUIRE(p.excluded_hexes.size() == 6);  // the hexes at that vertex after Algorithm 1
+  auto r = run(grid, p, true);
+  check_valid(*r, 1e-12);
+  // The doublets at that corner stay, the others go; no sheet there.
+  CHECK(r->curves.quad_doublets_after > 0);
+  CHECK(r->curves.quad_doublets_after < r->curves.quad_doublets_before);
+  CHECK(r->curves.new_hexes < full->curves.new_hexes);
+  const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
+  for (Index h : p.excluded_hexes) CHECK(d.hexes[static_cast<std::size_t>(h)] == r->before.hexes[static_cast<std::size_t>(h)]);
+  // An index outside the mesh is refused, the mesh untouched.
+  Segmented_hex_mesh m;
+  REQUIRE(build_segmented_hex_mesh(grid, m).ok());
+  const Hex_mesh_data before = to_hex_mesh_data(m);
+  Boundary_data bb;
+  Pillow_curves_parameters bad;
+  bad.excluded_hexes = {static_cast<Index>(before.hexes.size())};
+  const Pillow_curves_report rr = pillow_curves(m, bb, bad);
+  CHECK(rr.status == Status::invalid_input);
+  CHECK(rr.message.find("excluded hex 64") != std::string::npos);
+  const Hex_mesh_data after = to_hex_mesh_data(m);
+  CHECK(after.points == before.points);
+  CHECK(after.hexes == before.hexes);
+}
+
 TEST_CASE("pillow_curves: a three-material staircase: no quad doublet is left", "[core][pillow_curves]") {
   // A diagonal staircase between materials 0 and 1, and a slab of material 2
   // two cells thick on top.
