@@ -530,32 +530,29 @@ TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core]
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
   const Hex_mesh_data before = to_hex_mesh_data(mesh);
-  for (double t : {2.0, -1.0, 1.0, std::nan("")}) {
-    Improve_parameters p;
-    p.target_scaled_jacobian = t;
+  // Refused with `word` in the message (any message when empty), the mesh untouched.
+  auto refused = [&](const Improve_parameters& p, const std::string& word) {
     Boundary_data b;
     const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
     CHECK(r.status == Status::invalid_input);
     CHECK_FALSE(r.message.empty());
+    CHECK(r.message.find(word) != std::string::npos);
     CHECK(same_arrays(to_hex_mesh_data(mesh), before));
+  };
+  for (double t : {2.0, -1.0, 1.0, std::nan("")}) {
+    Improve_parameters p;
+    p.target_scaled_jacobian = t;
+    refused(p, "");
   }
   for (int n : {-1, 101}) {
     Improve_parameters p;
     p.curve_retries = n;
-    Boundary_data b;
-    const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
-    CHECK(r.status == Status::invalid_input);
-    CHECK(r.message.find("curve_retries") != std::string::npos);
-    CHECK(same_arrays(to_hex_mesh_data(mesh), before));
+    refused(p, "curve_retries");
   }
   for (double v : {-0.1, 1.5, std::nan("")}) {
     Improve_parameters p;
     p.fallback_volume_change = v;
-    Boundary_data b;
-    const Improve_report r = improve_segmented_hex_mesh(mesh, b, p);
-    CHECK(r.status == Status::invalid_input);
-    CHECK(r.message.find("fallback_volume_change") != std::string::npos);
-    CHECK(same_arrays(to_hex_mesh_data(mesh), before));
+    refused(p, "fallback_volume_change");
   }
 }
 

@@ -176,19 +176,6 @@ TEST_CASE("pillow_curves: excluded hexes stay out of the sheet", "[core][pillow_
   CHECK(r->curves.new_hexes < full->curves.new_hexes);
   const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
   for (Index h : p.excluded_hexes) CHECK(d.hexes[static_cast<std::size_t>(h)] == r->before.hexes[static_cast<std::size_t>(h)]);
-  // An index outside the mesh is refused, the mesh untouched.
-  Segmented_hex_mesh m;
-  REQUIRE(build_segmented_hex_mesh(grid, m).ok());
-  const Hex_mesh_data before = to_hex_mesh_data(m);
-  Boundary_data bb;
-  Pillow_curves_parameters bad;
-  bad.excluded_hexes = {static_cast<Index>(before.hexes.size())};
-  const Pillow_curves_report rr = pillow_curves(m, bb, bad);
-  CHECK(rr.status == Status::invalid_input);
-  CHECK(rr.message.find("excluded hex 64") != std::string::npos);
-  const Hex_mesh_data after = to_hex_mesh_data(m);
-  CHECK(after.points == before.points);
-  CHECK(after.hexes == before.hexes);
 }
 
 TEST_CASE("pillow_curves: a three-material staircase: no quad doublet is left", "[core][pillow_curves]") {
@@ -342,6 +329,13 @@ TEST_CASE("pillow_curves: dry run and bad parameters leave the mesh untouched", 
       const Pillow_curves_report r = pillow_curves(mesh, b, p);
       CHECK(r.status == Status::invalid_input);
       CHECK(r.message.find("min_slide_entry") != std::string::npos);
+    }
+    for (Index h : {Index(-1), static_cast<Index>(d0.hexes.size())}) {
+      Pillow_curves_parameters p;
+      p.excluded_hexes = {0, h};
+      const Pillow_curves_report r = pillow_curves(mesh, b, p);
+      CHECK(r.status == Status::invalid_input);
+      CHECK(r.message.find("excluded hex " + std::to_string(h) + " is not in the mesh") != std::string::npos);
     }
   }
   SECTION("a given boundary that does not fit") {
