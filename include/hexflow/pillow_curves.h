@@ -34,7 +34,10 @@ struct Pillow_curves_parameters {
   bool all_patches = false;
   /// A quad whose two curve edges meet at an angle below this (degrees) is
   /// left out with its hexes, as in `Quad_pillow_parameters::small_angle`:
-  /// a real corner of the patch. Default: 60. In [0, 180].
+  /// a real corner of the patch; unless two of its curve edges also meet at
+  /// an angle above both 180 - small_angle and small_angle (a flat corner,
+  /// which inverts as the curves are faired and which only the sheet opens;
+  /// tutorial 3). Default: 60. In [0, 180].
   double small_angle = 60;
   /// A copy of a boundary vertex slides along the boundary, away from the
   /// curve. Its cluster is left out when the slide enters one of the

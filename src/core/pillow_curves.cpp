@@ -31,7 +31,13 @@ std::vector<int> curve_regions(const Hex_mesh_data& data, const Boundary_data& b
     int n = 0;
     for (int k = 0; k < 4; ++k) n += is_curve(q[static_cast<std::size_t>(k)], q[static_cast<std::size_t>((k + 1) % 4)]);
     if (n >= 2) selected[static_cast<std::size_t>(b.quads[i].patch)] = 1;
-    // Two curve edges meeting at a small angle: a real corner, left out.
+    // Two curve edges meeting at a small angle: a real corner, left out,
+    // unless two curve edges of the quad also meet at a flat angle (above
+    // both 180 - small_angle and small_angle): that corner turns inverted as
+    // the curves are faired, and only the sheet opens it (a patch of one
+    // quad with corners of 45, 180, 45 and 90 degrees; on the demo 77 / 83
+    // instead of 80 / 98 negative hex / quad corners at the end, tutorial 3).
+    bool flat_corner = false;
     for (int k = 0; k < 4; ++k) {
       const Index prev = q[static_cast<std::size_t>((k + 3) % 4)], v = q[static_cast<std::size_t>(k)],
                   next = q[static_cast<std::size_t>((k + 1) % 4)];
@@ -45,8 +51,11 @@ std::vector<int> curve_regions(const Hex_mesh_data& data, const Boundary_data& b
         la += (a[j] - x[j]) * (a[j] - x[j]);
         lc += (c[j] - x[j]) * (c[j] - x[j]);
       }
-      if (dot / std::max(std::sqrt(la * lc), 1e-300) > cos_small) small[i] = 1;
+      const double cosine = dot / std::max(std::sqrt(la * lc), 1e-300);
+      if (cosine > cos_small) small[i] = 1;
+      if (cosine < -std::fabs(cos_small)) flat_corner = true;
     }
+    if (flat_corner) small[i] = 0;
   }
   // Patches per hex: a hex with faces on two or more patches is in no slab.
   std::vector<int> patch_of(nh, -1);

@@ -178,6 +178,38 @@ TEST_CASE("pillow_curves: excluded hexes stay out of the sheet", "[core][pillow_
   for (Index h : p.excluded_hexes) CHECK(d.hexes[static_cast<std::size_t>(h)] == r->before.hexes[static_cast<std::size_t>(h)]);
 }
 
+TEST_CASE("pillow_curves: a quad with a small and a flat curve corner is pillowed", "[core][pillow_curves]") {
+  // A 3^3 grid of material 0 with a column of two cells in its centre,
+  // material 1 below material 2: the 1|2 interface is one quad, bounded by
+  // four curve edges. Its corner (2, 1, 2) moves to (1.5, 1.5, 2), onto the
+  // segment between its quad neighbours: the quad's corners are 45, 180, 45
+  // and 90 degrees. The 180-degree corner is flat and no motion opens it;
+  // the sheet does (the 45-degree ones alone would leave the quad out as a
+  // real corner of the patch).
+  Hex_mesh_data grid = make_grid(3, 3, 3, [](const Point_3d&, Index i, Index j, Index k) {
+    return i == 1 && j == 1 ? (k == 1 ? 1 : (k == 2 ? 2 : 0)) : 0;
+  });
+  bool moved = false;
+  for (Point_3d& x : grid.points)
+    if (x[0] == 2 && x[1] == 1 && x[2] == 2) {
+      x = {{1.5, 1.5, 2}};
+      moved = true;
+    }
+  REQUIRE(moved);
+  auto interface_quads = [](const Boundary_data& b) {
+    std::size_t n = 0;
+    for (const Boundary_quad& q : b.quads) {
+      const Patch& p = b.patches[static_cast<std::size_t>(q.patch)];
+      n += p.material == 1 && p.other_material == 2;
+    }
+    return n;
+  };
+  auto r = run(grid, {}, true);
+  REQUIRE(r->curves.ok());
+  REQUIRE(interface_quads(r->boundary_before) == 1);
+  CHECK(interface_quads(r->boundary) == 5);  // the quad and the sheet's four
+}
+
 TEST_CASE("pillow_curves: a three-material staircase: no quad doublet is left", "[core][pillow_curves]") {
   // A diagonal staircase between materials 0 and 1, and a slab of material 2
   // two cells thick on top.
