@@ -184,6 +184,19 @@ struct Threshold_parameters {
   double quad_threshold = 0.2;
   /// Sweeps of those quad moves (0: none). Default: 10.
   int quad_sweeps = 10;
+  /// After the thresholds, the hexes whose worst corner is still below the
+  /// target but positive (worst first) get block moves: the interior vertices
+  /// of the hexes within `cluster_rings` vertex rings of the hex move
+  /// together, by a max-min LP over every corner that depends on them (Eq. 19
+  /// for several vertices: the corners below the target are raised, the
+  /// others kept at it or above), where one vertex at a time is stuck. At
+  /// most this many of those LPs per call (0: no block moves). Default: 400.
+  int cluster_lps = 400;
+  /// 0 (default): the hex's own interior vertices; 1: also those of the
+  /// hexes sharing a vertex with it, and so on. In [0, 3].
+  int cluster_rings = 0;
+  /// LPs per cluster at most (each from where the last one left it). Default: 20.
+  int cluster_iterations = 20;
   /// Smallest gain (of the deficit for gradient moves, of the star minimum
   /// for LP moves) for a move to be kept. Default: 1e-4.
   double min_improvement = 1e-4;

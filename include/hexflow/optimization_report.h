@@ -76,6 +76,10 @@ struct Optimization_report {
   /// accepted moves raising a boundary-quad corner (`Threshold_parameters::
   /// quad_threshold`); the rest of `moves_accepted` are LP moves
   std::size_t quad_moves = 0;
+  /// block moves after the thresholds (`Threshold_parameters::cluster_lps`):
+  /// clusters visited, their LPs solved (also in `lps_solved`) and the
+  /// accepted ones (also in `moves_accepted`)
+  std::size_t clusters = 0, cluster_lps = 0, cluster_moves = 0;
 
   bool ok() const { return status == Status::success; }
 };

@@ -448,9 +448,12 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   auto optimiser_message = [](const Hex_optimization_report& orp) {
     std::ostringstream m;
     m << orp.message;
-    for (const Optimization_report& st : orp.stages)
+    for (const Optimization_report& st : orp.stages) {
       m << (m.tellp() > 0 ? "; " : "") << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, "
-        << st.lps_solved << " LPs, " << st.after.negative << " inverted after)";
+        << st.lps_solved << " LPs, ";
+      if (st.clusters > 0) m << st.cluster_moves << " block moves in " << st.clusters << " hexes, ";
+      m << st.after.negative << " inverted after)";
+    }
     return m.str();
   };
   {

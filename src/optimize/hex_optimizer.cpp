@@ -1096,6 +1096,197 @@ void Hex_optimizer::threshold_pass(const Threshold_parameters& p, Optimization_r
     if (p.lp_sweeps > 0)
       lp_sweeps(std::min(tau, p.lp_threshold), p.trust_region, p.lp_sweeps, p.halvings, p.min_improvement, r);
   }
+  cluster_pass(p, r);
+}
+
+// ---------------------------------------------------------------------------
+// Block moves: Eq. (19) for several interior vertices at once
+
+bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::vector<Index>& corners, double tau,
+                                 double trust_region, int halvings, double min_improvement, Optimization_report& r) {
+  const std::size_t nv = cluster.size();
+  if (nv == 0 || corners.empty()) return false;
+  std::vector<int>& col = cluster_column_;
+  col.resize(mesh_.points.size(), -1);
+  std::vector<double> radius(nv);
+  bool usable = true;
+  for (std::size_t i = 0; i < nv; ++i) {
+    col[cluster[i]] = static_cast<int>(i);
+    radius[i] = trust_region * local_edge_length(cluster[i]);
+    if (!(radius[i] > 0) || !std::isfinite(radius[i])) usable = false;
+  }
+  auto forget = [&]() {
+    for (Index v : cluster) col[v] = -1;
+  };
+  // One row per dependent corner: its scaled Jacobian, linearised in the
+  // moves of the cluster's vertices of that corner. The corners below tau
+  // make the minimum t that is raised; the others must stay at tau or above.
+  std::vector<int> start(1, 0), column;
+  std::vector<double> value, rhs;
+  std::vector<char> with_t;
+  double old_min = infinity;
+  for (std::size_t i = 0; usable && i < corners.size(); ++i) {
+    const Index hk = corners[i];
+    const Hex& hex = mesh_.hexes[hk / 8];
+    const int k = static_cast<int>(hk % 8);
+    const Frame f = frame(mesh_.points, hex, k);
+    if (!(f.product > 0)) {
+      usable = false;
+      break;
+    }
+    const int at[4] = {k, corner_neighbors[k][0], corner_neighbors[k][1], corner_neighbors[k][2]};
+    for (int a : at) {
+      const int c = col[hex[a]];
+      if (c < 0) continue;
+      const Point_3d g = scaled_jacobian_gradient(f, k, a);
+      for (int j = 0; j < 3; ++j) {
+        column.push_back(3 * c + j);
+        value.push_back(g[j] * radius[static_cast<std::size_t>(c)]);
+      }
+    }
+    start.push_back(static_cast<int>(column.size()));
+    const bool low = sj_[hk] < tau;
+    with_t.push_back(low);
+    rhs.push_back(low ? -sj_[hk] : tau - sj_[hk]);
+    if (low) old_min = std::min(old_min, sj_[hk]);
+  }
+  if (!(old_min < tau)) usable = false;  // nothing to raise
+  if (!usable) {
+    forget();
+    return false;
+  }
+  std::vector<double> u;
+  double t = 0;
+  ++r.vertices_visited;
+  if (!Max_min_lp::for_this_thread().solve_block(static_cast<int>(3 * nv), start, column, value, rhs, with_t, tau + 0.1, 1e-3, u, t)) {
+    ++r.lp_failures;
+    forget();
+    return false;
+  }
+  ++r.lps_solved;
+  ++r.cluster_lps;
+  forget();
+  if (!(t > old_min + min_improvement)) return false;  // no gain within the box
+  // The edges at the cluster's vertices before the move (the same rule as evaluate_at()).
+  std::vector<Point_3d> x0(nv);
+  std::vector<double> shortest(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    x0[i] = mesh_.points[cluster[i]];
+    shortest[i] = motion_.min_edge_fraction * local_edge_length(cluster[i]);
+  }
+  std::vector<double> before_length;
+  for (std::size_t i = 0; i < nv; ++i) {
+    const Index v = cluster[i];
+    for (std::size_t c = vh_offset_[v]; c < vh_offset_[v + 1]; ++c)
+      for (int j = 0; j < 3; ++j)
+        before_length.push_back(distance(x0[i], mesh_.points[mesh_.hexes[vh_[c] / 8][corner_neighbors[vh_[c] % 8][j]]]));
+  }
+  std::vector<double> now(corners.size());
+  double s = 1;
+  for (int trial = 0; trial <= halvings; ++trial, s *= 0.5) {
+    bool finite_move = true;
+    for (std::size_t i = 0; i < nv; ++i) {
+      Point_3d p = x0[i];
+      for (int j = 0; j < 3; ++j) p[j] += s * radius[i] * u[3 * i + j];
+      if (!finite(p)) finite_move = false;
+      mesh_.points[cluster[i]] = p;
+    }
+    bool ok = finite_move;
+    std::size_t e = 0;
+    for (std::size_t i = 0; ok && i < nv; ++i) {
+      const Index v = cluster[i];
+      for (std::size_t c = vh_offset_[v]; ok && c < vh_offset_[v + 1]; ++c)
+        for (int j = 0; ok && j < 3; ++j, ++e) {
+          const double len = distance(mesh_.points[v], mesh_.points[mesh_.hexes[vh_[c] / 8][corner_neighbors[vh_[c] % 8][j]]]);
+          if (len < std::min(before_length[e], shortest[i])) ok = false;
+        }
+    }
+    double new_min = infinity;
+    for (std::size_t i = 0; ok && i < corners.size(); ++i) {
+      const Index hk = corners[i];
+      now[i] = corner_sj(mesh_.points, mesh_.hexes[hk / 8], static_cast<int>(hk % 8));
+      if (sj_[hk] > 0 && !(now[i] > 0)) ok = false;  // a valid corner never turns invalid
+      if (sj_[hk] >= tau && !(now[i] >= tau)) ok = false;  // nor one at the target below it
+      new_min = std::min(new_min, now[i]);
+    }
+    if (ok && new_min > old_min + min_improvement) {
+      for (std::size_t i = 0; i < corners.size(); ++i) sj_[corners[i]] = now[i];
+      quad_cache_vertex_ = volume_cache_vertex_ = star_cache_vertex_ = -1;
+      if (!lp_stuck_.empty())
+        for (Index v : cluster)
+          for (std::size_t c = vh_offset_[v]; c < vh_offset_[v + 1]; ++c)
+            for (Index w : mesh_.hexes[vh_[c] / 8]) lp_stuck_[w] = 0;
+      ++r.moves_accepted;
+      ++r.cluster_moves;
+      if (trial > 0) ++r.moves_shortened;
+      return true;
+    }
+  }
+  for (std::size_t i = 0; i < nv; ++i) mesh_.points[cluster[i]] = x0[i];
+  ++r.moves_refused;
+  return false;
+}
+
+void Hex_optimizer::cluster_pass(const Threshold_parameters& p, Optimization_report& r) {
+  if (p.cluster_lps <= 0) return;
+  const std::size_t nh = mesh_.hexes.size();
+  auto hex_min = [&](std::size_t h) {
+    double m = infinity;
+    for (std::size_t k = 0; k < 8; ++k) m = std::min(m, sj_[8 * h + k]);
+    return m;
+  };
+  // The hexes with a corner below the target, worst first (ties in index order).
+  std::vector<std::pair<double, std::size_t>> seeds;
+  // Hexes with an inverted or flat corner are left to the single-vertex
+  // moves (tutorial 5: block moves round them cost the demo more negative
+  // corners than they gained).
+  for (std::size_t h = 0; h < nh; ++h) {
+    const double m = hex_min(h);
+    if (m > 0 && m < p.target) seeds.emplace_back(m, h);
+  }
+  std::sort(seeds.begin(), seeds.end());
+  std::vector<std::size_t> hexes, next;
+  std::vector<Index> cluster, corners, star_corners;
+  std::vector<char> hex_mark(nh, 0);
+  for (const auto& seed : seeds) {
+    if (r.cluster_lps >= static_cast<std::size_t>(p.cluster_lps)) break;
+    if (!(hex_min(seed.second) < p.target)) continue;  // raised by an earlier cluster
+    // The hexes within `cluster_rings` vertex rings of the seed, and their interior vertices.
+    hexes.assign(1, seed.second);
+    hex_mark[seed.second] = 1;
+    for (int ring = 0; ring < p.cluster_rings; ++ring) {
+      next.clear();
+      for (std::size_t g : hexes)
+        for (Index v : mesh_.hexes[g])
+          for (std::size_t c = vh_offset_[v]; c < vh_offset_[v + 1]; ++c) {
+            const std::size_t h = static_cast<std::size_t>(vh_[c] / 8);
+            if (!hex_mark[h]) {
+              hex_mark[h] = 1;
+              next.push_back(h);
+            }
+          }
+      hexes.insert(hexes.end(), next.begin(), next.end());
+    }
+    cluster.clear();
+    for (std::size_t g : hexes) {
+      hex_mark[g] = 0;
+      for (Index v : mesh_.hexes[g])
+        if (mobility_[v] == free_3d) cluster.push_back(v);
+    }
+    std::sort(cluster.begin(), cluster.end());
+    cluster.erase(std::unique(cluster.begin(), cluster.end()), cluster.end());
+    if (cluster.empty()) continue;
+    corners.clear();
+    for (Index v : cluster) {
+      star(v, star_corners);
+      corners.insert(corners.end(), star_corners.begin(), star_corners.end());
+    }
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+    ++r.clusters;
+    for (int it = 0; it < p.cluster_iterations && r.cluster_lps < static_cast<std::size_t>(p.cluster_lps); ++it)
+      if (!cluster_move(cluster, corners, p.target, p.trust_region, p.halvings, p.min_improvement, r)) break;
+  }
 }
 
 // ---------------------------------------------------------------------------

@@ -49,6 +49,9 @@ std::string check(const Threshold_parameters& p) {
   if (p.quad_sweeps < 0) return "improve_jacobians: quad_sweeps must be >= 0";
   if (p.levels < 1 || p.levels > 1000) return "improve_jacobians: levels must be in [1, 1000]";
   if (p.gradient_sweeps < 0 || p.lp_sweeps < 0) return "improve_jacobians: sweeps must be >= 0";
+  if (p.cluster_lps < 0) return "improve_jacobians: cluster_lps must be >= 0";
+  if (p.cluster_rings < 0 || p.cluster_rings > 3) return "improve_jacobians: cluster_rings must be in [0, 3]";
+  if (p.cluster_iterations < 1 || p.cluster_iterations > 1000) return "improve_jacobians: cluster_iterations must be in [1, 1000]";
   if (!finite_in(p.step, 0, 10)) return "improve_jacobians: step must be in [0, 10]";
   if (p.halvings < 0 || p.halvings > 60) return "improve_jacobians: halvings must be in [0, 60]";
   if (!finite_in(p.trust_region, 1e-12, 1e6)) return "improve_jacobians: trust_region must be > 0";

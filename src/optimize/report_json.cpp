@@ -55,6 +55,9 @@ void write(internal::Json_writer& w, const Optimization_report& r) {
       .member("boundary_moves", r.boundary_moves)
       .member("gradient_moves", r.gradient_moves)
       .member("quad_moves", r.quad_moves)
+      .member("clusters", r.clusters)
+      .member("cluster_lps", r.cluster_lps)
+      .member("cluster_moves", r.cluster_moves)
       .member("max_displacement", r.max_displacement)
       .member("energy_before", r.energy_before)
       .member("energy_after", r.energy_after);

@@ -295,6 +295,26 @@ TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner",
   CHECK(r->negative_out == 0);
 }
 
+TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to the target", "[core][improve]") {
+  // hexflow generate voronoi --n 8 --grains 4 --seed 6 --perturb 0.35:
+  // valid throughout; the single-vertex moves of the threshold pass stop at
+  // a worst hex corner of 0.149 (measured), the block moves reach 0.2.
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 6);
+  perturb_vertices(d, 0.35, 1006);
+  Improve_parameters single;
+  single.optimization.threshold_pass.cluster_lps = 0;
+  auto without = run("perturbed, single-vertex moves", d, single);
+  auto with = run("perturbed, block moves", d, Improve_parameters());
+  CHECK(without->report.status == Status::target_not_reached);
+  CHECK(without->min_sj_out < 0.19);
+  CHECK(with->report.status == Status::success);
+  CHECK(with->min_sj_out >= 0.2);
+  bool blocks = false;
+  for (const Stage_report& st : with->report.stages) blocks = blocks || st.message.find("block moves") != std::string::npos;
+  CHECK(blocks);
+  check_guarantees(*with);
+}
+
 TEST_CASE("improve: a failed guarantee or a failed stage keeps the input (solver_failed)", "[core][improve]") {
   SECTION("more negative corners than the input") {
     // Pillowing alone inverts corners at the staircase saddles of a

@@ -180,6 +180,7 @@ TEST_CASE("improve_jacobians: the LP sweeps take only the corners below lp_thres
   Threshold_parameters t;
   t.motion.boundary = Boundary_motion::fixed;
   t.gradient_sweeps = 0;  // the LP sweeps alone
+  t.cluster_lps = 0;
   REQUIRE(t.lp_threshold == 0.05);
   Hex_mesh_data m = g.mesh;
   const Optimization_report r = improve_jacobians(m, g.boundary, t);
@@ -200,6 +201,70 @@ TEST_CASE("improve_jacobians: the LP sweeps take only the corners below lp_thres
   CHECK(rb.status == Status::invalid_input);
   CHECK(rb.message.find("lp_threshold") != std::string::npos);
   CHECK(bad.points == g.mesh.points);
+}
+
+TEST_CASE("improve_jacobians: block moves raise the worst corner and keep the corners at the target there",
+          "[optimize][threshold][cluster]") {
+  Perturbed_grid g(6, 0.4, 3);  // valid, min SJ 0.022
+  REQUIRE(non_positive_corners(g.mesh) == 0);
+  REQUIRE(min_scaled_jacobian(g.mesh) < 0.05);
+  Threshold_parameters t;
+  t.motion.boundary = Boundary_motion::fixed;
+  t.gradient_sweeps = 0;  // the block moves alone
+  t.lp_sweeps = 0;
+  t.quad_sweeps = 0;
+  REQUIRE(t.cluster_lps == 400);
+  Hex_mesh_data m = g.mesh;
+  const Optimization_report r = improve_jacobians(m, g.boundary, t);
+  CHECK(r.clusters > 0);
+  CHECK(r.cluster_lps > 0);
+  CHECK(r.cluster_lps <= 400);
+  CHECK(r.cluster_moves > 0);
+  CHECK(r.lps_solved == r.cluster_lps);
+  CHECK(non_positive_corners(m) == 0);
+  // Measured: 0.022 -> 0.237 in 3 blocks of one LP each.
+  CHECK(r.status == Status::success);
+  CHECK(min_scaled_jacobian(m) >= 0.2);
+  // no corner at the target or above before falls below it
+  std::size_t lost = 0, below_before = 0, below_after = 0;
+  for (std::size_t h = 0; h < m.hexes.size(); ++h) {
+    const Hex_corners a = hex_corner_metrics(hex_points(g.mesh, static_cast<Index>(h)));
+    const Hex_corners b = hex_corner_metrics(hex_points(m, static_cast<Index>(h)));
+    for (int k = 0; k < 8; ++k) {
+      lost += a.scaled_jacobian[k] >= 0.2 && b.scaled_jacobian[k] < 0.2;
+      below_before += a.scaled_jacobian[k] < 0.2;
+      below_after += b.scaled_jacobian[k] < 0.2;
+    }
+  }
+  CHECK(lost == 0);
+  CHECK(below_after < below_before);
+  // Only interior vertices move.
+  for (std::size_t v = 0; v < m.points.size(); ++v)
+    if (g.boundary.vertex_class[v] != Vertex_class::interior) CHECK(m.points[v] == g.mesh.points[v]);
+  // The budget holds, and 0 switches them off.
+  INFO("clusters " << r.clusters << ", LPs " << r.cluster_lps << ", moves " << r.cluster_moves);
+  CHECK(r.cluster_lps > 1);
+  t.cluster_lps = 1;
+  Hex_mesh_data few = g.mesh;
+  CHECK(improve_jacobians(few, g.boundary, t).cluster_lps == 1);
+  CHECK(min_scaled_jacobian(few) < 0.2);
+  t.cluster_lps = 0;
+  Hex_mesh_data none = g.mesh;
+  const Optimization_report r0 = improve_jacobians(none, g.boundary, t);
+  CHECK(r0.clusters == 0);
+  CHECK(none.points == g.mesh.points);
+  // Out of range: refused, the mesh untouched.
+  for (int which = 0; which < 3; ++which) {
+    Threshold_parameters bad = t;
+    if (which == 0) bad.cluster_lps = -1;
+    if (which == 1) bad.cluster_rings = 4;
+    if (which == 2) bad.cluster_iterations = 0;
+    Hex_mesh_data untouched = g.mesh;
+    const Optimization_report rb = improve_jacobians(untouched, g.boundary, bad);
+    CHECK(rb.status == Status::invalid_input);
+    CHECK(rb.message.find("cluster_") != std::string::npos);
+    CHECK(untouched.points == g.mesh.points);
+  }
 }
 
 TEST_CASE("improve_jacobians: the negative boundary-quad corners of a valid polycrystal are raised to the target",

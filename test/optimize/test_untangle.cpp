@@ -9,6 +9,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <limits>
+
 using namespace hexflow;
 using namespace hexflow_test;
 
@@ -47,6 +50,51 @@ TEST_CASE("Max_min_lp: solves a small max-min program and refuses bad input", "[
   std::vector<std::array<double, 3>> none;
   std::vector<double> nob;
   CHECK_FALSE(lp.solve(3, none, nob, u, t));
+}
+
+TEST_CASE("Max_min_lp: the block program over many coordinates, with plain constraint rows", "[optimize][lp]") {
+  auto& lp = internal::Max_min_lp::for_this_thread();
+  // maximise min(u0 + u1, u2 - u0) subject to u1 - u2 >= -0.5 on [-1,1]^3:
+  // u1 = 1 and u2 = 1 (the constraint holds), then u0 + 1 = 1 - u0 gives
+  // u0 = 0 and t = 1.
+  std::vector<int> start = {0, 2, 4, 6}, column = {0, 1, 2, 0, 1, 2};
+  std::vector<double> value = {1, 1, 1, -1, 1, -1}, b = {0, 0, -0.5};
+  std::vector<char> with_t = {1, 1, 0};
+  std::vector<double> u;
+  double t = 0;
+  const double inf = std::numeric_limits<double>::infinity();
+  REQUIRE(lp.solve_block(3, start, column, value, b, with_t, inf, 0.0, u, t));
+  REQUIRE(u.size() == 3);
+  CHECK(t == Approx(1.0));
+  CHECK(u[0] == Approx(0.0).margin(1e-9));
+  CHECK(u[1] - u[2] >= -0.5 - 1e-9);
+  // t capped at 0.5 with a cost on |u|: the shortest move that reaches it,
+  // u = (0, 0.5, 0.5) (L1 length 1; any other u0 needs more).
+  REQUIRE(lp.solve_block(3, start, column, value, b, with_t, 0.5, 0.01, u, t));
+  CHECK(t == Approx(0.5));
+  CHECK(u[0] == Approx(0.0).margin(1e-9));
+  CHECK(u[1] == Approx(0.5));
+  CHECK(u[2] == Approx(0.5));
+  CHECK_FALSE(lp.solve_block(3, start, column, value, b, with_t, 0.5, -1.0, u, t));  // a negative cost
+  // The constraint row binds when it is tighter: u1 - u2 >= 0.5 leaves
+  // u2 <= 0.5, so t = min(u0 + 1, 0.5 - u0) = 0.75 at u0 = -0.25.
+  b[2] = 0.5;
+  REQUIRE(lp.solve_block(3, start, column, value, b, with_t, inf, 0.0, u, t));
+  CHECK(t == Approx(0.75));
+  CHECK(u[0] == Approx(-0.25));
+  // the small program still works after the block one (its own problem)
+  std::vector<std::array<double, 3>> a = {{{1, 0, 0}}};
+  std::vector<double> b1 = {0};
+  std::array<double, 3> u1{};
+  REQUIRE(lp.solve(1, a, b1, u1, t));
+  CHECK(t == Approx(1.0));
+  // unusable input is refused
+  CHECK_FALSE(lp.solve_block(0, start, column, value, b, with_t, inf, 0.0, u, t));
+  CHECK_FALSE(lp.solve_block(2, start, column, value, b, with_t, inf, 0.0, u, t));  // column 2 out of range
+  std::vector<char> short_flags = {1, 1};
+  CHECK_FALSE(lp.solve_block(3, start, column, value, b, short_flags, inf, 0.0, u, t));
+  value[1] = std::nan("");
+  CHECK_FALSE(lp.solve_block(3, start, column, value, b, with_t, inf, 0.0, u, t));
 }
 
 TEST_CASE("untangle: one inverted interior vertex of a 3x3x3 grid is untangled by the LP", "[optimize][untangle]") {

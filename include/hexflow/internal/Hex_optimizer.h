@@ -120,6 +120,20 @@ private:
   /// Moves sliding vertex v along the gradient of corner j of boundary quad q.
   bool quad_move(Index v, int q, int j, double hex_floor, double step, int halvings, double min_improvement,
                  Optimization_report& r);
+  /// One max-min LP over the interior vertices `cluster` together (3 moves
+  /// each, a box of trust_region l_v), rows the scaled Jacobians of
+  /// `corners` (every corner that depends on a vertex of the cluster),
+  /// linearised: the minimum of those below tau is raised, the others are
+  /// kept at tau or above. The move is halved up to `halvings` times and
+  /// kept when that minimum gains `min_improvement`, no corner at tau or
+  /// above falls below it, no valid corner turns non-positive and no edge at
+  /// a moved vertex gets shorter than evaluate_at() allows.
+  bool cluster_move(const std::vector<Index>& cluster, const std::vector<Index>& corners, double tau,
+                    double trust_region, int halvings, double min_improvement, Optimization_report& r);
+  /// After the thresholds: the hexes with a corner below the target, worst
+  /// first, each with the interior vertices of the hexes within
+  /// `cluster_rings` vertex rings moved together by cluster_move().
+  void cluster_pass(const Threshold_parameters& p, Optimization_report& r);
   double material_h(Index v) const;
   /// Gradient of (20) with respect to x_v as the paper's variation, with
   /// `weight` the trace of its Gauss-Newton Hessian and `energy` the terms
@@ -152,6 +166,7 @@ private:
   mutable Index volume_cache_vertex_ = -1;      // volume_allows: the vertex whose hex volumes before its move are cached
   mutable std::vector<double> volume_cache_;
   std::vector<char> lp_stuck_;
+  std::vector<int> cluster_column_;     // cluster_move: vertex -> its index in the cluster (-1 otherwise)
   // energy_gradient's neighbours of each free vertex: [edge | face diagonal | hex diagonal]
   mutable std::vector<std::size_t> nb_offset_;
   mutable std::vector<std::uint32_t> nb_edge_end_, nb_face_end_;

@@ -30,6 +30,19 @@ public:
   bool solve(int d, const std::vector<std::array<double, 3>>& a, const std::vector<double>& b,
              std::array<double, 3>& u, double& t);
 
+  /// The same program for n >= 1 move coordinates (a block of vertices):
+  /// row r is sum over k in [start[r], start[r+1]) of value[k] u[column[k]]
+  /// (- t where with_t[r]) >= b[r], with 0 <= column[k] < n and
+  /// -1 <= u_j <= 1, t <= t_max (infinity: no bound); the rows without t are
+  /// plain constraints (u = 0 must satisfy them for the program to be
+  /// feasible). The objective is t - move_cost sum |u_j| (move_cost >= 0):
+  /// with a small cost, the shortest of the moves that reach (nearly) the
+  /// best t. A second GLPK problem of the thread, so that the small one keeps
+  /// its shape. Returns false as `solve()` does.
+  bool solve_block(int n, const std::vector<int>& start, const std::vector<int>& column,
+                   const std::vector<double>& value, const std::vector<double>& b, const std::vector<char>& with_t,
+                   double t_max, double move_cost, std::vector<double>& u, double& t);
+
   Max_min_lp(const Max_min_lp&) = delete;
   Max_min_lp& operator=(const Max_min_lp&) = delete;
   ~Max_min_lp();
@@ -37,6 +50,9 @@ public:
 private:
   Max_min_lp();
   void* problem_ = nullptr;  // glp_prob*
+  void* block_ = nullptr;    // glp_prob* of solve_block(), made on first use
+  std::vector<int> block_i_, block_j_;
+  std::vector<double> block_a_;
   int rows_ = 0;
   std::vector<int> index_;
   std::vector<double> value_;
