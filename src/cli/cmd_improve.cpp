@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -91,6 +91,9 @@ Improve_parameters parameters_from(const Arguments& args) {
   if (p.optimization_rounds < 1 || p.optimization_rounds > 100) throw Usage_error("--optimization-rounds must be in [1, 100]");
   p.curve_retries = static_cast<int>(args.integer("--curve-retries", p.curve_retries));
   if (p.curve_retries < 0 || p.curve_retries > 100) throw Usage_error("--curve-retries must be in [0, 100]");
+  const long block_lps = args.integer("--block-lps", p.optimization.threshold_pass.cluster_lps);
+  if (block_lps < 0 || block_lps > 1000000) throw Usage_error("--block-lps must be in [0, 1000000]");
+  p.optimization.threshold_pass.cluster_lps = static_cast<int>(block_lps);
   p.fairing_rounds = static_cast<int>(args.integer("--fairing-rounds", p.fairing_rounds));
   if (p.fairing_rounds < 1 || p.fairing_rounds > 100) throw Usage_error("--fairing-rounds must be in [1, 100]");
   p.fairing_round_steps = static_cast<int>(args.integer("--fairing-round-steps", p.fairing_round_steps));
@@ -399,7 +402,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--interior-follow-every 10]\n"
     "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
     "                                   [--no-off-diagonal-slides] [--curve-retries 3] (curve pillowing)\n"
-    "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--report r.json]\n"
+    "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--block-lps 400]\n"
+    "                                   (block moves of the threshold pass, 0: none) [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});

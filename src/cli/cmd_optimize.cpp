@@ -28,7 +28,7 @@ std::string row(const char* name, const Mesh_statistics& s) {
 
 int run_optimize(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
-  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes", "--quad-threshold", "--gmsh-version"}) valued.push_back(o);
+  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes", "--quad-threshold", "--block-lps", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   for (const char* f : {"--no-untangle", "--no-optimize", "--no-threshold", "--fix-boundary", "--binary"}) flags.push_back(f);
   Arguments args(argc, argv, 2, valued, flags);
@@ -50,6 +50,9 @@ int run_optimize(int argc, char** argv) {
   p.threshold_pass.quad_threshold = args.number("--quad-threshold", p.threshold_pass.quad_threshold);
   if (!(p.threshold_pass.quad_threshold >= -1 && p.threshold_pass.quad_threshold <= 1))
     throw Usage_error("--quad-threshold must be between -1 and 1");
+  const long block_lps = args.integer("--block-lps", p.threshold_pass.cluster_lps);
+  if (block_lps < 0 || block_lps > 1000000) throw Usage_error("--block-lps must be in [0, 1000000]");
+  p.threshold_pass.cluster_lps = static_cast<int>(block_lps);
 
   const IO_options io = write_options(args);  // checked before the work
   std::unique_ptr<Loaded_mesh> m = load_mesh(args.positional()[0], args);
@@ -86,7 +89,8 @@ const Register registered({"optimize", run_optimize,
     "                                   [--target-sj 0.2] [--no-untangle] [--no-optimize] [--no-threshold]\n"
     "                                   [--report r.json] [--min-quad-sj 0.2] [--min-edge-fraction 0.1]\n"
     "                                   [--volume-tolerance 0.004] [--laplacian-passes 10]\n"
-    "                                   [--quad-threshold 0.2] (boundary-quad corners raised first) [--binary];\n"
+    "                                   [--quad-threshold 0.2] (boundary-quad corners raised first)\n"
+    "                                   [--block-lps 400] (block moves after the thresholds, 0: none) [--binary];\n"
     "                                   exit 3 when the target is missed (the best mesh is still written)\n",
     40});
 

@@ -141,3 +141,40 @@ TEST_CASE("cli optimize: --quad-threshold: the negative boundary-quad corners ar
   CHECK(quads(off.out, "after").second == 4);
   CHECK(run_cli("optimize " + in.string() + " -o x.vtk --quad-threshold 1.5").code == 2);
 }
+
+TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad values are refused",
+          "[optimize][cli]") {
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 6 --perturb 0.35`:
+  // valid; the pipeline without block moves ends at a worst hex corner of
+  // 0.149, with them at the target (measured).
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 6);
+  perturb_vertices(m, 0.35, 1006);
+  const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
+                 out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
+  REQUIRE(write_hex_mesh(in.string(), m).ok());
+  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet");
+  CAPTURE(with.out, with.err);
+  CHECK(with.code == 0);
+  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0");
+  CAPTURE(without.out, without.err);
+  CHECK(without.code == 3);
+  // hexflow optimize on that result: the single moves stop just below 0.2
+  // (0.1997), the block moves reach it (measured).
+  const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string());
+  CAPTURE(blocks.out);
+  CHECK(blocks.code == 0);
+  // the stages' block moves, summed from the report
+  const std::string json = slurp(rep), key = "\"cluster_moves\": ";
+  unsigned long moves = 0;
+  for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
+    moves += std::stoul(json.substr(at + key.size()));
+  CHECK(moves > 0);
+  const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0");
+  CHECK(none.code == 3);
+  for (const char* bad : {"--block-lps -1", "--block-lps 1000001", "--block-lps x"}) {
+    CHECK(run_cli("optimize " + single.string() + " -o x.vtk " + bad).code == 2);
+    const Run r = run_cli("improve " + in.string() + " -o x.vtk " + bad);
+    CHECK(r.code == 2);
+    CHECK_FALSE(fs::exists("x.vtk"));
+  }
+}
