@@ -67,9 +67,10 @@ int run_optimize(int argc, char** argv) {
                "cond min  cond max  quad min  quad neg\n";
   std::cout << row("before", r.before) << row("after", r.after) << "\n";
   for (const auto& s : r.stages)
-    std::printf("%-18s %-19s %8.3f s  inverted %zu -> %zu, min SJ %.4f -> %.4f, moves %zu (LPs %zu)\n",
+    std::printf("%-18s %-19s %8.3f s  inverted %zu -> %zu, min SJ %.4f -> %.4f, moves %zu (LPs %zu, block moves %zu)\n",
                 s.stage.c_str(), to_string(s.status), s.seconds, s.before.non_positive, s.after.non_positive,
-                s.before.min_scaled_jacobian, s.after.min_scaled_jacobian, s.moves_accepted, s.lps_solved);
+                s.before.min_scaled_jacobian, s.after.min_scaled_jacobian, s.moves_accepted, s.lps_solved,
+                s.cluster_moves);
   std::printf("largest material volume change: %.4f %%\n", 100 * r.max_relative_volume_change);
   std::printf("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
   std::fflush(stdout);

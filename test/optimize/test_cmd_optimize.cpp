@@ -163,6 +163,7 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string());
   CAPTURE(blocks.out);
   CHECK(blocks.code == 0);
+  CHECK_THAT(blocks.out, Catch::Contains("block moves 2)"));  // the improve_jacobians line (measured)
   // the stages' block moves, summed from the report
   const std::string json = slurp(rep), key = "\"cluster_moves\": ";
   unsigned long moves = 0;
