@@ -1158,7 +1158,12 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
   std::vector<double> u;
   double t = 0;
   ++r.vertices_visited;
-  if (!Max_min_lp::for_this_thread().solve_block(static_cast<int>(3 * nv), start, column, value, rhs, with_t, tau + 0.1, 1e-3, u, t)) {
+  // t is capped a little above tau, and |u| costs a little: the shortest move
+  // that reaches the target, not one with every coordinate at a corner of its
+  // box, where the linearisation is far off (tutorial 5).
+  constexpr double t_margin = 0.1, move_cost = 1e-3;
+  if (!Max_min_lp::for_this_thread().solve_block(static_cast<int>(3 * nv), start, column, value, rhs, with_t,
+                                                 tau + t_margin, move_cost, u, t)) {
     ++r.lp_failures;
     forget();
     return false;
@@ -1168,6 +1173,9 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
   forget();
   if (!(t > old_min + min_improvement)) return false;  // no gain within the box
   // The edges at the cluster's vertices before the move (the same rule as evaluate_at()).
+  auto neighbour = [&](std::size_t c, int j) -> const Point_3d& {  // of the corner vh_[c], its j-th
+    return mesh_.points[mesh_.hexes[vh_[c] / 8][corner_neighbors[vh_[c] % 8][j]]];
+  };
   std::vector<Point_3d> x0(nv);
   std::vector<double> shortest(nv);
   for (std::size_t i = 0; i < nv; ++i) {
@@ -1179,7 +1187,7 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
     const Index v = cluster[i];
     for (std::size_t c = vh_offset_[v]; c < vh_offset_[v + 1]; ++c)
       for (int j = 0; j < 3; ++j)
-        before_length.push_back(distance(x0[i], mesh_.points[mesh_.hexes[vh_[c] / 8][corner_neighbors[vh_[c] % 8][j]]]));
+        before_length.push_back(distance(x0[i], neighbour(c, j)));
   }
   std::vector<double> now(corners.size());
   double s = 1;
@@ -1197,8 +1205,7 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
       const Index v = cluster[i];
       for (std::size_t c = vh_offset_[v]; ok && c < vh_offset_[v + 1]; ++c)
         for (int j = 0; ok && j < 3; ++j, ++e) {
-          const double len = distance(mesh_.points[v], mesh_.points[mesh_.hexes[vh_[c] / 8][corner_neighbors[vh_[c] % 8][j]]]);
-          if (len < std::min(before_length[e], shortest[i])) ok = false;
+          if (distance(mesh_.points[v], neighbour(c, j)) < std::min(before_length[e], shortest[i])) ok = false;
         }
     }
     double new_min = infinity;

@@ -101,9 +101,8 @@ bool Max_min_lp::solve_block(int n, const std::vector<int>& start, const std::ve
       static_cast<std::size_t>(start.back()) != column.size() || column.size() != value.size() ||
       std::isnan(t_max) || !(move_cost >= 0) || !std::isfinite(move_cost))
     return false;
-  for (int r = 0; r < m; ++r) {
-    if (!std::isfinite(b[static_cast<std::size_t>(r)]) || start[static_cast<std::size_t>(r) + 1] < start[static_cast<std::size_t>(r)]) return false;
-  }
+  for (std::size_t r = 0; r < b.size(); ++r)
+    if (!std::isfinite(b[r]) || start[r + 1] < start[r]) return false;
   for (std::size_t k = 0; k < column.size(); ++k)
     if (column[k] < 0 || column[k] >= n || !std::isfinite(value[k])) return false;
   if (!block_) {
