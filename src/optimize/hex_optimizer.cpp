@@ -1108,11 +1108,12 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
   if (nv == 0 || corners.empty()) return false;
   std::vector<int>& col = cluster_column_;
   col.resize(mesh_.points.size(), -1);
-  std::vector<double> radius(nv);
+  std::vector<double> length(nv), radius(nv);  // l_v and the box of v
   bool usable = true;
   for (std::size_t i = 0; i < nv; ++i) {
     col[cluster[i]] = static_cast<int>(i);
-    radius[i] = trust_region * local_edge_length(cluster[i]);
+    length[i] = local_edge_length(cluster[i]);
+    radius[i] = trust_region * length[i];
     if (!(radius[i] > 0) || !std::isfinite(radius[i])) usable = false;
   }
   auto forget = [&]() {
@@ -1180,7 +1181,7 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
   std::vector<double> shortest(nv);
   for (std::size_t i = 0; i < nv; ++i) {
     x0[i] = mesh_.points[cluster[i]];
-    shortest[i] = motion_.min_edge_fraction * local_edge_length(cluster[i]);
+    shortest[i] = motion_.min_edge_fraction * length[i];
   }
   std::vector<double> before_length;
   for (std::size_t i = 0; i < nv; ++i) {
