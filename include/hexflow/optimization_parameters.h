@@ -26,7 +26,8 @@ namespace hexflow {
 enum class Boundary_motion {
   fixed,  ///< only interior vertices move
   slide   ///< surface vertices slide in their patch and curve vertices along their curve, each
-          ///< projected back onto the *reference* interface; fixed vertices never move
+          ///< projected back onto the *reference* interface; fixed vertices move only within
+          ///< Motion_parameters::junction_radius
 };
 
 inline const char* to_string(Boundary_motion m) { return m == Boundary_motion::fixed ? "fixed" : "slide"; }
@@ -34,7 +35,7 @@ inline const char* to_string(Boundary_motion m) { return m == Boundary_motion::f
 /// What every stage shares: which vertices move and onto what they are kept.
 struct Motion_parameters {
   /// Boundary vertices: slide (default) or fixed. Vertices of class `fixed`
-  /// never move either way.
+  /// move only with `slide`, within `junction_radius`.
   Boundary_motion boundary = Boundary_motion::slide;
   /// The positions that define the interface the sliding vertices are
   /// projected onto (the boundary quads and curves of `Boundary_data` at these
@@ -65,6 +66,19 @@ struct Motion_parameters {
   /// quads at the vertex (quality.h's quad metric, normals within the patch)
   /// at least min(this, its value before the move). Default: 0.2.
   double min_quad_scaled_jacobian = 0.2;
+  /// With `slide`, a vertex of class `fixed` (a curve end: a junction of
+  /// three or more curve edges, a corner of a patch) moves within a ball of
+  /// this fraction of its mean edge length around its reference position,
+  /// off the reference interface: in 3D inside the mesh; on the outer skin it
+  /// keeps the coordinate of every box side it lies on (in the side's plane,
+  /// along a box edge), and at a box corner or on a skin off the box sides it
+  /// stays. Such a move is guarded like a sliding one, and no boundary-quad
+  /// corner that depends on the vertex and was valid turns non-positive.
+  /// Where the curves of a junction meet flat, the hexes there have corners
+  /// that no move of the other vertices opens (the demo's last inverted
+  /// corners; doc/tutorials/05_interior_optimization.md). 0: fixed vertices
+  /// never move. Must be in [0, 1]. Default: 0.3.
+  double junction_radius = 0.3;
 };
 
 /// Local untangling, Eq. (19): each vertex v one of whose dependent corners

@@ -65,7 +65,8 @@ struct Optimization_report {
   std::size_t moves_refused = 0;        ///< the exact check refused every halving
   std::size_t moves_refused_volume = 0; ///< a boundary move would exceed the volume tolerance
   std::size_t moves_shortened = 0;      ///< accepted after at least one halving
-  std::size_t boundary_moves = 0;       ///< accepted moves of sliding (surface or curve) vertices
+  std::size_t boundary_moves = 0;       ///< accepted moves of boundary vertices (surface, curve, junction)
+  std::size_t junction_moves = 0;       ///< of those, moves of fixed vertices (Motion_parameters::junction_radius)
   double max_displacement = 0;          ///< largest distance of a vertex from where the stage started
 
   // optimize_interior()

@@ -7,7 +7,8 @@
 /// to the solution of a max-min linear program over those corner Jacobians
 /// (GLPK simplex), within a box scaled by its local edge length. Boundary
 /// vertices slide on the reference interface (or stay, see
-/// `Motion_parameters`); fixed vertices never move. Parameters and defaults:
+/// `Motion_parameters`); fixed vertices move only within
+/// `Motion_parameters::junction_radius`. Parameters and defaults:
 /// `Untangle_parameters` in optimization_parameters.h.
 
 #include <hexflow/Boundary_data.h>

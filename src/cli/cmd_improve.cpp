@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -94,6 +94,9 @@ Improve_parameters parameters_from(const Arguments& args) {
   const long block_lps = args.integer("--block-lps", p.optimization.threshold_pass.cluster_lps);
   if (block_lps < 0 || block_lps > 1000000) throw Usage_error("--block-lps must be in [0, 1000000]");
   p.optimization.threshold_pass.cluster_lps = static_cast<int>(block_lps);
+  p.optimization.motion.junction_radius = args.number("--junction-radius", p.optimization.motion.junction_radius);
+  if (!(p.optimization.motion.junction_radius >= 0 && p.optimization.motion.junction_radius <= 1))
+    throw Usage_error("--junction-radius must be in [0, 1]");
   p.fairing_rounds = static_cast<int>(args.integer("--fairing-rounds", p.fairing_rounds));
   if (p.fairing_rounds < 1 || p.fairing_rounds > 100) throw Usage_error("--fairing-rounds must be in [1, 100]");
   p.fairing_round_steps = static_cast<int>(args.integer("--fairing-round-steps", p.fairing_round_steps));
@@ -403,7 +406,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
     "                                   [--no-off-diagonal-slides] [--curve-retries 3] (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--block-lps 400]\n"
-    "                                   (block moves of the threshold pass, 0: none) [--report r.json]\n"
+    "                                   (block moves of the threshold pass, 0: none) [--junction-radius 0.3]\n"
+    "                                   (fixed vertices move within it, 0: never) [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});

@@ -452,6 +452,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       m << (m.tellp() > 0 ? "; " : "") << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, "
         << st.lps_solved << " LPs, ";
       if (st.clusters > 0) m << st.cluster_moves << " block moves in " << st.clusters << " hexes, ";
+      if (st.junction_moves > 0) m << st.junction_moves << " junction moves, ";
       m << st.after.negative << " inverted after)";
     }
     return m.str();

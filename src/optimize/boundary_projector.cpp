@@ -259,7 +259,7 @@ double Boundary_projector::quad_corner(int q, int j, const std::vector<Point_3d>
   return la > 0 && lb > 0 && ln > 0 ? dot(cross(a, b), n) / (la * lb * ln) : -1.0;
 }
 
-double Boundary_projector::quad_min(Index v, const std::vector<Point_3d>& points) const {
+void Boundary_projector::quad_values(Index v, const std::vector<Point_3d>& points, std::vector<double>& values) const {
   // Every corner whose value depends on x_v: the corners at the vertices of
   // the quads at v, of every quad there (a corner's normal sums the quads of
   // its patch at its vertex, so moving v turns corners of quads without v).
@@ -269,14 +269,21 @@ double Boundary_projector::quad_min(Index v, const std::vector<Point_3d>& points
     for (Index w : boundary_.quads[vq_[k]].vertices) around.push_back(w);
   std::sort(around.begin(), around.end());
   around.erase(std::unique(around.begin(), around.end()), around.end());
-  double m = std::numeric_limits<double>::infinity();
+  values.clear();
   for (Index w : around)
     for (std::size_t i = vq_offset_[w]; i < vq_offset_[w + 1]; ++i) {
       const Boundary_quad& o = boundary_.quads[vq_[i]];
       int j = 0;
       while (o.vertices[j] != w) ++j;
-      m = std::min(m, quad_corner(vq_[i], j, points));
+      values.push_back(quad_corner(vq_[i], j, points));
     }
+}
+
+double Boundary_projector::quad_min(Index v, const std::vector<Point_3d>& points) const {
+  thread_local std::vector<double> values;
+  quad_values(v, points, values);
+  double m = std::numeric_limits<double>::infinity();
+  for (double x : values) m = std::min(m, x);
   return m;
 }
 

@@ -185,6 +185,8 @@ std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_d
     return "min_edge_fraction must be in [0, 1)";
   if (!(motion.min_quad_scaled_jacobian >= -1 && motion.min_quad_scaled_jacobian <= 1))
     return "min_quad_scaled_jacobian must be in [-1, 1]";
+  if (!(motion.junction_radius >= 0 && motion.junction_radius <= 1))
+    return "junction_radius must be in [0, 1]";
   return std::string();
 }
 
@@ -270,6 +272,36 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
       case Vertex_class::surface: mobility_[v] = motion.boundary == Boundary_motion::slide ? on_surface : immobile; break;
       case Vertex_class::curve: mobility_[v] = motion.boundary == Boundary_motion::slide ? on_curve : immobile; break;
       case Vertex_class::fixed: mobility_[v] = immobile; break;
+    }
+  }
+  // Junctions (Motion_parameters::junction_radius): a ball around the
+  // reference position, of the given fraction of the mean edge length there;
+  // on the outer skin the coordinate of every box side the vertex lies on is
+  // kept, and a vertex at a box corner or on a skin off the box sides stays.
+  if (motion.boundary == Boundary_motion::slide && motion.junction_radius > 0) {
+    junction_radius_.assign(n, 0.0);
+    junction_kept_axes_.assign(n, 0);
+    for (std::size_t v = 0; v < n; ++v) {
+      if (vh_offset_[v] == vh_offset_[v + 1] || boundary.vertex_class[v] != Vertex_class::fixed) continue;
+      unsigned axes = 0;
+      bool off_box = false;
+      for (const int* q = projector_->quads_begin(static_cast<Index>(v)); q != projector_->quads_end(static_cast<Index>(v)); ++q) {
+        const Boundary_quad& bq = boundary.quads[static_cast<std::size_t>(*q)];
+        if (bq.other_hex != -1) continue;
+        const int side = boundary.patches[static_cast<std::size_t>(bq.patch)].box_side;
+        if (side == no_box_side) off_box = true;
+        else axes |= 1u << (side / 2);
+      }
+      if (off_box || axes == 7u) continue;
+      double sum = 0;
+      int count = 0;
+      for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+        const Hex& hex = mesh.hexes[vh_[i] / 8];
+        for (int j = 0; j < 3; ++j, ++count) sum += distance(reference[v], reference[hex[corner_neighbors[vh_[i] % 8][j]]]);
+      }
+      mobility_[v] = at_junction;
+      junction_radius_[v] = motion.junction_radius * sum / count;
+      junction_kept_axes_[v] = static_cast<std::uint8_t>(axes);
     }
   }
 
@@ -403,18 +435,26 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
     if (sj < tau) after.deficit += tau - sj;
   }
   mesh_.points[v] = old;
-  const bool sliding = mobility_[v] == on_surface || mobility_[v] == on_curve;
+  const bool sliding = boundary_mobile(v);
   if (sliding) {
     // the quads at v before the move: the same for every trial of v until a
     // vertex moves (keep() and the pre-smoothing forget it)
     if (quad_cache_vertex_ != v) {
-      quad_cache_min_ = projector_->quad_min(v, mesh_.points);
+      projector_->quad_values(v, mesh_.points, quad_cache_values_);
+      quad_cache_min_ = infinity;
+      for (double x : quad_cache_values_) quad_cache_min_ = std::min(quad_cache_min_, x);
       quad_cache_vertex_ = v;
     }
-    const double quad_before = quad_cache_min_;
+    const double quad_floor = std::min(quad_cache_min_, motion_.min_quad_scaled_jacobian);
     mesh_.points[v] = p;
-    const bool quads_ok = projector_->quad_min(v, mesh_.points) >= std::min(quad_before, motion_.min_quad_scaled_jacobian);
+    projector_->quad_values(v, mesh_.points, quad_scratch_values_);
     mesh_.points[v] = old;
+    bool quads_ok = true;
+    for (std::size_t i = 0; i < quad_scratch_values_.size() && quads_ok; ++i) {
+      const double a = quad_scratch_values_[i];
+      if (!(a >= quad_floor)) quads_ok = false;
+      else if (mobility_[v] == at_junction && quad_cache_values_[i] > 0 && !(a > 0)) quads_ok = false;
+    }
     if (!quads_ok) return false;
   }
   return true;
@@ -427,15 +467,15 @@ void Hex_optimizer::keep(Index v, const Point_3d& p, int foot) {
     for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
       for (Index u : mesh_.hexes[vh_[i] / 8]) lp_stuck_[u] = 0;
   for (std::size_t i = 0; i < scratch_corners_.size(); ++i) sj_[scratch_corners_[i]] = scratch_sj_[i];
-  if (mobility_[v] == on_surface || mobility_[v] == on_curve) {
-    projector_->commit(v, foot);
+  if (boundary_mobile(v)) {
+    if (mobility_[v] != at_junction) projector_->commit(v, foot);
     for (std::size_t m = 0; m < scratch_delta_.size(); ++m) volume_[m] += scratch_delta_[m];
   }
 }
 
 bool Hex_optimizer::volume_allows(Index v, const Point_3d& p, std::vector<double>& delta) const {
   delta.assign(materials_.size(), 0.0);
-  if (mobility_[v] != on_surface && mobility_[v] != on_curve) return true;
+  if (!boundary_mobile(v)) return true;
   Hex_mesh_data& mesh = mesh_;
   const Point_3d old = mesh.points[v];
   // The volumes before the move: the same for every trial of v until a vertex
@@ -479,6 +519,12 @@ double Hex_optimizer::local_edge_length(Index v) const {
 
 int Hex_optimizer::basis(Index v, std::array<Point_3d, 3>& b) const {
   switch (mobility_[v]) {
+    case at_junction: {
+      int d = 0;
+      for (int a = 0; a < 3; ++a)
+        if (!(junction_kept_axes_[v] & (1u << a))) { b[d] = Point_3d{{0, 0, 0}}; b[d][a] = 1; ++d; }
+      return d;
+    }
     case free_3d:
       b = {{{{1, 0, 0}}, {{0, 1, 0}}, {{0, 0, 1}}}};
       return 3;
@@ -507,6 +553,15 @@ Point_3d Hex_optimizer::constrain(Index v, const Point_3d& p, int& foot) const {
   foot = -1;
   if (mobility_[v] == on_surface) return projector_->project_surface(v, p, foot);
   if (mobility_[v] == on_curve) return projector_->project_curve(v, p, foot);
+  if (mobility_[v] == at_junction) {
+    const Point_3d& c = projector_->reference(v);
+    Point_3d q = p;
+    for (int a = 0; a < 3; ++a)
+      if (junction_kept_axes_[v] & (1u << a)) q[a] = c[a];
+    const Point_3d d = q - c;
+    const double l = norm(d), r = junction_radius_[v];
+    return l > r ? c + (r / l) * d : q;
+  }
   return p;
 }
 
@@ -661,6 +716,7 @@ bool Hex_optimizer::halving_move(Index v, Point_3d x0, const Point_3d& dir, doub
     if (kind) ++(r.*kind);
     if (i > 0) ++r.moves_shortened;
     if (mobility_[v] != free_3d) ++r.boundary_moves;
+    if (mobility_[v] == at_junction) ++r.junction_moves;
     return true;
   }
   if (volume_refused) ++r.moves_refused_volume;
@@ -1031,7 +1087,7 @@ void Hex_optimizer::quad_sweeps(double threshold, double hex_floor, int sweeps, 
         const int order[4] = {j, (j + 1) % 4, (j + 3) % 4, (j + 2) % 4};
         for (int o : order) {
           const Index m = verts[o];
-          if (mobility_[m] != on_surface && mobility_[m] != on_curve) continue;
+          if (!boundary_mobile(m)) continue;
           if (!(projector_->quad_corner(static_cast<int>(q), j, mesh_.points) < threshold)) break;
           if (quad_move(m, static_cast<int>(q), j, hex_floor, step, halvings, min_improvement, r)) ++moved;
         }

@@ -264,10 +264,10 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
     const std::string m = stage_message(sin, options, "pillow curves", "\"message\": \"");
     return m.substr(0, m.find(" boundary quads"));
   };
-  CHECK(stage("") == "200 -> 4");
-  CHECK(stage("--min-slide-entry 0.5") == "200 -> 156");
-  CHECK(stage("--no-off-diagonal-slides") == "200 -> 21");
-  CHECK(stage("--small-angle 120") == "200 -> 109");
+  CHECK(stage("") == "200 -> 2");
+  CHECK(stage("--min-slide-entry 0.5") == "200 -> 150");
+  CHECK(stage("--no-off-diagonal-slides") == "200 -> 14");
+  CHECK(stage("--small-angle 120") == "200 -> 112");
   // --interior-follow-every reaches the fairing (0: the interior stays while
   // the boundary is faired). The pipeline uses it on inputs without inverted
   // hex corners, such as this voxel polycrystal: the guard refused 70,850

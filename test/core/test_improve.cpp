@@ -296,11 +296,11 @@ TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner",
 }
 
 TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to the target", "[core][improve]") {
-  // hexflow generate voronoi --n 8 --grains 4 --seed 6 --perturb 0.35:
+  // hexflow generate voronoi --n 8 --grains 4 --seed 15 --perturb 0.35:
   // valid throughout; the single-vertex moves of the threshold pass stop at
-  // a worst hex corner of 0.149 (measured), the block moves reach 0.2.
-  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 6);
-  perturb_vertices(d, 0.35, 1006);
+  // a worst hex corner of 0.168 (measured), the block moves reach 0.2.
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 15);
+  perturb_vertices(d, 0.35, 1015);
   Improve_parameters single;
   single.optimization.threshold_pass.cluster_lps = 0;
   auto without = run("perturbed, single-vertex moves", d, single);
@@ -721,6 +721,9 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
   Improve_parameters p = fewer_steps(100);
   CHECK(p.optimization_rounds == 1);
   p.pillow_curves = false;
+  // With the junctions fixed: moving, they let the first round end without
+  // an inverted corner here, and the rounds after it are what is tested.
+  p.optimization.motion.junction_radius = 0;
   auto one = run("snapped polycrystal, one round", snapped_polycrystal(8, 6, 1), p);
   p.optimization_rounds = 3;
   auto three = run("snapped polycrystal, three rounds", snapped_polycrystal(8, 6, 1), p);
@@ -761,6 +764,9 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   // has it on this snapped input, which has inverted corners (set here so
   // that the measurements below stay the same if that rule changes).
   p.fairing.interior_follow_every = 0;
+  // With the junctions fixed too: moving, they open the inverted corners
+  // that the rounds below are measured on (one round ends without any).
+  p.optimization.motion.junction_radius = 0;
   CHECK(p.fairing_rounds == 4);
   CHECK(p.fairing_round_steps == 25);
   CHECK(p.fairing_round_max_distance == 1.0);

@@ -144,11 +144,11 @@ TEST_CASE("cli optimize: --quad-threshold: the negative boundary-quad corners ar
 
 TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad values are refused",
           "[optimize][cli]") {
-  // `hexflow generate voronoi --n 8 --grains 4 --seed 6 --perturb 0.35`:
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 15 --perturb 0.35`:
   // valid; the pipeline without block moves ends at a worst hex corner of
-  // 0.149, with them at the target (measured).
-  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 6);
-  perturb_vertices(m, 0.35, 1006);
+  // 0.168, with them at the target (measured).
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 15);
+  perturb_vertices(m, 0.35, 1015);
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
@@ -158,24 +158,81 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0");
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
-  // hexflow optimize on that result: the single moves stop just below 0.2
-  // (0.1997), the block moves reach it (measured).
+  // hexflow optimize on the pipeline's result for seed 13 without block
+  // moves (worst 0.184): 9 block moves take it to 0.1956, the single moves
+  // alone to 0.1742 (measured).
+  Hex_mesh_data m13 = make_voronoi_polycrystal(8, 4, 13);
+  perturb_vertices(m13, 0.35, 1013);
+  const fs::path in13 = scratch() / "blocks13.vtk";
+  REQUIRE(write_hex_mesh(in13.string(), m13).ok());
+  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0").code == 3);
   const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string());
   CAPTURE(blocks.out);
-  CHECK(blocks.code == 0);
-  CHECK_THAT(blocks.out, Catch::Contains("block moves 2)"));  // the improve_jacobians line (measured)
+  CHECK(blocks.code == 3);
+  CHECK_THAT(blocks.out, Catch::Contains("block moves 9, junction moves"));  // the improve_jacobians line (measured)
   // the stages' block moves, summed from the report
   const std::string json = slurp(rep), key = "\"cluster_moves\": ";
   unsigned long moves = 0;
   for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
     moves += std::stoul(json.substr(at + key.size()));
-  CHECK(moves > 0);
+  CHECK(moves == 9);
   const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0");
+  CAPTURE(none.out);
   CHECK(none.code == 3);
+  CHECK_THAT(none.out, Catch::Contains("min SJ 0.1000 -> 0.1742, moves 665 (LPs 0, block moves 0, junction moves"));
+  CHECK_THAT(blocks.out, Catch::Contains("min SJ 0.1000 -> 0.1956"));
   for (const char* bad : {"--block-lps -1", "--block-lps 1000001", "--block-lps x"}) {
     CHECK(run_cli("optimize " + single.string() + " -o x.vtk " + bad).code == 2);
     const Run r = run_cli("improve " + in.string() + " -o x.vtk " + bad);
     CHECK(r.code == 2);
+    CHECK_FALSE(fs::exists("x.vtk"));
+  }
+}
+
+TEST_CASE("cli improve and optimize: --junction-radius lets the fixed vertices move, 0 keeps them, bad values are refused",
+          "[optimize][cli][junction]") {
+  // A snapped voxel polycrystal (10^3, 6 grains): inverted corners where its
+  // curves meet flat at the junctions.
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
+  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  const fs::path in = scratch() / "junctions.vtk", out = scratch() / "junctions_out.vtk",
+                 still = scratch() / "junctions_still.vtk";
+  REQUIRE(write_hex_mesh(in.string(), m).ok());
+  // The optimiser alone (measured: 268 -> 27 negative hex corners with the
+  // junctions moving, 37 with them fixed).
+  const Run moving = run_cli("optimize " + in.string() + " -o " + out.string());
+  const Run fixed = run_cli("optimize " + in.string() + " -o " + still.string() + " --junction-radius 0");
+  CAPTURE(moving.out, fixed.out);
+  CHECK(moving.code == 3);
+  CHECK(fixed.code == 3);
+  // the junction moves of the stage lines, summed
+  auto junction_moves = [](const std::string& text) {
+    const std::string key = "junction moves ";
+    unsigned long n = 0;
+    for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1))
+      n += std::stoul(text.substr(at + key.size()));
+    return n;
+  };
+  CHECK(junction_moves(moving.out) > 0);
+  CHECK(junction_moves(fixed.out) == 0);
+  Hex_mesh_data a, b;
+  REQUIRE(read_hex_mesh(out.string(), a).ok());
+  REQUIRE(read_hex_mesh(still.string(), b).ok());
+  CHECK(negative_corners(a) < negative_corners(b));
+  // improve: the optimiser's stages say how many junction moves they made
+  const fs::path rep = scratch() / "junctions.json";
+  const Run improved = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --fairing-rounds 1 --report " +
+                               rep.string());
+  CHECK((improved.code == 0 || improved.code == 3));
+  CHECK(slurp(rep).find(" junction moves, ") != std::string::npos);
+  const Run improved0 = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --fairing-rounds 1 --report " +
+                                rep.string() + " --junction-radius 0");
+  CHECK((improved0.code == 0 || improved0.code == 3));
+  CHECK(slurp(rep).find(" junction moves, ") == std::string::npos);
+  for (const char* bad : {"--junction-radius -0.1", "--junction-radius 1.5", "--junction-radius x"}) {
+    CHECK(run_cli("optimize " + in.string() + " -o x.vtk " + bad).code == 2);
+    CHECK(run_cli("improve " + in.string() + " -o x.vtk " + bad).code == 2);
     CHECK_FALSE(fs::exists("x.vtk"));
   }
 }

@@ -6,6 +6,7 @@
 #include <hexflow/generators.h>
 #include <hexflow/improve_jacobians.h>
 #include <hexflow/internal/Boundary_projector.h>
+#include <hexflow/internal/hex_ordering.h>
 #include <hexflow/optimize_hex_mesh.h>
 #include <hexflow/optimize_interior.h>
 #include <hexflow/quality.h>
@@ -37,6 +38,25 @@ struct Perturbed_grid {
     perturb_interior(mesh, boundary, a, seed);
   }
 };
+
+double length(const Point_3d& a, const Point_3d& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// The mean length of the edges at the vertices' hex corners (each edge once
+// per corner), at `points`: the l of Motion_parameters::junction_radius.
+std::vector<double> corner_edge_means(const Hex_mesh_data& m, const std::vector<Point_3d>& points) {
+  std::vector<double> sum(points.size(), 0.0);
+  std::vector<int> count(points.size(), 0);
+  for (const Hex& hex : m.hexes)
+    for (int k = 0; k < 8; ++k)
+      for (int j = 0; j < 3; ++j) {
+        sum[hex[k]] += length(points[hex[k]], points[hex[internal::corner_neighbors[k][j]]]);
+        ++count[hex[k]];
+      }
+  for (std::size_t v = 0; v < sum.size(); ++v) sum[v] = count[v] ? sum[v] / count[v] : 0.0;
+  return sum;
+}
 
 std::map<int, double> volumes(const Hex_mesh_data& m) {
   std::map<int, double> v;
@@ -125,6 +145,68 @@ TEST_CASE("optimize_hex_mesh: sliding vertices stay exactly on the box planes an
   CAPTURE(curve_moved);
   // planar box sides: the volume is exactly kept (up to rounding)
   CHECK(std::fabs(volumes(m)[0] - 125.0) < 1e-9);
+}
+
+TEST_CASE("optimize_hex_mesh: junction vertices move within their ball, on the box sides they lie on",
+          "[optimize][slide][junction]") {
+  // A voxel polycrystal with its interface vertices snapped onto the true
+  // grain boundaries (the demo's input, smaller): inverted corners at the
+  // junctions, where the curves meet flat.
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
+  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  const Boundary_data b = boundary_of(m);
+  const std::vector<Point_3d> before = m.points;
+  REQUIRE(b.count(Vertex_class::fixed) > 0);
+
+  Hex_mesh_data still = m;
+  Hex_optimization_parameters p0;
+  p0.motion.junction_radius = 0;
+  const Hex_optimization_report r0 = optimize_hex_mesh(still, b, p0);
+  const Hex_optimization_report r = optimize_hex_mesh(m, b);
+  REQUIRE((r0.status == Status::success || r0.status == Status::target_not_reached));
+  REQUIRE((r.status == Status::success || r.status == Status::target_not_reached));
+  std::size_t junction_moves = 0, junction_moves0 = 0;
+  for (const Optimization_report& st : r.stages) junction_moves += st.junction_moves;
+  for (const Optimization_report& st : r0.stages) junction_moves0 += st.junction_moves;
+  CHECK(junction_moves0 == 0);
+  CHECK(junction_moves > 0);
+
+  // The ball: junction_radius (0.3) times the mean length of the edges at
+  // the vertex's hex corners, around where it started; the box sides it
+  // lies on keep their coordinate exactly, box corners stay.
+  const std::vector<double> mean_edge = corner_edge_means(m, before);
+  const double lo = 0, hi = 10;
+  std::size_t moved = 0, on_box = 0, box_corners = 0;
+  double largest = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    if (b.vertex_class[v] != Vertex_class::fixed) continue;
+    CHECK(still.points[v] == before[v]);
+    const double d = length(m.points[v], before[v]), l = mean_edge[v];
+    CHECK(d <= 0.3 * l * (1 + 1e-12));
+    largest = std::max(largest, d / l);
+    moved += d > 0;
+    int sides = 0;
+    for (int a = 0; a < 3; ++a)
+      if (before[v][a] == lo || before[v][a] == hi) {
+        ++sides;
+        CHECK(m.points[v][a] == before[v][a]);
+      }
+    on_box += sides > 0;
+    box_corners += sides == 3;
+    if (sides == 3) CHECK(m.points[v] == before[v]);
+  }
+  INFO("junction vertices moved: " << moved << ", farthest " << largest << " l");
+  CHECK(moved > 0);
+  CHECK(on_box > 0);
+  CHECK(box_corners == 8);
+  // Measured (Release, no pillowing): 268 / 49 negative hex / quad corners
+  // -> 27 / 2 with the junctions moving, 37 / 12 without; worst hex corner
+  // -0.022 against -0.714.
+  const std::size_t bad = r.after.hex.negative + r.after.quad.negative;
+  const std::size_t bad0 = r0.after.hex.negative + r0.after.quad.negative;
+  CHECK(bad < bad0);
+  CHECK(r.after.hex.min > r0.after.hex.min + 0.3);
 }
 
 TEST_CASE("optimize_interior: never makes a valid corner invalid, moves interior vertices only", "[optimize][global]") {
@@ -354,12 +436,14 @@ TEST_CASE("optimize_hex_mesh: per-material volumes of a perturbed Voronoi polycr
   for (const auto& e : v0) CHECK(std::fabs(v1.at(e.first) - e.second) <= 0.005 * e.second);
   CHECK(r.max_relative_volume_change <= 0.005);
   REQUIRE(r.volumes.size() == 6);
-  // every sliding vertex is on the input interface
+  // every sliding vertex is on the input interface, every junction within
+  // its ball (Motion_parameters::junction_radius)
   internal::Boundary_projector proj(b, input);
+  const std::vector<double> mean_edge = corner_edge_means(m, input);
   double worst = 0;
   for (std::size_t v = 0; v < m.points.size(); ++v) {
     const Vertex_class c = b.vertex_class[v];
-    if (c == Vertex_class::fixed) CHECK(m.points[v] == input[v]);
+    if (c == Vertex_class::fixed) CHECK(length(m.points[v], input[v]) <= 0.3 * mean_edge[v] * (1 + 1e-12));
     if (c != Vertex_class::surface && c != Vertex_class::curve) continue;
     boundary_moved += m.points[v] != input[v];
     int foot = -1;

@@ -41,6 +41,8 @@ public:
   /// Projection of `p` for curve vertex `v`; `foot` receives the segment.
   Point_3d project_curve(Index v, const Point_3d& p, int& foot) const;
   void commit(Index v, int foot) { foot_[static_cast<std::size_t>(v)] = foot; }
+  /// The reference position of `v`.
+  const Point_3d& reference(Index v) const { return reference_[static_cast<std::size_t>(v)]; }
 
   /// Unit normal of surface vertex `v` at `points`: the normalised sum of the
   /// area vectors of its quads in its patch (falls back to the reference
@@ -57,6 +59,8 @@ public:
   /// that corner, moves with v too), at `points` (+infinity when v is on no
   /// boundary quad; -1 for a degenerate corner).
   double quad_min(Index v, const std::vector<Point_3d>& points) const;
+  /// The corners of quad_min() one by one, always in the same order for v.
+  void quad_values(Index v, const std::vector<Point_3d>& points, std::vector<double>& values) const;
   /// The scaled Jacobian of corner `j` of boundary quad `q` at `points`, as
   /// in quad_min().
   double quad_corner(int q, int j, const std::vector<Point_3d>& points) const;

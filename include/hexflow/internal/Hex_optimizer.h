@@ -81,7 +81,12 @@ public:
   std::size_t vertices() const { return mesh_.points.size(); }
 
 private:
-  enum Mobility : std::uint8_t { immobile = 0, on_curve = 1, on_surface = 2, free_3d = 3 };
+  /// at_junction: a vertex of class fixed within Motion_parameters::junction_radius
+  enum Mobility : std::uint8_t { immobile = 0, on_curve = 1, on_surface = 2, free_3d = 3, at_junction = 4 };
+  /// A boundary vertex that moves (its quads and the volumes are guarded).
+  bool boundary_mobile(Index v) const {
+    return mobility_[v] == on_surface || mobility_[v] == on_curve || mobility_[v] == at_junction;
+  }
   struct Star_state {
     double min = 0;       // smallest scaled Jacobian
     double deficit = 0;   // sum of max(0, tau - SJ)
@@ -148,6 +153,10 @@ private:
   std::vector<Point_3d> start_;
   std::unique_ptr<Boundary_projector> projector_;
   std::vector<std::uint8_t> mobility_;
+  // at_junction vertices: the radius of their ball around the reference
+  // position, and the axes (bit a: coordinate a) of the box sides they keep
+  std::vector<double> junction_radius_;
+  std::vector<std::uint8_t> junction_kept_axes_;
   std::vector<std::size_t> vh_offset_;  // vertex -> 8 h + corner (CSR)
   std::vector<Index> vh_;
   std::vector<double> sj_;              // scaled Jacobian of every corner, 8 per hex
@@ -163,6 +172,7 @@ private:
   double star_cache_mean_length_ = 0;
   Index quad_cache_vertex_ = -1;        // evaluate_at: the vertex whose quad minimum before its move is cached
   double quad_cache_min_ = 0;
+  std::vector<double> quad_cache_values_, quad_scratch_values_;
   mutable Index volume_cache_vertex_ = -1;      // volume_allows: the vertex whose hex volumes before its move are cached
   mutable std::vector<double> volume_cache_;
   std::vector<char> lp_stuck_;
