@@ -108,7 +108,11 @@ struct Improve_parameters {
   /// - it leaves no more negative hex corners, nor hex and boundary-quad
   ///   corners together;
   /// - when there were none, its worst hex corner is no lower than before
-  ///   (by more than 1e-6), or than the target;
+  ///   (by more than 1e-6), or than the target; while the boundary's mean
+  ///   dihedral angle is above a third of the input's (the issue's
+  ///   threefold smoothing not reached), a round that lowers that angle may
+  ///   take a worst corner below the target down to
+  ///   `fairing_round_smoothing_floor` times where it was;
   /// - every boundary vertex stays within `fairing_round_max_distance` of
   ///   the input interface (or no farther than before the round), and every
   ///   material within `volume_tolerance_target` of its input volume (or no
@@ -129,6 +133,14 @@ struct Improve_parameters {
   int fairing_round_steps = 25;
   /// In mean input edge lengths. Default: 1 (the limit).
   double fairing_round_max_distance = 1.0;
+  /// See `fairing_rounds`: the fraction of a valid mesh's worst hex corner,
+  /// when below the target, that a smoothing round may lower it to while the
+  /// interfaces are less than three times smoother than the input's (a mesh
+  /// that meets the target keeps meeting it). 1: never lower. In [0, 1].
+  /// Default: 0.25, by measurement on
+  /// 36 generated valid polycrystals (tutorial 7): without it, 3 of them
+  /// ended less than three times smoother (a voxel one at 2.75), 1 with it.
+  double fairing_round_smoothing_floor = 0.25;
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
   /// Volume target: every material within this relative change of its input

@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -104,6 +104,9 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.fairing_round_max_distance = args.number("--fairing-round-max-distance", p.fairing_round_max_distance);
   if (!(p.fairing_round_max_distance >= 0) || !std::isfinite(p.fairing_round_max_distance))
     throw Usage_error("--fairing-round-max-distance must be a number >= 0 (mean edge lengths)");
+  p.fairing_round_smoothing_floor = args.number("--fairing-round-smoothing-floor", p.fairing_round_smoothing_floor);
+  if (!(p.fairing_round_smoothing_floor >= 0 && p.fairing_round_smoothing_floor <= 1))
+    throw Usage_error("--fairing-round-smoothing-floor must be in [0, 1]");
   p.fairing.interior_follow_every = static_cast<int>(args.integer("--interior-follow-every", p.fairing.interior_follow_every));
   if (p.fairing.interior_follow_every < 0) throw Usage_error("--interior-follow-every must be >= 0 (0: the interior stays while the boundary is faired)");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
@@ -402,6 +405,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
+    "                                   [--fairing-round-smoothing-floor 0.25]\n"
     "                                   [--interior-follow-every 10]\n"
     "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
     "                                   [--no-off-diagonal-slides] [--curve-retries 3] (curve pillowing)\n"

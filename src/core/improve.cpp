@@ -196,6 +196,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: fairing_round_max_distance must be a number >= 0";
     return finish();
   }
+  if (!(par.fairing_round_smoothing_floor >= 0 && par.fairing_round_smoothing_floor <= 1)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: fairing_round_smoothing_floor must be in [0, 1]";
+    return finish();
+  }
   if (par.curve_retries < 0 || par.curve_retries > 100) {
     report.status = Status::invalid_input;
     report.message = "improve: curve_retries must be in [0, 100]";
@@ -627,6 +632,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   };
   Round_figures round_figures;
   if (fairs && par.fairing_rounds > 1) round_figures = measure_round();
+  // The input's boundary dihedral angle, measured as the rounds' (for the
+  // smoothing floor).
+  const double input_dihedral = fairs && par.fairing_rounds > 1 ? mean_over(patch_dihedral_angles(input, b0), b0, true) : 0.0;
   for (int round = 2; fairs && round <= par.fairing_rounds; ++round) {
     Stage_report& s = stage("fairing round " + std::to_string(round));
     const auto ts = Clock::now();
@@ -662,9 +670,17 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       // as for the curve pillowing: a flat worst corner of 6e-7 against
       // 1e-9 stopped a voxel polycrystal's rounds at 22.7 degrees).
       const bool valid_before = before.hex.negative == 0 && before.quad.negative == 0;
+      const double worst_floor = std::min(before.hex.min, par.target_scaled_jacobian);
+      // Until the boundary is three times smoother than the input's, a
+      // smoothing round may lower the worst corner of a valid mesh that
+      // misses the target to a fraction of it (fairing_round_smoothing_floor);
+      // one that meets the target keeps meeting it.
+      const bool unsmooth = before.hex.min < par.target_scaled_jacobian && dihedral_before > input_dihedral / 3 &&
+                            dihedral_after < dihedral_before;
       const bool no_worse = after.hex.negative <= before.hex.negative &&
                             after.hex.negative + after.quad.negative <= before.hex.negative + before.quad.negative &&
-                            (!valid_before || after.hex.min >= std::min(before.hex.min, par.target_scaled_jacobian) - 1e-6) &&
+                            (!valid_before || after.hex.min >= worst_floor - 1e-6 ||
+                             (unsmooth && after.hex.min >= par.fairing_round_smoothing_floor * worst_floor)) &&
                             (!distance_after.ok() || distance_after.relative_max <= limit) &&
                             now_figures.volume_change <= std::max(par.volume_tolerance_target, was.volume_change);
       const bool gained = after.hex.negative + after.quad.negative < before.hex.negative + before.quad.negative ||

@@ -129,7 +129,8 @@ TEST_CASE("cli: usage errors exit 2", "[cli]") {
   // 4294967297 would wrap to 1 through an int.
   for (const char* bad : {"--fairing-rounds 0", "--fairing-rounds 101", "--fairing-rounds 4294967297",
                           "--fairing-round-steps -1", "--fairing-round-max-distance -1",
-                          "--fairing-round-max-distance nan"}) {
+                          "--fairing-round-max-distance nan", "--fairing-round-smoothing-floor -0.1",
+                          "--fairing-round-smoothing-floor 2"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains("--fairing-round"));

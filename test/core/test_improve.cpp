@@ -841,17 +841,50 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   // Bad values are refused.
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < 5; ++k) {
     Improve_parameters bad;
     if (k == 0) bad.fairing_rounds = 0;
     if (k == 1) bad.fairing_rounds = 101;
     if (k == 2) bad.fairing_round_steps = -1;
     if (k == 3) bad.fairing_round_max_distance = std::nan("");
+    if (k == 4) bad.fairing_round_smoothing_floor = 1.5;
     Boundary_data boundary;
     const Improve_report r = improve_segmented_hex_mesh(mesh, boundary, bad);
     CHECK(r.status == Status::invalid_input);
     CHECK(r.message.find("fairing_round") != std::string::npos);
   }
+}
+
+TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner until the interfaces are threefold smoother",
+          "[core][improve]") {
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 11`: a voxel
+  // staircase (mean boundary dihedral angle 54 degrees). After the curve
+  // sheet the mesh is valid with a worst hex corner of 0.063 and 19.6
+  // degrees; the second round would smooth it to 12.5 degrees with a worst
+  // corner of 0.029 (measured). With the floor at 1 (never lower) that round
+  // is not kept and the run ends 2.75 times smoother; with the default 0.25
+  // it is kept.
+  const Hex_mesh_data d = make_voronoi_polycrystal(12, 6, 11);
+  Improve_parameters strict;
+  strict.fairing_round_smoothing_floor = 1;
+  auto never = run("voxel polycrystal, worst corner never lowered", d, strict);
+  auto floor = run("voxel polycrystal, the default smoothing floor", d, Improve_parameters());
+  check_guarantees(*floor);
+  auto round2 = [](const Run& r) {
+    for (const Stage_report& s : r.report.stages)
+      if (s.name == "fairing round 2") return s.message;
+    return std::string();
+  };
+  INFO(round2(*never));
+  INFO(round2(*floor));
+  CHECK(round2(*never).find("; not kept") != std::string::npos);
+  CHECK(round2(*floor).find("; not kept") == std::string::npos);
+  const double in = floor->report.interface_dihedral_before;
+  CHECK(never->report.interface_dihedral_after > in / 3);
+  CHECK(floor->report.interface_dihedral_after < in / 3);
+  CHECK(floor->report.after.hex.negative == 0);
+  CHECK(floor->report.after.hex.min > 0.25 * never->report.after.hex.min);
+  CHECK(floor->report.after.hex.min < never->report.after.hex.min);
 }
 
 TEST_CASE("improve: the sides of the bounding box stay planes and its corners stay put", "[core][improve]") {
