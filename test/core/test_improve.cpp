@@ -177,6 +177,13 @@ Improve_parameters fewer_steps(int steps) {
   return p;
 }
 
+/// The message of the run's stage `name` (empty when it has none).
+std::string stage_message(const Run& r, const std::string& name) {
+  for (const Stage_report& st : r.report.stages)
+    if (st.name == name) return st.message;
+  return std::string();
+}
+
 Improve_parameters everything_off() {
   Improve_parameters p;
   p.pillow = p.pillow_curves = p.fair_curves = p.fair_surfaces = p.restore_volumes = false;
@@ -525,11 +532,7 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
   again.curve_retries = Improve_parameters().curve_retries;
   auto dropped = run("perturbed, the sheet dropped", d, once);
   auto retried = run("perturbed, tried again", d, again);
-  auto message = [](const Run& r) {
-    for (const Stage_report& st : r.report.stages)
-      if (st.name == "pillow curves") return st.message;
-    return std::string();
-  };
+  auto message = [](const Run& r) { return stage_message(r, "pillow curves"); };
   INFO(message(*dropped));
   INFO(message(*retried));
   REQUIRE(dropped->report.before.hex.negative == 0);
@@ -870,11 +873,7 @@ TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner unti
   auto never = run("voxel polycrystal, worst corner never lowered", d, strict);
   auto floor = run("voxel polycrystal, the default smoothing floor", d, Improve_parameters());
   check_guarantees(*floor);
-  auto round2 = [](const Run& r) {
-    for (const Stage_report& s : r.report.stages)
-      if (s.name == "fairing round 2") return s.message;
-    return std::string();
-  };
+  auto round2 = [](const Run& r) { return stage_message(r, "fairing round 2"); };
   INFO(round2(*never));
   INFO(round2(*floor));
   CHECK(round2(*never).find("; not kept") != std::string::npos);
