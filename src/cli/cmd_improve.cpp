@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -99,6 +99,9 @@ Improve_parameters parameters_from(const Arguments& args) {
     throw Usage_error("--junction-radius must be in [0, 1]");
   p.fairing_rounds = static_cast<int>(args.integer("--fairing-rounds", p.fairing_rounds));
   if (p.fairing_rounds < 1 || p.fairing_rounds > 100) throw Usage_error("--fairing-rounds must be in [1, 100]");
+  p.extra_fairing_rounds = static_cast<int>(args.integer("--extra-fairing-rounds", p.extra_fairing_rounds));
+  if (p.extra_fairing_rounds < 0 || p.extra_fairing_rounds > 100)
+    throw Usage_error("--extra-fairing-rounds must be in [0, 100]");
   p.fairing_round_steps = static_cast<int>(args.integer("--fairing-round-steps", p.fairing_round_steps));
   if (p.fairing_round_steps < 0) throw Usage_error("--fairing-round-steps must be >= 0");
   p.fairing_round_max_distance = args.number("--fairing-round-max-distance", p.fairing_round_max_distance);
@@ -404,6 +407,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
+    "                                   [--extra-fairing-rounds 2] (more while corners are inverted)\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
     "                                   [--fairing-round-smoothing-floor 0.25]\n"
     "                                   [--interior-follow-every 10]\n"

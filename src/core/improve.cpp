@@ -186,6 +186,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: fairing_rounds must be in [1, 100]";
     return finish();
   }
+  if (par.extra_fairing_rounds < 0 || par.extra_fairing_rounds > 100) {
+    report.status = Status::invalid_input;
+    report.message = "improve: extra_fairing_rounds must be in [0, 100]";
+    return finish();
+  }
   if (par.fairing_round_steps < 0) {
     report.status = Status::invalid_input;
     report.message = "improve: fairing_round_steps must be >= 0";
@@ -631,11 +636,16 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     return f;
   };
   Round_figures round_figures;
-  if (fairs && par.fairing_rounds > 1) round_figures = measure_round();
+  const int last_round = par.fairing_rounds + par.extra_fairing_rounds;
+  if (fairs && last_round > 1) round_figures = measure_round();
   // The input's boundary dihedral angle, measured as the rounds' (for the
   // smoothing floor).
-  const double input_dihedral = fairs && par.fairing_rounds > 1 ? mean_over(patch_dihedral_angles(input, b0), b0, true) : 0.0;
-  for (int round = 2; fairs && round <= par.fairing_rounds; ++round) {
+  const double input_dihedral = fairs && last_round > 1 ? mean_over(patch_dihedral_angles(input, b0), b0, true) : 0.0;
+  for (int round = 2; fairs && round <= last_round; ++round) {
+    // The extra rounds run only while negative corners are left.
+    if (round > par.fairing_rounds &&
+        round_figures.statistics.hex.negative + round_figures.statistics.quad.negative == 0)
+      break;
     Stage_report& s = stage("fairing round " + std::to_string(round));
     const auto ts = Clock::now();
     s.ran = true;

@@ -138,6 +138,12 @@ TEST_CASE("cli: usage errors exit 2", "[cli]") {
     CHECK(run_cli("demo " + demo.string() + " " + bad).code == 2);
     CHECK_FALSE(fs::exists(demo));
   }
+  for (const char* bad : {"--extra-fairing-rounds -1", "--extra-fairing-rounds 101"}) {
+    const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--extra-fairing-rounds must be in [0, 100]"));
+    CHECK_FALSE(fs::exists(out));
+  }
   for (const char* bad : {"--curve-retries -1", "--curve-retries 101"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);

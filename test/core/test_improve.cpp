@@ -659,6 +659,7 @@ TEST_CASE("improve: restoring the volumes after fairing", "[core][improve]") {
   without.restore_volumes = false;
   without.fallback = false;  // its volume change is the point
   with.fairing_rounds = without.fairing_rounds = 1;  // the restoration below is the last stage that moves the boundary
+  with.extra_fairing_rounds = without.extra_fairing_rounds = 0;
   auto a = run("sphere, volumes restored", make_nested_spheres(10, {3.6}), with);
   auto b = run("sphere, volumes not restored", make_nested_spheres(10, {3.6}), without);
   INFO("change with restoration " << a->max_volume_change << ", without " << b->max_volume_change);
@@ -771,6 +772,8 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   // that the rounds below are measured on (one round ends without any).
   p.optimization.motion.junction_radius = 0;
   CHECK(p.fairing_rounds == 4);
+  CHECK(p.extra_fairing_rounds == 2);
+  p.extra_fairing_rounds = 0;  // exactly the rounds asked for below
   CHECK(p.fairing_round_steps == 25);
   CHECK(p.fairing_round_max_distance == 1.0);
   p.pillow_curves = false;
@@ -844,13 +847,14 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   // Bad values are refused.
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
-  for (int k = 0; k < 5; ++k) {
+  for (int k = 0; k < 6; ++k) {
     Improve_parameters bad;
     if (k == 0) bad.fairing_rounds = 0;
     if (k == 1) bad.fairing_rounds = 101;
     if (k == 2) bad.fairing_round_steps = -1;
     if (k == 3) bad.fairing_round_max_distance = std::nan("");
     if (k == 4) bad.fairing_round_smoothing_floor = 1.5;
+    if (k == 5) bad.extra_fairing_rounds = -1;
     Boundary_data boundary;
     const Improve_report r = improve_segmented_hex_mesh(mesh, boundary, bad);
     CHECK(r.status == Status::invalid_input);
@@ -884,6 +888,37 @@ TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner unti
   CHECK(floor->report.after.hex.negative == 0);
   CHECK(floor->report.after.hex.min > 0.25 * never->report.after.hex.min);
   CHECK(floor->report.after.hex.min < never->report.after.hex.min);
+}
+
+TEST_CASE("improve: extra fairing rounds run only while negative corners are left", "[core][improve]") {
+  // Snapped 12^3 polycrystals, 8 grains (measured): seed 1 keeps 7 negative
+  // hex corners through round 4, so rounds 5 and 6 run; seed 5 ends round 4
+  // without any, so none runs.
+  auto has_stage = [](const Run& r, const std::string& name) {
+    for (const Stage_report& st : r.report.stages)
+      if (st.name == name) return true;
+    return false;
+  };
+  Improve_parameters none;
+  none.extra_fairing_rounds = 0;
+  auto four = run("snapped polycrystal 1, four rounds", snapped_polycrystal(12, 8, 1), none);
+  auto six = run("snapped polycrystal 1, with the extra rounds", snapped_polycrystal(12, 8, 1));
+  check_guarantees(*six);
+  REQUIRE(four->report.after.hex.negative > 0);
+  CHECK_FALSE(has_stage(*four, "fairing round 5"));
+  CHECK(has_stage(*six, "fairing round 5"));
+  CHECK(has_stage(*six, "fairing round 6"));
+  CHECK_FALSE(has_stage(*six, "fairing round 7"));
+  // kept by the rounds' rule: never more negative corners
+  CHECK(six->report.after.hex.negative <= four->report.after.hex.negative);
+  CHECK(six->report.after.hex.negative + six->report.after.quad.negative <=
+        four->report.after.hex.negative + four->report.after.quad.negative);
+  auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5));
+  check_guarantees(*valid);
+  CHECK(valid->report.after.hex.negative == 0);
+  CHECK(valid->report.after.quad.negative == 0);
+  CHECK(has_stage(*valid, "fairing round 4"));
+  CHECK_FALSE(has_stage(*valid, "fairing round 5"));
 }
 
 TEST_CASE("improve: the sides of the bounding box stay planes and its corners stay put", "[core][improve]") {
