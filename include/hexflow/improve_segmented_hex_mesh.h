@@ -129,11 +129,12 @@ struct Improve_parameters {
   /// at 2.2x the time (doc/tutorials/07_pipeline.md).
   int fairing_rounds = 4;
   /// Up to this many more rounds after `fairing_rounds`, each only while the
-  /// mesh still has negative hex or boundary-quad corners (kept by the same
-  /// rule). In [0, 100]. Default: 2, by measurement on the demo input
-  /// (2026-12-23): 4 rounds left 2 / 1 negative hex / quad corners, 5 left
-  /// 0 / 2, 6 left none (dihedral angle 5.6 -> 5.1 degrees, about 10 s more);
-  /// inputs that are valid after 4 rounds pay nothing.
+  /// mesh still has negative hex or boundary-quad corners and the round
+  /// before lowered them (kept by the same rule). In [0, 100]. Default: 2, by
+  /// measurement on the demo input (2026-12-23): 4 rounds left 2 / 1 negative
+  /// hex / quad corners, 5 left 0 / 2, 6 left none (dihedral angle 5.6 -> 5.1
+  /// degrees, about 10 s more); inputs that are valid after 4 rounds, or
+  /// whose fourth round lowered nothing, pay nothing.
   int extra_fairing_rounds = 2;
   /// Flow steps of the fairing in rounds 2 and later (`fairing.steps` is the
   /// first round's). Default: 25.

@@ -637,14 +637,16 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   };
   Round_figures round_figures;
   const int last_round = par.fairing_rounds + par.extra_fairing_rounds;
+  bool last_round_lowered = false;  // the last kept round lowered the negative hex + quad corners
   if (fairs && last_round > 1) round_figures = measure_round();
   // The input's boundary dihedral angle, measured as the rounds' (for the
   // smoothing floor).
   const double input_dihedral = fairs && last_round > 1 ? mean_over(patch_dihedral_angles(input, b0), b0, true) : 0.0;
   for (int round = 2; fairs && round <= last_round; ++round) {
-    // The extra rounds run only while negative corners are left.
+    // The extra rounds run only while negative corners are left and the
+    // round before lowered them.
     if (round > par.fairing_rounds &&
-        round_figures.statistics.hex.negative + round_figures.statistics.quad.negative == 0)
+        (round_figures.statistics.hex.negative + round_figures.statistics.quad.negative == 0 || !last_round_lowered))
       break;
     Stage_report& s = stage("fairing round " + std::to_string(round));
     const auto ts = Clock::now();
@@ -707,6 +709,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       m << "; not kept";
       data = std::move(kept);
     } else {
+      const Mesh_statistics& was_stats = round_figures.statistics;
+      last_round_lowered = now_figures.statistics.hex.negative + now_figures.statistics.quad.negative <
+                           was_stats.hex.negative + was_stats.quad.negative;
       round_figures = std::move(now_figures);
       // The kept round's fairing continues the histories.
       report.fairing_round_starts.push_back(report.fairing_area_history.size());

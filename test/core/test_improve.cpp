@@ -890,29 +890,29 @@ TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner unti
   CHECK(floor->report.after.hex.min < never->report.after.hex.min);
 }
 
-TEST_CASE("improve: extra fairing rounds run only while negative corners are left", "[core][improve]") {
-  // Snapped 12^3 polycrystals, 8 grains (measured): seed 1 keeps 7 negative
-  // hex corners through round 4, so rounds 5 and 6 run; seed 5 ends round 4
-  // without any, so none runs.
+TEST_CASE("improve: extra fairing rounds run only while they lower the negative corners", "[core][improve]") {
   auto has_stage = [](const Run& r, const std::string& name) {
     for (const Stage_report& st : r.report.stages)
       if (st.name == name) return true;
     return false;
   };
-  Improve_parameters none;
-  none.extra_fairing_rounds = 0;
-  auto four = run("snapped polycrystal 1, four rounds", snapped_polycrystal(12, 8, 1), none);
-  auto six = run("snapped polycrystal 1, with the extra rounds", snapped_polycrystal(12, 8, 1));
-  check_guarantees(*six);
-  REQUIRE(four->report.after.hex.negative > 0);
-  CHECK_FALSE(has_stage(*four, "fairing round 5"));
-  CHECK(has_stage(*six, "fairing round 5"));
-  CHECK(has_stage(*six, "fairing round 6"));
-  CHECK_FALSE(has_stage(*six, "fairing round 7"));
-  // kept by the rounds' rule: never more negative corners
-  CHECK(six->report.after.hex.negative <= four->report.after.hex.negative);
-  CHECK(six->report.after.hex.negative + six->report.after.quad.negative <=
-        four->report.after.hex.negative + four->report.after.quad.negative);
+  // The demo's input (hexflow demo: 31^3, 52 grains, seed 1; measured):
+  // round 4 lowers the negative hex / quad corners to 2 / 1, round 5 to
+  // 0 / 2, round 6 to 0 / 0.
+  auto demo = run("the demo's input", snapped_polycrystal(31, 52, 1));
+  check_guarantees(*demo);
+  CHECK(has_stage(*demo, "fairing round 6"));
+  CHECK_FALSE(has_stage(*demo, "fairing round 7"));
+  CHECK(demo->report.after.hex.negative == 0);
+  CHECK(demo->report.after.quad.negative == 0);
+  // Snapped 12^3 polycrystals, 8 grains (measured): seed 1 keeps 7 / 1
+  // negative corners, but its round 4 did not lower them, so no extra round
+  // runs; seed 5 ends round 4 without any.
+  auto stalled = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1));
+  check_guarantees(*stalled);
+  CHECK(stalled->report.after.hex.negative > 0);
+  CHECK(has_stage(*stalled, "fairing round 4"));
+  CHECK_FALSE(has_stage(*stalled, "fairing round 5"));
   auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5));
   check_guarantees(*valid);
   CHECK(valid->report.after.hex.negative == 0);
