@@ -407,7 +407,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
-    "                                   [--extra-fairing-rounds 2] (more while corners are inverted)\n"
+    "                                   [--extra-fairing-rounds 2] (more while inverted corners are left and fall)\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
     "                                   [--fairing-round-smoothing-floor 0.25]\n"
     "                                   [--interior-follow-every 10]\n"
