@@ -13,6 +13,10 @@
 #include <limits>
 #include <utility>
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 namespace hexflow {
 namespace internal {
 namespace {
@@ -69,8 +73,22 @@ struct Surface_fairer::Slot_geometry {
   std::vector<std::size_t> wide_ring;  // the 2-ring (slot ids) of a second_ring fit
 };
 
+/// One thread's fitter and scratch for fit_slot(), and its counts (added
+/// to the report after each step's fits).
+struct Surface_fairer::Fit_context {
+  Quadric_fitter fitter;
+  std::vector<const Point_3d*> gather;
+  std::vector<double> w;  // the weights of the last fit
+  Slot_geometry g;
+  std::size_t wider_ring_fits = 0, planar_fits = 0;
+};
+
+struct Surface_fairer::Fit_contexts {
+  tbb::enumerable_thread_specific<Fit_context> per_thread;
+};
+
 Surface_fairer::Surface_fairer(Quad_surface& surface, Hex_mesh_data* hex, Fairing_report& report)
-    : s_(surface), hex_(hex), report_(report), fitter_(new Quadric_fitter) {}
+    : s_(surface), hex_(hex), report_(report), fit_contexts_(new Fit_contexts) {}
 
 Surface_fairer::~Surface_fairer() = default;
 
@@ -453,7 +471,10 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
   // corner at v and at its three hex-edge neighbours, in each hex at v) is
   // safe by hex_safe_corners(): then hex_move_ok() would accept v's move
   // (and every halving of it) in any configuration the step can reach, so
-  // move() skips it. Each hex near a moving vertex is bounded once per step.
+  // move() skips it. Each hex near a moving vertex is bounded once per step,
+  // in parallel: a hex's bound depends on its own points and on the step's
+  // move bounds only, and the certificates only spare exact checks (the
+  // moves, and so the result, are the same for any number of threads).
   const std::size_t nv = s_.points.size(), nh = hex_->hexes.size();
   if (hex_stamp_.size() != nh) {
     hex_stamp_.assign(nh, 0);
@@ -466,48 +487,76 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
     hex_masks_.assign(4 * nh, 0);
     stamp_ = 0;
   }
+  if (vertex_stamp_.size() != nv) vertex_stamp_.assign(nv, 0);
   ++stamp_;
-  cert_hex_.assign(nv, 0);
+  auto moving = [&](std::size_t u) {  // a zero or refused move checks nothing
+    const double d = cert_delta_[u];
+    return d > 0 && std::isfinite(d);
+  };
+  // The moving vertices (once each) and their hexes (once each).
+  cert_vertices_.clear();
+  cert_hexes_.clear();
   for (const auto& l : lengths) {
     const std::size_t v = static_cast<std::size_t>(l.first);
-    const double dv = cert_delta_[v];
-    if (!(dv > 0) || !std::isfinite(dv)) continue;  // a zero or refused move checks nothing
-    bool ok = true;
-    for (std::size_t k = vh_first_[v]; ok && k < vh_first_[v + 1]; ++k) {
-      const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
-      if (hex_stamp_[h] != stamp_) {
-        // Kept between steps as the quad bound is (certify_quad_corners()):
-        // hex_masks_[h][k] holds for configurations within ladder[k] *
-        // hex_rho_[h] of the positions they were computed at; evaluated
-        // again when the kept masks no longer certify what is needed.
-        hex_stamp_[h] = stamp_;
-        hex_fresh_[h] = 0;
-        const Hex& hv = hex_->hexes[h];
-        double dl = 0, reach = 0;  // reach: how far a point of h can be from where the masks were computed
-        for (std::size_t i = 0; i < 8; ++i) {
-          const std::size_t ui = static_cast<std::size_t>(hv[i]);
-          dl = std::max(dl, cert_delta_[ui]);
-          reach = std::max(reach, move_sum_[ui] - hex_ref_[8 * h + i] + cert_delta_[ui]);
+    if (!moving(v) || vertex_stamp_[v] == stamp_) continue;
+    vertex_stamp_[v] = stamp_;
+    cert_vertices_.push_back(v);
+    for (std::size_t k = vh_first_[v]; k < vh_first_[v + 1]; ++k) {
+      const std::size_t h = vh_[k] >> 3;
+      if (hex_stamp_[h] == stamp_) continue;
+      hex_stamp_[h] = stamp_;
+      cert_hexes_.push_back(h);
+    }
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cert_hexes_.size(), 512),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t h = cert_hexes_[i];
+      const Hex& hv = hex_->hexes[h];
+      // need: the corners the hex's moving vertices depend on; dl: this
+      // step's largest move in h; reach: how far a point of h can be from
+      // where the kept masks were computed.
+      unsigned need = 0;
+      double dl = 0, reach = 0;
+      for (std::size_t j = 0; j < 8; ++j) {
+        const std::size_t u = static_cast<std::size_t>(hv[j]);
+        dl = std::max(dl, cert_delta_[u]);
+        reach = std::max(reach, move_sum_[u] - hex_ref_[8 * h + j] + cert_delta_[u]);
+        if (moving(u)) {
+          const auto& nb = corner_neighbors[j];
+          need |= (1u << j) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
         }
-        hex_reach_[h] = reach;
-        hex_dl_[h] = dl;
-        if (!(hex_rho_[h] > 0 && reach <= 8 * hex_rho_[h])) refresh_hex(h);
+      }
+      // Kept between steps as the quad bound is (certify_quad_corners()):
+      // hex_masks_[h][k] holds for configurations within ladder[k] *
+      // hex_rho_[h] of the positions they were computed at; evaluated again
+      // when the kept masks no longer certify what is needed.
+      hex_fresh_[h] = 0;
+      hex_reach_[h] = reach;
+      hex_dl_[h] = dl;
+      if (!(hex_rho_[h] > 0 && reach <= 8 * hex_rho_[h])) refresh_hex(h);
+      hex_safe_[h] = hex_mask_for(h);
+      if ((hex_safe_[h] & need) != need && !hex_fresh_[h]) {  // a stale bound: evaluate it at this step
+        refresh_hex(h);
         hex_safe_[h] = hex_mask_for(h);
       }
-      {
+    }
+  });
+  cert_hex_.assign(nv, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cert_vertices_.size(), 1024),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t v = cert_vertices_[i];
+      bool ok = true;
+      for (std::size_t k = vh_first_[v]; ok && k < vh_first_[v + 1]; ++k) {
+        const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
         const auto& nb = corner_neighbors[c];
         const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
-        if ((hex_safe_[h] & need) != need && !hex_fresh_[h]) {  // a stale bound: evaluate it at this step
-          refresh_hex(h);
-          hex_safe_[h] = hex_mask_for(h);
-        }
+        ok = (hex_safe_[h] & need) == need;
       }
-      const auto& nb = corner_neighbors[c];
-      const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
-      ok = (hex_safe_[h] & need) == need;
+      cert_hex_[v] = ok;
     }
-    cert_hex_[v] = ok;
-  }
+  });
 }
 
 double Surface_fairer::quad_corners_radius(std::size_t w, double dl) const {
@@ -584,37 +633,43 @@ void Surface_fairer::certify_quad_corners() {
   // bound is evaluated again at the current positions, for 8, 4, 2 and 1
   // times this step's delta (the largest passing is kept: it lasts for a
   // few steps).
+  // Each w writes only its own bound (and the ring entries of its own
+  // slots), so the vertices are bounded in parallel.
   const std::size_t nv = s_.points.size();
   cert_safe_.assign(nv, 1);
-  for (std::size_t w = 0; w < nv; ++w) {
-    // dl: this step's largest move near w; reach: how far a point near w
-    // can be from where the kept bound was computed.
-    double dl = cert_delta_[w], reach = move_sum_[w] - quad_ref_self_[w] + cert_delta_[w];
-    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
-      for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k) {
-        const std::size_t u = static_cast<std::size_t>(slot_vertex_[ring_[k]]);
-        dl = std::max(dl, cert_delta_[u]);
-        reach = std::max(reach, move_sum_[u] - quad_ref_[k] + cert_delta_[u]);
-      }
-    if (dl == 0) continue;  // nothing near w moves: its corners cannot change
-    if (quad_rho_[w] >= 0 && reach <= quad_rho_[w]) continue;  // still within the kept bound
-    const double rho = std::isfinite(dl) ? quad_corners_radius(w, dl) : -1;
-    quad_rho_[w] = rho;
-    quad_ref_self_[w] = move_sum_[w];
-    for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
-      for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k)
-        quad_ref_[k] = move_sum_[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
-    cert_safe_[w] = rho >= dl;
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t w = range.begin(); w != range.end(); ++w) {
+      // dl: this step's largest move near w; reach: how far a point near w
+      // can be from where the kept bound was computed.
+      double dl = cert_delta_[w], reach = move_sum_[w] - quad_ref_self_[w] + cert_delta_[w];
+      for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
+        for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k) {
+          const std::size_t u = static_cast<std::size_t>(slot_vertex_[ring_[k]]);
+          dl = std::max(dl, cert_delta_[u]);
+          reach = std::max(reach, move_sum_[u] - quad_ref_[k] + cert_delta_[u]);
+        }
+      if (dl == 0) continue;  // nothing near w moves: its corners cannot change
+      if (quad_rho_[w] >= 0 && reach <= quad_rho_[w]) continue;  // still within the kept bound
+      const double rho = std::isfinite(dl) ? quad_corners_radius(w, dl) : -1;
+      quad_rho_[w] = rho;
+      quad_ref_self_[w] = move_sum_[w];
+      for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
+        for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k)
+          quad_ref_[k] = move_sum_[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
+      cert_safe_[w] = rho >= dl;
+    }
+  });
   cert_.assign(nv, 0);
-  for (std::size_t v = 0; v < nv; ++v) {
-    if (cert_delta_[v] == 0) continue;
-    bool ok = cert_safe_[v];
-    for (std::size_t t = vs_first_[v]; ok && t < vs_first_[v + 1]; ++t)
-      for (std::size_t k = ring_first_[t]; ok && k < ring_first_[t + 1]; ++k)
-        ok = cert_safe_[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
-    cert_[v] = ok;
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (cert_delta_[v] == 0) continue;
+      bool ok = cert_safe_[v];
+      for (std::size_t t = vs_first_[v]; ok && t < vs_first_[v + 1]; ++t)
+        for (std::size_t k = ring_first_[t]; ok && k < ring_first_[t + 1]; ++k)
+          ok = cert_safe_[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
+      cert_[v] = ok;
+    }
+  });
 }
 
 void Surface_fairer::begin_step() {
@@ -750,17 +805,19 @@ static void ring_frame(const Point_3d* const* g, std::size_t nn, Point_3d& norma
 }
 
 void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out,
-                              bool gauss) {
+                              Fit_context& ctx, bool gauss) {
+  std::vector<const Point_3d*>& gather = ctx.gather;
+  std::vector<double>& weights_out = ctx.w;
   const Index v = slot_vertex_[s];
   out.wide_ring.clear();
   P n0p;
   double ell;
   const std::size_t r0 = ring_first_[s], r1 = ring_first_[s + 1];
   const int m = static_cast<int>(r1 - r0) + 1;
-  gather_.assign(1, &s_.points[static_cast<std::size_t>(v)]);
-  for (std::size_t k = r0; k < r1; ++k) gather_.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
+  gather.assign(1, &s_.points[static_cast<std::size_t>(v)]);
+  for (std::size_t k = r0; k < r1; ++k) gather.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])]);
   if (ordered_[s]) {
-    ring_frame(gather_.data(), (r1 - r0) / 2, n0p, ell);
+    ring_frame(gather.data(), (r1 - r0) / 2, n0p, ell);
   } else {
     slot_frame(s, n0p, ell);
   }
@@ -770,8 +827,8 @@ void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool
     out.fit = Quadric_fit_result();
     return;
   }
-  scratch_w_.assign(static_cast<std::size_t>(m), 0.0);
-  if (fitter_->fit(gather_.data(), m, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr,
+  weights_out.assign(static_cast<std::size_t>(m), 0.0);
+  if (ctx.fitter.fit(gather.data(), m, n0, ell, 6, gp, out.fit, weights ? weights_out.data() : nullptr, nullptr,
                    gauss || weights))
     return;
   // Rank deficient: the 2-ring within the patch.
@@ -787,22 +844,22 @@ void Surface_fairer::fit_slot(std::size_t s, const Geometry_parameters& gp, bool
       if (u != s && std::find(wide.begin(), wide.end(), u) == wide.end()) wide.push_back(u);
     }
   }
-  gather_.assign(1, &s_.points[static_cast<std::size_t>(v)]);
-  for (std::size_t t : wide) gather_.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[t])]);
-  const int m2 = static_cast<int>(gather_.size());
-  scratch_w_.assign(static_cast<std::size_t>(m2), 0.0);
-  if (fitter_->fit(gather_.data(), m2, n0, ell, 6, gp, out.fit, weights ? scratch_w_.data() : nullptr, nullptr,
+  gather.assign(1, &s_.points[static_cast<std::size_t>(v)]);
+  for (std::size_t t : wide) gather.push_back(&s_.points[static_cast<std::size_t>(slot_vertex_[t])]);
+  const int m2 = static_cast<int>(gather.size());
+  weights_out.assign(static_cast<std::size_t>(m2), 0.0);
+  if (ctx.fitter.fit(gather.data(), m2, n0, ell, 6, gp, out.fit, weights ? weights_out.data() : nullptr, nullptr,
                    gauss || weights)) {
     out.fit.kind = Fit_kind::second_ring;
-    ++report_.wider_ring_fits;
+    ++ctx.wider_ring_fits;
     return;
   }
   wide.clear();
-  ++report_.planar_fits;
-  gather_.resize(static_cast<std::size_t>(m));
-  for (std::size_t k = r0; k < r1; ++k) gather_[k - r0 + 1] = &s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
-  scratch_w_.assign(static_cast<std::size_t>(m), 0.0);
-  if (!fitter_->fit(gather_.data(), m, n0, ell, 3, gp, out.fit, nullptr, nullptr)) {
+  ++ctx.planar_fits;
+  gather.resize(static_cast<std::size_t>(m));
+  for (std::size_t k = r0; k < r1; ++k) gather[k - r0 + 1] = &s_.points[static_cast<std::size_t>(slot_vertex_[ring_[k]])];
+  weights_out.assign(static_cast<std::size_t>(m), 0.0);
+  if (!ctx.fitter.fit(gather.data(), m, n0, ell, 3, gp, out.fit, nullptr, nullptr)) {
     out.fit = Quadric_fit_result();
     out.fit.normal = n0;
   }
@@ -865,75 +922,89 @@ void Surface_fairer::flow_step(const Surface_smoothing_parameters& p) {
     Hv[s] = to_point(fit.mean_curvature_vector);
     bad[s] = fit.kind == Fit_kind::planar || fit.kind == Fit_kind::failed;
   };
-  Slot_geometry g;
-  auto fit_one = [&](std::size_t s) {
-    fit_slot(s, p.geometry, fourth, g, gauss);
-    store(s, g.ell, g.fit);
-    if (fourth) {
-      if (g.fit.kind == Fit_kind::second_ring) {
-        wide[s] = g.wide_ring;
-        wide_w[s] = scratch_w_;
-      } else if (g.fit.kind == Fit_kind::first_ring) {
-        std::copy(scratch_w_.begin(), scratch_w_.end(), W.begin() + static_cast<std::ptrdiff_t>(w_first[s]));
-      }
-    }
-  };
-  // The first-ring fits of the common ring shapes run batch_lanes at a
-  // time (Quadric_fitter::fit_batch(): the same bits as one by one, in less
-  // time); every fit depends only on the step's start positions, so the
-  // order does not matter. A fit that fails in the batch (rank deficient)
-  // is redone by fit_slot(), which then takes the wider ring as before.
+  // The fits run in parallel over blocks of slots, each thread with its own
+  // fitter and scratch (Fit_context): every fit depends only on the step's
+  // start positions and writes only its own slot's entries, so the result
+  // is the same for any number of threads.
   constexpr int lanes = Quadric_fitter::batch_lanes;
   constexpr int max_m = 13;  // the largest batchable ring + 1
-  std::size_t bucket[max_m + 1][lanes];
-  int fill[max_m + 1] = {0};
-  auto run_batch = [&](int m) {
-    const int n = fill[m];
-    fill[m] = 0;
-    const Point_3d* pts[lanes][max_m];
-    const Point_3d* const* pp[lanes];
-    Vec3 n0[lanes];
-    double ell[lanes];
-    double* wD[lanes];
-    std::size_t slot[lanes];
-    int k = 0;
-    for (int i = 0; i < n; ++i) {
-      const std::size_t s = bucket[m][i];
-      const std::size_t r0 = ring_first_[s];
-      pts[k][0] = &s_.points[static_cast<std::size_t>(slot_vertex_[s])];
-      for (int j = 1; j < m; ++j) pts[k][j] = &s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + static_cast<std::size_t>(j) - 1]])];
-      P n0p;
-      ring_frame(pts[k], static_cast<std::size_t>(m - 1) / 2, n0p, ell[k]);
-      n0[k] = to_vec(n0p);
-      if (n0[k].squaredNorm() == 0 || !(ell[k] > 0)) {  // no frame: fit_slot() gives the failed fit
+  auto fit_range = [&](std::size_t first, std::size_t last) {
+    Fit_context& ctx = fit_contexts_->per_thread.local();
+    Slot_geometry& g = ctx.g;
+    auto fit_one = [&](std::size_t s) {
+      fit_slot(s, p.geometry, fourth, g, ctx, gauss);
+      store(s, g.ell, g.fit);
+      if (fourth) {
+        if (g.fit.kind == Fit_kind::second_ring) {
+          wide[s] = g.wide_ring;
+          wide_w[s] = ctx.w;
+        } else if (g.fit.kind == Fit_kind::first_ring) {
+          std::copy(ctx.w.begin(), ctx.w.end(), W.begin() + static_cast<std::ptrdiff_t>(w_first[s]));
+        }
+      }
+    };
+    // The first-ring fits of the common ring shapes run batch_lanes at a
+    // time (Quadric_fitter::fit_batch(): the same bits as one by one, in
+    // less time). A fit that fails in the batch (rank deficient) is redone
+    // by fit_slot(), which then takes the wider ring as before.
+    std::size_t bucket[max_m + 1][lanes];
+    int fill[max_m + 1] = {0};
+    auto run_batch = [&](int m) {
+      const int n = fill[m];
+      fill[m] = 0;
+      const Point_3d* pts[lanes][max_m];
+      const Point_3d* const* pp[lanes];
+      Vec3 n0[lanes];
+      double ell[lanes];
+      double* wD[lanes];
+      std::size_t slot[lanes];
+      int k = 0;
+      for (int i = 0; i < n; ++i) {
+        const std::size_t s = bucket[m][i];
+        const std::size_t r0 = ring_first_[s];
+        pts[k][0] = &s_.points[static_cast<std::size_t>(slot_vertex_[s])];
+        for (int j = 1; j < m; ++j) pts[k][j] = &s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + static_cast<std::size_t>(j) - 1]])];
+        P n0p;
+        ring_frame(pts[k], static_cast<std::size_t>(m - 1) / 2, n0p, ell[k]);
+        n0[k] = to_vec(n0p);
+        if (n0[k].squaredNorm() == 0 || !(ell[k] > 0)) {  // no frame: fit_slot() gives the failed fit
+          fit_one(s);
+          continue;
+        }
+        pp[k] = pts[k];
+        wD[k] = fourth ? W.data() + w_first[s] : nullptr;
+        slot[k] = s;
+        ++k;
+      }
+      if (k == 0) return;
+      Quadric_fit_result res[lanes];
+      bool ok[lanes];
+      ctx.fitter.fit_batch(k, pp, m, n0, ell, p.geometry, res, ok, fourth ? wD : nullptr, nullptr, gauss || fourth);
+      for (int i = 0; i < k; ++i) {
+        if (ok[i]) store(slot[i], ell[i], res[i]);
+        else fit_one(slot[i]);
+      }
+    };
+    for (std::size_t i = first; i < last; ++i) {
+      const std::size_t s = surface_slots_[i];
+      const int m = static_cast<int>(ring_first_[s + 1] - ring_first_[s]) + 1;
+      if (!ordered_[s] || m > max_m || !Quadric_fitter::batchable(m, 6, p.geometry)) {
         fit_one(s);
         continue;
       }
-      pp[k] = pts[k];
-      wD[k] = fourth ? W.data() + w_first[s] : nullptr;
-      slot[k] = s;
-      ++k;
+      bucket[m][fill[m]++] = s;
+      if (fill[m] == lanes) run_batch(m);
     }
-    if (k == 0) return;
-    Quadric_fit_result res[lanes];
-    bool ok[lanes];
-    fitter_->fit_batch(k, pp, m, n0, ell, p.geometry, res, ok, fourth ? wD : nullptr, nullptr, gauss || fourth);
-    for (int i = 0; i < k; ++i) {
-      if (ok[i]) store(slot[i], ell[i], res[i]);
-      else fit_one(slot[i]);
-    }
+    for (int m = 0; m <= max_m; ++m)
+      if (fill[m] > 0) run_batch(m);
   };
-  for (std::size_t s : surface_slots_) {
-    const int m = static_cast<int>(ring_first_[s + 1] - ring_first_[s]) + 1;
-    if (!ordered_[s] || m > max_m || !Quadric_fitter::batchable(m, 6, p.geometry)) {
-      fit_one(s);
-      continue;
-    }
-    bucket[m][fill[m]++] = s;
-    if (fill[m] == lanes) run_batch(m);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, surface_slots_.size(), 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) { fit_range(r.begin(), r.end()); });
+  for (Fit_context& ctx : fit_contexts_->per_thread) {
+    report_.wider_ring_fits += ctx.wider_ring_fits;
+    report_.planar_fits += ctx.planar_fits;
+    ctx.wider_ring_fits = ctx.planar_fits = 0;
   }
-  for (int m = 0; m <= max_m; ++m)
-    if (fill[m] > 0) run_batch(m);
   if (fourth)
     for (std::size_t s = 0; s < ns; ++s)
       if (need[s] && s_.vertex_class[static_cast<std::size_t>(slot_vertex_[s])] != Vertex_class::surface) {
@@ -1278,13 +1349,16 @@ void Surface_fairer::follow_interior(int passes, int halvings) {
   }
   next = disp;
   for (int pass = 0; pass < passes; ++pass) {
-    for (std::size_t v = 0; v < n; ++v) {
-      const auto& nb = interior_nb_[v];
-      if (known[v]) continue;
-      P m{};
-      for (Index u : nb) m = m + disp[static_cast<std::size_t>(u)];
-      next[v] = (1.0 / static_cast<double>(nb.size())) * m;
-    }
+    // A Jacobi sweep: each entry from the last sweep's, in parallel.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t v = r.begin(); v != r.end(); ++v) {
+        const auto& nb = interior_nb_[v];
+        if (known[v]) continue;
+        P m{};
+        for (Index u : nb) m = m + disp[static_cast<std::size_t>(u)];
+        next[v] = (1.0 / static_cast<double>(nb.size())) * m;
+      }
+    });
     disp.swap(next);
     for (std::size_t v = 0; v < n; ++v)
       if (known[v]) next[v] = disp[v];

@@ -3,6 +3,7 @@
 // test file of the module that includes the LCC.
 
 #include <catch2/catch.hpp>
+#include <tbb/global_control.h>
 
 #include <hexflow/Segmented_hex_mesh.h>
 #include <hexflow/boundary_decomposition.h>
@@ -119,6 +120,40 @@ TEST_CASE("improve_surface: fixed vertices never move, attached hexes do not inv
   CHECK(rf.shortened_moves == 0);
   for (std::size_t v = 0; v < start.points.size(); ++v)
     if (start.vertex_class[v] == Vertex_class::fixed) CHECK(free.points[v] == start.points[v]);
+}
+
+TEST_CASE("improve_surface: the same result for any number of threads", "[fairing][hex]") {
+  // The fits and the per-step certificates run in parallel; the moves, and
+  // so every point, must not depend on how many threads there are.
+  Hex_mesh_data poly = make_voronoi_polycrystal(12, 6, 1);
+  perturb_vertices(poly, 0.3, 5);
+  const Decomposed d = decompose(poly);
+  Improve_surface_parameters p;
+  p.steps = 60;
+  p.regularize_every = 30;
+  p.initial_regularization_iterations = 20;
+  Quad_surface s1 = d.surface, s2 = d.surface;
+  Hex_mesh_data h1 = d.data, h2 = d.data;
+  Fairing_report r1;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    r1 = improve_surface(s1, h1, p);
+  }
+  const Fairing_report r2 = improve_surface(s2, h2, p);
+  REQUIRE(r1.ok());
+  REQUIRE(r2.ok());
+  CHECK(s1.points != d.surface.points);
+  CHECK(s1.points == s2.points);
+  CHECK(h1.points == h2.points);
+  CHECK(r1.moves == r2.moves);
+  CHECK(r1.refused_moves == r2.refused_moves);
+  CHECK(r1.shortened_moves == r2.shortened_moves);
+  CHECK(r1.flow_quad_refused_moves == r2.flow_quad_refused_moves);
+  CHECK(r1.wider_ring_fits == r2.wider_ring_fits);
+  CHECK(r1.planar_fits == r2.planar_fits);
+  CHECK(r1.refused_moves + r1.shortened_moves > 0);  // the hex guard had work to do
+  CHECK(r1.hex_certified_moves > 0);
+  CHECK(r1.quad_certified_moves > 0);
 }
 
 namespace {

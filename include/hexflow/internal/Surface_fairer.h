@@ -73,6 +73,8 @@ public:
 
 private:
   struct Slot_geometry;
+  struct Fit_context;
+  struct Fit_contexts;
 
   void build_topology();
   void build_slot_ring(std::size_t slot);
@@ -113,7 +115,8 @@ private:
   bool hex_move_ok(Index v, const Point_3d& target);
   /// The fit at slot s (patch-local ring, 2-ring fallback, planar fallback).
   /// `gauss` = false: K is not computed (left 0), for MCF.
-  void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out, bool gauss = true);
+  void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out, Fit_context& ctx,
+                bool gauss = true);
   Point_3d area_normal(Index v, int patch) const;
   void slot_frame(std::size_t slot, Point_3d& normal, double& ell) const;
   Point_3d volume_gradient(Index v, int patch) const;
@@ -143,9 +146,7 @@ private:
   // vertex -> (hex << 3 | corner) of the attached mesh
   std::vector<std::size_t> vh_first_, vh_;
 
-  std::unique_ptr<Quadric_fitter> fitter_;
-  std::vector<const Point_3d*> gather_;
-  std::vector<double> scratch_w_;
+  std::unique_ptr<Fit_contexts> fit_contexts_;  // flow_step(): one fitter and scratch per thread
   // flow_step()'s per-slot arrays, kept between steps
   std::vector<double> step_H_, step_K_, step_L_, step_W_, step_ells_;
   std::vector<Point_3d> step_N_, step_Hv_, step_d_;
@@ -157,9 +158,10 @@ private:
   std::vector<char> cert_safe_;
   std::vector<std::pair<Index, double>> cert_lengths_;
   std::vector<char> cert_hex_;              // empty: no hex certificate for this step
-  std::vector<unsigned> hex_stamp_;         // hex_safe_[h] is for this step when hex_stamp_[h] == stamp_
-  std::vector<unsigned char> hex_safe_;
+  std::vector<unsigned> hex_stamp_, vertex_stamp_;  // == stamp_: listed in cert_hexes_ / cert_vertices_ this step
   unsigned stamp_ = 0;
+  std::vector<std::size_t> cert_hexes_, cert_vertices_;  // this step: the hexes at a moving vertex, the moving vertices
+  std::vector<unsigned char> hex_safe_;       // this step: the certified corners of each hex in cert_hexes_
   std::vector<double> hex_rho_, hex_dl_;      // kept hex certificate: base radius; this step's largest move at h
   std::vector<double> hex_ref_;               // 8 per hex: move_sum_ of its points when the masks were computed
   std::vector<double> hex_reach_;             // this step: how far a point of h can be from where the masks were computed
