@@ -473,8 +473,8 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
   // (and every halving of it) in any configuration the step can reach, so
   // move() skips it. Each hex near a moving vertex is bounded once per step,
   // in parallel: a hex's bound depends on its own points and on the step's
-  // move bounds only, and the certificates only spare exact checks (the
-  // moves, and so the result, are the same for any number of threads).
+  // move bounds only (the certificates are those of a sequential run, and
+  // they only spare exact checks: the moves are the same either way).
   const std::size_t nv = s_.points.size(), nh = hex_->hexes.size();
   if (hex_stamp_.size() != nh) {
     hex_stamp_.assign(nh, 0);
@@ -513,19 +513,13 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       const std::size_t h = cert_hexes_[i];
       const Hex& hv = hex_->hexes[h];
-      // need: the corners the hex's moving vertices depend on; dl: this
-      // step's largest move in h; reach: how far a point of h can be from
-      // where the kept masks were computed.
-      unsigned need = 0;
+      // dl: this step's largest move in h; reach: how far a point of h can
+      // be from where the kept masks were computed.
       double dl = 0, reach = 0;
       for (std::size_t j = 0; j < 8; ++j) {
         const std::size_t u = static_cast<std::size_t>(hv[j]);
         dl = std::max(dl, cert_delta_[u]);
         reach = std::max(reach, move_sum_[u] - hex_ref_[8 * h + j] + cert_delta_[u]);
-        if (moving(u)) {
-          const auto& nb = corner_neighbors[j];
-          need |= (1u << j) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
-        }
       }
       // Kept between steps as the quad bound is (certify_quad_corners()):
       // hex_masks_[h][k] holds for configurations within ladder[k] *
@@ -536,27 +530,26 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
       hex_dl_[h] = dl;
       if (!(hex_rho_[h] > 0 && reach <= 8 * hex_rho_[h])) refresh_hex(h);
       hex_safe_[h] = hex_mask_for(h);
+    }
+  });
+  // Then the vertices in order, each hex's stale bound evaluated at this
+  // step only when a vertex still being certified needs it (a vertex stops
+  // at its first hex that fails: most stale bounds are never needed).
+  cert_hex_.assign(nv, 0);
+  for (const std::size_t v : cert_vertices_) {
+    bool ok = true;
+    for (std::size_t k = vh_first_[v]; ok && k < vh_first_[v + 1]; ++k) {
+      const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
+      const auto& nb = corner_neighbors[c];
+      const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
       if ((hex_safe_[h] & need) != need && !hex_fresh_[h]) {  // a stale bound: evaluate it at this step
         refresh_hex(h);
         hex_safe_[h] = hex_mask_for(h);
       }
+      ok = (hex_safe_[h] & need) == need;
     }
-  });
-  cert_hex_.assign(nv, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cert_vertices_.size(), 1024),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const std::size_t v = cert_vertices_[i];
-      bool ok = true;
-      for (std::size_t k = vh_first_[v]; ok && k < vh_first_[v + 1]; ++k) {
-        const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
-        const auto& nb = corner_neighbors[c];
-        const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
-        ok = (hex_safe_[h] & need) == need;
-      }
-      cert_hex_[v] = ok;
-    }
-  });
+    cert_hex_[v] = ok;
+  }
 }
 
 double Surface_fairer::quad_corners_radius(std::size_t w, double dl) const {
