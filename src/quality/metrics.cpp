@@ -139,29 +139,53 @@ std::vector<Hex_corners> hex_corner_metrics(const Hex_mesh_data& mesh) {
   return r;
 }
 
+namespace {
+
+// The shape-function derivatives of hex_volume() at its 8 Gauss points,
+// computed once by the same expressions (the same bits as computing them
+// at every call).
+struct Volume_rule {
+  double d[8][8][3];  // [Gauss point][corner][d/du, d/dv, d/dw]
+  Volume_rule() {
+    const double g[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
+    int i = 0;
+    for (double u : g)
+      for (double v : g)
+        for (double w : g) {
+          const double p[3] = {u, v, w};
+          for (std::size_t c = 0; c < 8; ++c) {
+            const auto& uvw = internal::corner_uvw[c];
+            double f[3], s[3];  // shape factor and its derivative per parameter
+            for (int k = 0; k < 3; ++k) {
+              f[k] = uvw[k] == 1 ? p[k] : 1.0 - p[k];
+              s[k] = uvw[k] == 1 ? 1.0 : -1.0;
+            }
+            d[i][c][0] = s[0] * f[1] * f[2];
+            d[i][c][1] = f[0] * s[1] * f[2];
+            d[i][c][2] = f[0] * f[1] * s[2];
+          }
+          ++i;
+        }
+  }
+};
+
+} // namespace
+
 double hex_volume(const std::array<Point_3d, 8>& x) {
   // det J of the trilinear map is of degree <= 2 in each parameter: the 2x2x2
   // Gauss rule integrates it exactly.
-  const double g[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
+  static const Volume_rule rule;
   double volume = 0;
-  for (double u : g)
-    for (double v : g)
-      for (double w : g) {
-        const double p[3] = {u, v, w};
-        Point_3d du{}, dv{}, dw{};  // dx/du, dx/dv, dx/dw
-        for (std::size_t c = 0; c < 8; ++c) {
-          const auto& uvw = internal::corner_uvw[c];
-          double f[3], s[3];  // shape factor and its derivative per parameter
-          for (int k = 0; k < 3; ++k) {
-            f[k] = uvw[k] == 1 ? p[k] : 1.0 - p[k];
-            s[k] = uvw[k] == 1 ? 1.0 : -1.0;
-          }
-          du = du + (s[0] * f[1] * f[2]) * x[c];
-          dv = dv + (f[0] * s[1] * f[2]) * x[c];
-          dw = dw + (f[0] * f[1] * s[2]) * x[c];
-        }
-        volume += dot(du, cross(dv, dw)) / 8.0;
-      }
+  for (int i = 0; i < 8; ++i) {
+    Point_3d du{}, dv{}, dw{};  // dx/du, dx/dv, dx/dw
+    for (std::size_t c = 0; c < 8; ++c) {
+      const double* d = rule.d[i][c];
+      du = du + d[0] * x[c];
+      dv = dv + d[1] * x[c];
+      dw = dw + d[2] * x[c];
+    }
+    volume += dot(du, cross(dv, dw)) / 8.0;
+  }
   return volume;
 }
 
