@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <unordered_map>
@@ -553,6 +554,34 @@ public:
       return Hex_mesh_data();
     }
     for (std::size_t i = 0; i < copies.size(); ++i) place(i);
+    if (region_mode_) {
+      // A copy moved inward (not onto the boundary) but beyond the mesh's
+      // bounding box is outside the mesh: its new hexes are inverted from
+      // the start, and where a thin layer of Algorithm 1 lies along a box
+      // side the optimiser only pressed it back onto the side, flat (half
+      // the negative corners left on the 1M input). Its offset is halved
+      // until it is inside, at most 10 times (tutorial 3).
+      const double inf = std::numeric_limits<double>::infinity();
+      double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+      for (const Point_3d& x : data_.points)
+        for (int k = 0; k < 3; ++k) {
+          lo[k] = std::min(lo[k], x[k]);
+          hi[k] = std::max(hi[k], x[k]);
+        }
+      double size = 0;
+      for (int k = 0; k < 3; ++k) size = std::max(size, hi[k] - lo[k]);
+      const double eps = 1e-9 * size;  // the copies on the skin are on a side up to rounding
+      auto outside = [&](const Point_3d& y) {
+        for (int k = 0; k < 3; ++k)
+          if (y[k] < lo[k] - eps || y[k] > hi[k] + eps) return true;
+        return false;
+      };
+      for (std::size_t i = 0; i < copies.size(); ++i)
+        for (int k = 0; kind[i] == 0 && k < 10 && outside(out.points[data_.points.size() + i]); ++k) {
+          step[i] *= 0.5;
+          place(i);
+        }
+    }
     // Keep the inserted and the reconnected hexes valid: halve the offset at
     // the copies of any hex whose corners lose their sign. Only hexes with a
     // copy among their corners change (the shrink-set hexes touching the

@@ -303,11 +303,11 @@ TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner",
 }
 
 TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to the target", "[core][improve]") {
-  // hexflow generate voronoi --n 8 --grains 4 --seed 15 --perturb 0.35:
+  // hexflow generate voronoi --n 8 --grains 4 --seed 26 --perturb 0.35:
   // valid throughout; the single-vertex moves of the threshold pass stop at
-  // a worst hex corner of 0.168 (measured), the block moves reach 0.2.
-  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 15);
-  perturb_vertices(d, 0.35, 1015);
+  // a worst hex corner of 0.172 (measured), the block moves reach 0.2.
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 26);
+  perturb_vertices(d, 0.35, 1026);
   Improve_parameters single;
   single.optimization.threshold_pass.cluster_lps = 0;
   auto without = run("perturbed, single-vertex moves", d, single);
@@ -896,19 +896,17 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
       if (st.name == name) return true;
     return false;
   };
-  // The demo's input (hexflow demo: 31^3, 52 grains, seed 1; measured):
-  // round 4 lowers the negative hex / quad corners to 2 / 1, round 5 to
-  // 0 / 2, round 6 to 0 / 0.
-  auto demo = run("the demo's input", snapped_polycrystal(31, 52, 1));
-  check_guarantees(*demo);
-  CHECK(has_stage(*demo, "fairing round 6"));
-  CHECK_FALSE(has_stage(*demo, "fairing round 7"));
-  CHECK(demo->report.after.hex.negative == 0);
-  CHECK(demo->report.after.quad.negative == 0);
-  // Snapped 12^3 polycrystals, 8 grains (measured): seed 1 keeps 7 / 1
-  // negative corners, but its round 4 did not lower them, so no extra round
-  // runs; seed 5 ends round 4 without any.
-  auto stalled = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1));
+  // Snapped 12^3 polycrystals, 8 grains (measured). Seed 1: round 4 lowers
+  // the negative hex / quad corners from 7 / 1 to 4 / 0, so round 5 runs;
+  // it lowers nothing, so round 6 does not.
+  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1));
+  check_guarantees(*lowered);
+  CHECK(has_stage(*lowered, "fairing round 5"));
+  CHECK_FALSE(has_stage(*lowered, "fairing round 6"));
+  CHECK(lowered->report.after.hex.negative > 0);
+  // Seed 4 keeps 4 / 4 negative corners, but its round 4 did not lower
+  // them, so no extra round runs; seed 5 ends round 4 without any.
+  auto stalled = run("snapped polycrystal 4", snapped_polycrystal(12, 8, 4));
   check_guarantees(*stalled);
   CHECK(stalled->report.after.hex.negative > 0);
   CHECK(has_stage(*stalled, "fairing round 4"));

@@ -261,6 +261,38 @@ TEST_CASE("pillow_curves: a snapped polycrystal (demo-style, 14^3, 8 grains)", "
   CHECK(d1.materials == d2.materials);
 }
 
+TEST_CASE("pillow_curves: no copy leaves the mesh's bounding box", "[core][pillow_curves]") {
+  // A copy moved beyond a box side is outside the mesh: its new hexes start
+  // inverted, and next to a thin layer of Algorithm 1 along the side the
+  // optimiser pressed it back onto the side, flat (half the negative
+  // corners left on the 1M input). Its offset is halved until it is inside.
+  // These snapped 12^3 polycrystals had 8 and 5 such copies.
+  for (std::uint64_t seed : {5, 4}) {
+    std::vector<Point_3d> seeds;
+    Hex_mesh_data input = make_voronoi_polycrystal(12, 8, seed, &seeds);
+    snap_to_voronoi_interfaces(input, seeds, 0.05, 2, 0.75);
+    Point_3d lo = input.points[0], hi = input.points[0];
+    for (const Point_3d& x : input.points)
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], x[k]);
+        hi[k] = std::max(hi[k], x[k]);
+      }
+    auto r = run(input);
+    REQUIRE(r->curves.ok());
+    REQUIRE(r->curves.new_hexes > 0);
+    const Hex_mesh_data d = to_hex_mesh_data(r->mesh);
+    std::size_t outside = 0;  // the copies on the box sides are on them up to rounding
+    for (const Point_3d& x : d.points)
+      for (int k = 0; k < 3; ++k)
+        if (x[k] < lo[k] - 1e-9 || x[k] > hi[k] + 1e-9) {
+          ++outside;
+          break;
+        }
+    INFO("seed " << seed);
+    CHECK(outside == 0);
+  }
+}
+
 TEST_CASE("pillow_curves: min_slide_entry leaves out the clusters whose slide does not enter the layer",
           "[core][pillow_curves]") {
   // Copies of boundary vertices slide along their patch. A cluster whose

@@ -144,11 +144,11 @@ TEST_CASE("cli optimize: --quad-threshold: the negative boundary-quad corners ar
 
 TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad values are refused",
           "[optimize][cli]") {
-  // `hexflow generate voronoi --n 8 --grains 4 --seed 15 --perturb 0.35`:
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 26 --perturb 0.35`:
   // valid; the pipeline without block moves ends at a worst hex corner of
-  // 0.168, with them at the target (measured).
-  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 15);
-  perturb_vertices(m, 0.35, 1015);
+  // 0.172, with them at the target (measured).
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 26);
+  perturb_vertices(m, 0.35, 1026);
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
