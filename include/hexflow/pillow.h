@@ -123,8 +123,12 @@ struct Pillow_report {
 ///    with one new hex per outer-layer quad, of the component's material
 ///    (saddle vertices: see `Pillow_parameters::exclude_saddles`);
 /// 3. the map is rebuilt from the new connectivity and validated, and the
-///    boundary decomposed again. An offset that would make a new hex corner
-///    non-positive is halved at that vertex (up to 6 times). The old map is
+///    boundary decomposed again. Where a hex that was valid (or a new hex
+///    cut from one) gets a non-positive corner, the offsets of its copies
+///    are halved; up to 6 passes over those hexes, a copy halved once for
+///    each of its hexes that still fails in a pass (so on tangled inputs
+///    some copies end very close to their vertex: 465 of the demo input's
+///    29,218 within 0.001 edge lengths). The old map is
 ///    freed before the new one is built (one map in memory at a time), so
 ///    every handle into `mesh` is invalid afterwards. Should the rebuild fail
 ///    (`solver_failed`; not seen in practice), `mesh` is rebuilt from its own
