@@ -105,6 +105,12 @@ struct Move_parameters {
   /// are both true (counted in quad_shortened_moves / quad_refused_moves).
   /// Default: true.
   bool keep_quad_corners_positive = true;
+  /// A boundary quad whose two edges at a vertex both lie on curves (a
+  /// doublet the curve pillowing did not remove) goes flat there when the
+  /// curve straightens: a move that would open such a corner's angle beyond
+  /// this many degrees, and wider than it was, is halved up to `halvings`
+  /// times, then refused. 180: no such guard. Default: 180.
+  double max_doublet_angle = 180;
 };
 
 /// Curve diffusion flow, Eq. (2)-(5) (`fair_curves.h`).

@@ -48,6 +48,8 @@ struct Fairing_report {
   std::size_t quad_refused_moves = 0;    ///< regularization moves refused: every halving still folded a quad corner
   std::size_t flow_quad_shortened_moves = 0;  ///< flow moves (curves, surfaces) halved to keep the quad corners positive
   std::size_t flow_quad_refused_moves = 0;    ///< flow moves refused: every halving still folded a quad corner
+  std::size_t doublet_shortened_moves = 0;  ///< halved to keep a doublet corner within `Move_parameters::max_doublet_angle`
+  std::size_t doublet_refused_moves = 0;    ///< refused: every halving still opened a doublet corner beyond it
   std::size_t quad_certified_moves = 0;  ///< guarded moves (flows and regularization) whose quad check a per-step bound made unnecessary
   std::size_t hex_certified_moves = 0;   ///< moves whose attached-hex check a per-step bound made unnecessary
   std::size_t interior_moves = 0;          ///< hex-interior vertex moves of `Improve_surface_parameters::interior_follow_every`

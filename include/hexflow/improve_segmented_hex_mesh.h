@@ -46,6 +46,19 @@ struct Improve_parameters {
   bool fairing_hex_guard = true;
   /// Default: 10.
   int interior_follow_passes = 10;
+  /// On an input without inverted hex corners, every fairing (the first and
+  /// the rounds) keeps the boundary quads' doublet corners (two edges at a
+  /// vertex on curves, quad doublets the curve pillowing did not remove)
+  /// within this angle in degrees, or no wider than they were: the curve
+  /// flow straightens a curve through such a corner and flattens its quad
+  /// and hexes there (`Move_parameters::max_doublet_angle`; the fairing
+  /// parameters' own value is used on tangled inputs). In [90, 180]; 180:
+  /// no such guard. Default: 150, by measurement (tutorial 4): on the 36
+  /// generated valid inputs 18 instead of 6 reach every target, 203 instead
+  /// of 1,192 hex corners below 0.2, the worst corner 0.153 instead of
+  /// 0.077 on average; on snapped, tangled polycrystals it left more flat
+  /// corners and a worse worst corner (demo: -0.104 instead of -0.032).
+  double fairing_doublet_angle = 150;
   /// Stage 3b, after fairing: offset each patch along its normals by the
   /// least-norm distances that give every material its input volume back
   /// (curve, fixed and box-side vertices stay). Default: on.

@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--doublet-angle", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -97,6 +97,9 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.optimization.motion.junction_radius = args.number("--junction-radius", p.optimization.motion.junction_radius);
   if (!(p.optimization.motion.junction_radius >= 0 && p.optimization.motion.junction_radius <= 1))
     throw Usage_error("--junction-radius must be in [0, 1]");
+  p.fairing_doublet_angle = args.number("--doublet-angle", p.fairing_doublet_angle);
+  if (!(p.fairing_doublet_angle >= 90 && p.fairing_doublet_angle <= 180))
+    throw Usage_error("--doublet-angle must be in [90, 180] degrees");
   p.fairing_rounds = static_cast<int>(args.integer("--fairing-rounds", p.fairing_rounds));
   if (p.fairing_rounds < 1 || p.fairing_rounds > 100) throw Usage_error("--fairing-rounds must be in [1, 100]");
   p.extra_fairing_rounds = static_cast<int>(args.integer("--extra-fairing-rounds", p.extra_fairing_rounds));
@@ -410,7 +413,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--extra-fairing-rounds 2] (more while inverted corners are left and fall)\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
     "                                   [--fairing-round-smoothing-floor 0.25]\n"
-    "                                   [--interior-follow-every 10]\n"
+    "                                   [--interior-follow-every 10] [--doublet-angle 150] (valid inputs: the\n"
+    "                                   fairing opens no doublet corner wider, 180: off)\n"
     "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
     "                                   [--no-off-diagonal-slides] [--curve-retries 3] (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--block-lps 400]\n"

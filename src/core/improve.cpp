@@ -14,6 +14,7 @@
 #include <hexflow/quality.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -181,6 +182,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: the target scaled Jacobian must be in (-1, 1)";
     return finish();
   }
+  if (!(par.fairing_doublet_angle >= 90 && par.fairing_doublet_angle <= 180)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: fairing_doublet_angle must be in [90, 180] degrees";
+    return finish();
+  }
   if (par.fairing_rounds < 1 || par.fairing_rounds > 100) {
     report.status = Status::invalid_input;
     report.message = "improve: fairing_rounds must be in [1, 100]";
@@ -252,6 +258,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // the end (tutorial 4), on voxel and perturbed ones none, and far
   // smoother interfaces.
   const bool follow_interior = report.before.hex.negative == 0;
+  // The fairing's doublet guard, on inputs without inverted hex corners too.
+  const bool doublet_guard = follow_interior && par.fairing_doublet_angle < 180;
   report.after = report.before;  // until a result is accepted: the input is what the caller has
   const std::map<int, int> components_before = components_per_material(mesh);
   const std::map<int, double> input_volumes = material_volumes(input);
@@ -343,6 +351,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     f.steps = steps;
     f.fair_curves = par.fair_curves;
     f.fair_surfaces = par.fair_surfaces;
+    if (doublet_guard)
+      f.curves.moves.max_doublet_angle = f.regularization.moves.max_doublet_angle = f.smoothing.moves.max_doublet_angle =
+          par.fairing_doublet_angle;
     if (par.fairing_hex_guard) {
       out.report = improve_surface(surface, data, f);
     } else {
@@ -556,10 +567,25 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         if (cr.new_hexes == 0) break;
         const Mesh_statistics after_curves = compute_statistics(data, bw);
         const bool valid_before = before_curves.hex.negative == 0;
+        // With the doublet guard (`fairing_doublet_angle`), a valid mesh
+        // without the sheet keeps its curves kinked at the doublets. While
+        // its boundary is not three times smoother than the input's, a sheet
+        // that removes doublets may then lower the worst hex corner to
+        // `fairing_round_smoothing_floor` times where it was (or the target,
+        // if lower): the fairing rounds after it straighten those curves.
+        bool smoothing_sheet = false;
+        if (valid_before && doublet_guard && fairs && par.fairing_rounds > 1 &&
+            cr.quad_doublets_after < cr.quad_doublets_before) {
+          const double d_input = mean_over(patch_dihedral_angles(input, b0), b0, true);
+          const double d_before = mean_over(patch_dihedral_angles(kept, kept_boundary), kept_boundary, true);
+          smoothing_sheet = d_before > d_input / 3 &&
+                            after_curves.hex.min >= par.fairing_round_smoothing_floor *
+                                                        std::min(before_curves.hex.min, par.target_scaled_jacobian);
+        }
         if (!(after_curves.hex.negative > before_curves.hex.negative ||
               after_curves.hex.negative + after_curves.quad.negative >
                   before_curves.hex.negative + before_curves.quad.negative ||
-              (valid_before && after_curves.hex.min < before_curves.hex.min - 1e-6)))
+              (valid_before && after_curves.hex.min < before_curves.hex.min - 1e-6 && !smoothing_sheet)))
           break;  // kept
         m << std::setprecision(17) << "; not kept: " << after_curves.hex.negative << " negative hex and "
           << after_curves.quad.negative << " negative quad corners, worst hex corner " << after_curves.hex.min

@@ -20,6 +20,7 @@ std::string check(const Move_parameters& m) {
   if (m.halvings < 0) return "halvings must be >= 0";
   if (!(m.max_move_fraction >= 0) || !std::isfinite(m.max_move_fraction)) return "max_move_fraction must be >= 0";
   if (!(m.max_outlier_fraction >= 0 && m.max_outlier_fraction <= 1)) return "max_outlier_fraction must be in [0, 1]";
+  if (!(m.max_doublet_angle >= 90 && m.max_doublet_angle <= 180)) return "max_doublet_angle must be in [90, 180] degrees";
   return std::string();
 }
 std::string check(const Geometry_parameters& g) {

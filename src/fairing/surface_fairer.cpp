@@ -181,6 +181,29 @@ void Surface_fairer::build_topology() {
     if (side < 0) continue;
     for (Index v : q.vertices) box_axes_[static_cast<std::size_t>(v)] |= static_cast<unsigned char>(1u << (side / 2));
   }
+  // Doublet corners.
+  {
+    auto key = [](Index x, Index y) { return std::make_pair(std::min(x, y), std::max(x, y)); };
+    std::vector<std::pair<Index, Index>> ce;
+    for (const Curve& c : s_.curves)
+      for (std::size_t i = 0; i + 1 < c.vertices.size(); ++i) ce.push_back(key(c.vertices[i], c.vertices[i + 1]));
+    std::sort(ce.begin(), ce.end());
+    auto on_curve = [&](Index x, Index y) { return std::binary_search(ce.begin(), ce.end(), key(x, y)); };
+    doublets_.clear();
+    for (const Boundary_quad& q : s_.quads)
+      for (int k = 0; k < 4; ++k) {
+        const Index v = q.vertices[k], a = q.vertices[(k + 3) % 4], b = q.vertices[(k + 1) % 4];
+        if (on_curve(v, a) && on_curve(v, b)) doublets_.push_back({{a, v, b}});
+      }
+    vd_first_.assign(nv + 1, 0);
+    for (const auto& d : doublets_)
+      for (Index x : d) ++vd_first_[static_cast<std::size_t>(x) + 1];
+    for (std::size_t v = 0; v < nv; ++v) vd_first_[v + 1] += vd_first_[v];
+    vd_.assign(vd_first_[nv], 0);
+    std::vector<std::size_t> fill(vd_first_.begin(), vd_first_.end() - 1);
+    for (std::size_t i = 0; i < doublets_.size(); ++i)
+      for (Index x : doublets_[i]) vd_[fill[static_cast<std::size_t>(x)]++] = i;
+  }
   quad_rho_.assign(nv, -1.0);
   quad_ref_self_.assign(nv, 0.0);
   quad_ref_.assign(ring_.size(), 0.0);
@@ -722,17 +745,20 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     hex_guard = false;  // certified for this step: no hex corner at v can turn non-positive
     ++report_.hex_certified_moves;
   }
-  if (!hex_guard && !quad_guard) {
+  const double max_doublet = mp.max_doublet_angle * (M_PI / 180);
+  const bool doublet_guard = max_doublet < M_PI && vd_first_[static_cast<std::size_t>(v) + 1] > vd_first_[static_cast<std::size_t>(v)];
+  if (!hex_guard && !quad_guard && !doublet_guard) {
     x = x + d;
     if (hex_) hex_->points[static_cast<std::size_t>(v)] = x;
     move_sum_[static_cast<std::size_t>(v)] += applied * (1 + 1e-12);
     ++report_.moves;
     return true;
   }
-  bool hex_failed = false, quad_failed = false, have_before = false;
+  bool hex_failed = false, quad_failed = false, doublet_failed = false, have_before = false;
   for (int k = 0; k <= mp.halvings; ++k) {
     const P target = x + d;
-    const bool hex_ok = !hex_guard || hex_move_ok(v, target);
+    const bool doublet_ok = !doublet_guard || doublet_move_ok(v, target, max_doublet);
+    const bool hex_ok = doublet_ok && (!hex_guard || hex_move_ok(v, target));
     const bool quad_ok = hex_ok && (!quad_guard || quad_move_ok(v, target, have_before));
     if (hex_ok && quad_ok) {
       x = target;
@@ -741,16 +767,37 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
       ++report_.moves;
       if (hex_failed) ++report_.shortened_moves;
       else if (quad_failed) ++(flow ? report_.flow_quad_shortened_moves : report_.quad_shortened_moves);
+      else if (doublet_failed) ++report_.doublet_shortened_moves;
       return true;
     }
-    if (!hex_ok) hex_failed = true;
+    if (!doublet_ok) doublet_failed = true;
+    else if (!hex_ok) hex_failed = true;
     else quad_failed = true;
     d = 0.5 * d;
     applied *= 0.5;
   }
   if (hex_failed) ++report_.refused_moves;
-  else ++(flow ? report_.flow_quad_refused_moves : report_.quad_refused_moves);
+  else if (quad_failed) ++(flow ? report_.flow_quad_refused_moves : report_.quad_refused_moves);
+  else ++report_.doublet_refused_moves;
   return false;
+}
+
+bool Surface_fairer::doublet_move_ok(Index v, const Point_3d& target, double max_angle) const {
+  auto angle = [](const P& a, const P& x, const P& b) {
+    const P e = a - x, f = b - x;
+    return std::atan2(norm(cross(e, f)), dot(e, f));
+  };
+  for (std::size_t k = vd_first_[static_cast<std::size_t>(v)]; k < vd_first_[static_cast<std::size_t>(v) + 1]; ++k) {
+    const auto& d = doublets_[vd_[k]];
+    auto at = [&](Index x) -> const P& { return x == v ? target : s_.points[static_cast<std::size_t>(x)]; };
+    const double after = angle(at(d[0]), at(d[1]), at(d[2]));
+    if (!(after > max_angle)) continue;
+    const P& a = s_.points[static_cast<std::size_t>(d[0])];
+    const P& x = s_.points[static_cast<std::size_t>(d[1])];
+    const P& b = s_.points[static_cast<std::size_t>(d[2])];
+    if (after > angle(a, x, b)) return false;
+  }
+  return true;
 }
 
 void Surface_fairer::slot_frame(std::size_t s, Point_3d& normal, double& ell) const {

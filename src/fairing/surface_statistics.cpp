@@ -296,6 +296,8 @@ std::string to_json(const Fairing_report& r, int indent) {
   w.member("quad_guard_shortened", r.quad_shortened_moves).member("quad_guard_refused", r.quad_refused_moves);
   w.member("flow_quad_guard_shortened", r.flow_quad_shortened_moves)
       .member("flow_quad_guard_refused", r.flow_quad_refused_moves)
+      .member("doublet_guard_shortened", r.doublet_shortened_moves)
+      .member("doublet_guard_refused", r.doublet_refused_moves)
       .member("quad_guard_certified", r.quad_certified_moves)
       .member("hex_guard_certified", r.hex_certified_moves);
   w.end_object();

@@ -192,13 +192,14 @@ TEST_CASE("cli: pillow splits saddles at fixed vertices unless --no-split-saddle
 TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
   // A perturbed polycrystal whose curve sheet is dropped for one inverted
   // boundary-quad corner, and kept when tried again without the hexes round
-  // it (tutorial 7).
+  // it (tutorial 7; measured with the fairing's doublet guard off: with it,
+  // the first sheet is kept).
   const fs::path in = scratch() / "cr_in.vtk", out = scratch() / "cr_out.vtk", rep = scratch() / "cr.json";
   REQUIRE(run_cli("generate voronoi --n 8 --grains 4 --seed 12 --perturb 0.35 -o " + in.string()).code == 0);
   auto report = [&](const std::string& options) {
     fs::remove(rep);
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " --no-fallback --quiet --report " +
-                          rep.string() + " " + options);
+                          rep.string() + " --doublet-angle 180 " + options);
     INFO(r.out << r.err);
     REQUIRE((r.code == 0 || r.code == 3));
     return slurp(rep);
@@ -208,6 +209,35 @@ TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
   CHECK_THAT(dropped, !Catch::Contains("again without"));
   CHECK_THAT(kept, Catch::Contains("again without"));
   CHECK_THAT(kept, Catch::Contains("\"status\": \"success\""));
+}
+
+TEST_CASE("cli: --doublet-angle reaches the pipeline, bad values are refused", "[cli]") {
+  // A valid perturbed polycrystal whose worst hex corner, at a doublet the
+  // curve sheet leaves, ends at 0.108 with the guard and 0.0001 without it
+  // (measured; test_improve.cpp).
+  const fs::path in = scratch() / "da_in.vtk", out = scratch() / "da_out.vtk", rep = scratch() / "da.json";
+  REQUIRE(run_cli("generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3 -o " + in.string()).code == 0);
+  auto worst = [&](const std::string& options) {
+    fs::remove(rep);
+    const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --report " + rep.string() + " " +
+                          options);
+    INFO(r.out << r.err);
+    REQUIRE((r.code == 0 || r.code == 3));
+    const std::string j = slurp(rep), key = "\"hex_min_scaled_jacobian\": ";
+    const std::size_t k = j.find(key, j.find("\"after\""));
+    REQUIRE(k != std::string::npos);
+    return std::stod(j.substr(k + key.size()));
+  };
+  CHECK(worst("") > 0.1);
+  CHECK(worst("--doublet-angle 150") == worst(""));
+  CHECK(worst("--doublet-angle 180") < 0.001);
+  fs::remove(out);
+  for (const char* bad : {"--doublet-angle 80", "--doublet-angle 181", "--doublet-angle x"}) {
+    const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--doublet-angle"));
+    CHECK_FALSE(fs::exists(out));
+  }
 }
 
 TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, so does --interior-follow-every, bad ones are refused", "[cli]") {

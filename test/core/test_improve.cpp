@@ -308,10 +308,13 @@ TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to
   // a worst hex corner of 0.172 (measured), the block moves reach 0.2.
   Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 26);
   perturb_vertices(d, 0.35, 1026);
-  Improve_parameters single;
+  // (Measured with the fairing's doublet guard off: with it, 0.1535 either way.)
+  Improve_parameters unguarded;
+  unguarded.fairing_doublet_angle = 180;
+  Improve_parameters single = unguarded;
   single.optimization.threshold_pass.cluster_lps = 0;
   auto without = run("perturbed, single-vertex moves", d, single);
-  auto with = run("perturbed, block moves", d, Improve_parameters());
+  auto with = run("perturbed, block moves", d, unguarded);
   CHECK(without->report.status == Status::target_not_reached);
   CHECK(without->min_sj_out < 0.19);
   CHECK(with->report.status == Status::success);
@@ -433,10 +436,15 @@ Hex_mesh_data smooth_dome(double height) {
 }
 
 TEST_CASE("improve: a smooth input whose fairing only lowers the worst corner falls back", "[core][improve]") {
+  // (With the fairing's doublet guard off: with it, this dome's skin gets
+  // smoother, 21.3 -> 16.7 degrees, and the faired run is kept.)
   Improve_parameters asked = fewer_steps(100);
+  asked.fairing_doublet_angle = 180;
   asked.fallback = false;
   auto faired = run("smooth dome, no fallback", smooth_dome(2.0), asked);
-  auto r = run("smooth dome", smooth_dome(2.0), fewer_steps(100));
+  Improve_parameters with_fallback = fewer_steps(100);
+  with_fallback.fairing_doublet_angle = 180;
+  auto r = run("smooth dome", smooth_dome(2.0), with_fallback);
   INFO(faired->report.message);
   INFO(r->report.message);
   // The input meets the corner targets; fairing keeps them but lowers the
@@ -525,9 +533,12 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
   // sheet was dropped for one inverted boundary-quad corner.
   Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 12);
   perturb_vertices(d, 0.35, 1012);
+  // (Measured with the fairing's doublet guard off: with it, the first
+  // sheet is kept.)
   Improve_parameters once;
   once.fallback = false;
   once.curve_retries = 0;
+  once.fairing_doublet_angle = 180;
   Improve_parameters again = once;
   again.curve_retries = Improve_parameters().curve_retries;
   auto dropped = run("perturbed, the sheet dropped", d, once);
@@ -576,6 +587,11 @@ TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core]
     Improve_parameters p;
     p.fallback_volume_change = v;
     refused(p, "fallback_volume_change");
+  }
+  for (double a : {89.0, 181.0, std::nan("")}) {
+    Improve_parameters p;
+    p.fairing_doublet_angle = a;
+    refused(p, "fairing_doublet_angle");
   }
 }
 
@@ -1010,9 +1026,10 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
   // vertices follow the guarded fairing. The pipeline uses it only when the
   // input has no inverted hex corner (tutorial 4: on snapped polycrystals it
   // left more inverted corners at the end).
-  auto both = [](const Hex_mesh_data& d) {
+  auto both = [](const Hex_mesh_data& d, double doublet_angle = 150) {
     Improve_parameters p;
     REQUIRE(p.fairing.interior_follow_every == 10);
+    p.fairing_doublet_angle = doublet_angle;
     auto on = run("interior follows", d, p);
     p.fairing.interior_follow_every = 0;
     auto off = run("interior fixed", d, p);
@@ -1024,12 +1041,75 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
   REQUIRE(snapped.first->negative_in > 0);
   CHECK(snapped.first->output.points == snapped.second->output.points);
   CHECK(snapped.first->output.hexes == snapped.second->output.hexes);
-  // A voxel polycrystal (10^3, 6 grains): measured 46.6 -> 8.3 deg with the
-  // interior following, 46.6 -> 37.8 deg without (the guard stopped the
-  // boundary at the pillow layer), no inverted corner either way.
-  const auto voxel = both(make_voronoi_polycrystal(10, 6, 1));
+  // A voxel polycrystal (10^3, 6 grains), with the fairing's doublet guard
+  // off: measured 46.6 -> 8.3 deg with the interior following, 46.6 -> 37.8
+  // deg without (the hex guard stopped the boundary at the pillow layer), no
+  // inverted corner either way.
+  const auto voxel = both(make_voronoi_polycrystal(10, 6, 1), 180);
   REQUIRE(voxel.first->negative_in == 0);
   CHECK(voxel.first->report.fallback.empty());
   CHECK(voxel.first->negative_out == 0);
   CHECK(voxel.first->report.interface_dihedral_after < voxel.second->report.interface_dihedral_after / 3);
+  // With the defaults (doublet guard at 150 degrees): 7.7 deg against 9.7.
+  const auto guarded = both(make_voronoi_polycrystal(10, 6, 1));
+  CHECK(guarded.first->negative_out == 0);
+  CHECK(guarded.first->report.interface_dihedral_after < guarded.second->report.interface_dihedral_after);
+}
+
+TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from going flat", "[core][improve]") {
+  // `hexflow generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3`:
+  // valid; its curve sheet leaves 18 quads with two edges on curves. With
+  // the doublet guard off the curve flow straightens the curves through
+  // them and the worst hex corner ends at 0.0001, with the default 150
+  // degrees at 0.108 (measured).
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 6);
+  perturb_vertices(m, 0.3, 1006);
+  Improve_parameters p;
+  REQUIRE(p.fairing_doublet_angle == 150);
+  const auto guarded = run("doublet guard", m, p);
+  p.fairing_doublet_angle = 180;
+  const auto flat = run("no doublet guard", m, p);
+  check_guarantees(*guarded);
+  check_guarantees(*flat);
+  REQUIRE(guarded->negative_in == 0);
+  CHECK(guarded->negative_out == 0);
+  CHECK(flat->min_sj_out < 0.001);
+  CHECK(guarded->min_sj_out > 0.1);
+  // On a tangled input the guard is not used (it left a worse worst corner
+  // on the snapped polycrystals): the same result either way.
+  Improve_parameters q;
+  const auto s150 = run("snapped, 150", snapped_polycrystal(10, 6, 1), q);
+  q.fairing_doublet_angle = 180;
+  const auto s180 = run("snapped, 180", snapped_polycrystal(10, 6, 1), q);
+  REQUIRE(s150->negative_in > 0);
+  CHECK(s150->output.points == s180->output.points);
+  CHECK(s150->output.hexes == s180->output.hexes);
+}
+
+TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh's worst corner while it is rough",
+          "[core][improve]") {
+  // A voxel polycrystal (10^3, 6 grains). With the doublet guard the mesh
+  // before the curve sheet is valid with a worst hex corner of 0.2002 but a
+  // boundary only 2.5 times smoother than the input's (the curves stay
+  // kinked at the doublets); the sheet takes every doublet out at a worst
+  // corner of 0.185. Dropping it for that left 46.6 -> 18.9 degrees and
+  // 0.63 % volume change; kept, the rounds reach 7.7 degrees and every
+  // target (measured).
+  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 1);
+  auto kept = run("voxel, sheet kept", m);
+  Improve_parameters strict;
+  strict.fairing_round_smoothing_floor = 1;  // the sheet then may not lower the worst corner
+  strict.curve_retries = 0;
+  auto dropped = run("voxel, sheet dropped", m, strict);
+  const std::string mk = stage_message(*kept, "pillow curves"), md = stage_message(*dropped, "pillow curves");
+  INFO(mk);
+  INFO(md);
+  REQUIRE(kept->negative_in == 0);
+  CHECK(mk.find("198 -> 0 boundary quads with 2+ curve edges") != std::string::npos);
+  CHECK(mk.find("not kept") == std::string::npos);
+  CHECK(md.find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
+  check_guarantees(*kept);
+  CHECK(kept->report.status == Status::success);
+  CHECK(kept->report.interface_dihedral_after < kept->report.interface_dihedral_before / 3);
+  CHECK(kept->report.interface_dihedral_after < dropped->report.interface_dihedral_after);
 }

@@ -19,6 +19,9 @@
 #include <hexflow/surface_generators.h>
 #include <hexflow/surface_statistics.h>
 
+#include <array>
+#include <set>
+#include <algorithm>
 #include <cmath>
 
 using namespace hexflow;
@@ -154,6 +157,77 @@ TEST_CASE("improve_surface: the same result for any number of threads", "[fairin
   CHECK(r1.refused_moves + r1.shortened_moves > 0);  // the hex guard had work to do
   CHECK(r1.hex_certified_moves > 0);
   CHECK(r1.quad_certified_moves > 0);
+}
+
+namespace {
+// The doublet corners of a surface: (a, v, b) of a quad whose edges v-a and
+// v-b both lie on curves, and their angles at v (degrees).
+std::vector<std::array<Index, 3>> doublet_corners(const Quad_surface& s) {
+  std::set<std::pair<Index, Index>> ce;
+  for (const Curve& c : s.curves)
+    for (std::size_t i = 0; i + 1 < c.vertices.size(); ++i)
+      ce.insert(std::minmax(c.vertices[i], c.vertices[i + 1]));
+  std::vector<std::array<Index, 3>> out;
+  for (const Boundary_quad& q : s.quads)
+    for (int k = 0; k < 4; ++k) {
+      const Index v = q.vertices[k], a = q.vertices[(k + 3) % 4], b = q.vertices[(k + 1) % 4];
+      if (ce.count(std::minmax(v, a)) && ce.count(std::minmax(v, b))) out.push_back({{a, v, b}});
+    }
+  return out;
+}
+double corner_angle(const Quad_surface& s, const std::array<Index, 3>& d) {
+  const Point_3d& x = s.points[d[1]];
+  const Point_3d e{{s.points[d[0]][0] - x[0], s.points[d[0]][1] - x[1], s.points[d[0]][2] - x[2]}};
+  const Point_3d f{{s.points[d[2]][0] - x[0], s.points[d[2]][1] - x[1], s.points[d[2]][2] - x[2]}};
+  const Point_3d c{{e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]}};
+  return std::atan2(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), e[0] * f[0] + e[1] * f[1] + e[2] * f[2]) * 180 /
+         M_PI;
+}
+} // namespace
+
+TEST_CASE("improve_surface: max_doublet_angle keeps the doublet corners from opening beyond it", "[fairing][hex]") {
+  // A perturbed polycrystal (12^3, 6 grains) has quads with two edges on
+  // curves; the curve flow straightens the curves through them and opens
+  // those corners towards 180 degrees (a flat quad and flat hexes there).
+  Hex_mesh_data poly = make_voronoi_polycrystal(12, 6, 1);
+  perturb_vertices(poly, 0.3, 5);
+  const Decomposed d = decompose(poly);
+  const auto doublets = doublet_corners(d.surface);
+  REQUIRE(doublets.size() > 50);
+  Improve_surface_parameters p;
+  REQUIRE(p.curves.moves.max_doublet_angle == 180);
+  p.steps = 60;
+  p.regularize_every = 30;
+  p.initial_regularization_iterations = 20;
+  // The largest angle reached by a doublet corner that started at or below 150 degrees.
+  auto widest = [&](const Quad_surface& s) {
+    double w = 0;
+    for (const auto& c : doublets)
+      if (corner_angle(d.surface, c) <= 150) w = std::max(w, corner_angle(s, c));
+    return w;
+  };
+  Quad_surface s_off = d.surface, s_on = d.surface;
+  Hex_mesh_data h_off = d.data, h_on = d.data;
+  const Fairing_report off = improve_surface(s_off, h_off, p);
+  REQUIRE(off.ok());
+  CHECK(off.doublet_refused_moves + off.doublet_shortened_moves == 0);
+  CHECK(widest(s_off) > 170);
+  p.curves.moves.max_doublet_angle = p.regularization.moves.max_doublet_angle = p.smoothing.moves.max_doublet_angle = 150;
+  const Fairing_report on = improve_surface(s_on, h_on, p);
+  REQUIRE(on.ok());
+  CHECK(on.doublet_refused_moves + on.doublet_shortened_moves > 0);
+  CHECK(widest(s_on) <= 150 + 1e-9);
+  // and none opened wider than it started
+  for (const auto& c : doublets) CHECK(corner_angle(s_on, c) <= std::max(150.0, corner_angle(d.surface, c)) + 1e-9);
+  // Out of [90, 180]: refused.
+  for (double a : {80.0, 190.0}) {
+    Improve_surface_parameters bad = p;
+    bad.curves.moves.max_doublet_angle = a;
+    Quad_surface s = d.surface;
+    Hex_mesh_data h = d.data;
+    CHECK(improve_surface(s, h, bad).status == Status::invalid_input);
+    CHECK(s.points == d.surface.points);
+  }
 }
 
 namespace {

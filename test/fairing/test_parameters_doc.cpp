@@ -122,6 +122,7 @@ TEST_CASE("fairing parameters: the tutorial and the header state the code's defa
       {"Move_parameters::max_move_fraction", text(mp.max_move_fraction)},
       {"Move_parameters::max_outlier_fraction", text(mp.max_outlier_fraction)},
       {"Move_parameters::keep_quad_corners_positive", text(mp.keep_quad_corners_positive)},
+      {"Move_parameters::max_doublet_angle", text(mp.max_doublet_angle)},
       {"Curve_fairing_parameters::steps", text(cp.steps)},
       {"Curve_fairing_parameters::time_step", text(cp.time_step)},
       {"Regularization_parameters::iterations", text(rp.iterations)},

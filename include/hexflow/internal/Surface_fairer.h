@@ -13,6 +13,7 @@
 #include <hexflow/fairing_parameters.h>
 #include <hexflow/fairing_report.h>
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -113,6 +114,9 @@ private:
   void refresh_hex(std::size_t h);
   void end_step(const Move_parameters& mp);
   bool hex_move_ok(Index v, const Point_3d& target);
+  /// No doublet corner involving v (Move_parameters::max_doublet_angle)
+  /// opens beyond max_angle (radians) and wider than before at `target`.
+  bool doublet_move_ok(Index v, const Point_3d& target, double max_angle) const;
   /// The fit at slot s (patch-local ring, 2-ring fallback, planar fallback).
   /// `gauss` = false: K is not computed (left 0), for MCF.
   void fit_slot(std::size_t s, const Geometry_parameters& gp, bool weights, Slot_geometry& out, Fit_context& ctx,
@@ -145,6 +149,10 @@ private:
   std::vector<char> patch_has_surface_;
   // vertex -> (hex << 3 | corner) of the attached mesh
   std::vector<std::size_t> vh_first_, vh_;
+  // doublet corners: (a, v, b) of a quad whose edges v-a and v-b are both
+  // curve edges; vertex -> the doublets it is a, v or b of
+  std::vector<std::array<Index, 3>> doublets_;
+  std::vector<std::size_t> vd_first_, vd_;
 
   std::unique_ptr<Fit_contexts> fit_contexts_;  // flow_step(): one fitter and scratch per thread
   // flow_step()'s per-slot arrays, kept between steps
