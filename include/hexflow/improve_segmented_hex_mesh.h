@@ -53,11 +53,15 @@ struct Improve_parameters {
   /// flow straightens a curve through such a corner and flattens its quad
   /// and hexes there (`Move_parameters::max_doublet_angle`; the fairing
   /// parameters' own value is used on tangled inputs). In [90, 180]; 180:
-  /// no such guard. Default: 150, by measurement (tutorial 4): on the 36
-  /// generated valid inputs 18 instead of 6 reach every target, 203 instead
-  /// of 1,192 hex corners below 0.2, the worst corner 0.153 instead of
-  /// 0.077 on average; on snapped, tangled polycrystals it left more flat
-  /// corners and a worse worst corner (demo: -0.104 instead of -0.032).
+  /// no such guard. With it, the curve sheet's keep rule gives a rough mesh
+  /// some leeway (`pillow_curves`). Default: 150, by measurement (tutorials
+  /// 4 and 7): on the 36 generated valid inputs 15 instead of 6 reach every
+  /// target, 285 instead of 1,192 hex corners below 0.2, the worst corner
+  /// 0.148 instead of 0.077 on average, the interfaces 4.46 instead of 4.31
+  /// times smoother; of ../shared/data, neper's n5-hex misses the target
+  /// (0.157). On snapped, tangled polycrystals it left more corners below
+  /// 0.2 (twelve 12^3 ones: 4,966 instead of 3,095) and on the demo a worse
+  /// worst corner (-0.104 instead of -0.032), so it is not used there.
   double fairing_doublet_angle = 150;
   /// Stage 3b, after fairing: offset each patch along its normals by the
   /// least-norm distances that give every material its input volume back
@@ -72,7 +76,11 @@ struct Improve_parameters {
   /// stages 4-6 once more on the result. The result is kept only if it has
   /// no more negative hex corners, nor hex and boundary-quad corners
   /// together, and no worse worst hex corner than before the stage
-  /// (otherwise the stage's message says "not kept"). Runs only when
+  /// (otherwise the stage's message says "not kept"); with the doublet
+  /// guard on (`fairing_doublet_angle`), a sheet that removes doublets from a
+  /// valid mesh less than three times smoother than the input may lower its
+  /// worst corner to `fairing_round_smoothing_floor` times where it was (or
+  /// the target, if lower). Runs only when
   /// `pillow` is on too (it needs the pillowed mesh). Default: on, by
   /// measurement on the demo input (31^3, 52 snapped grains): 253 instead
   /// of 277 negative hex corners, 172 instead of 231 negative boundary-quad
