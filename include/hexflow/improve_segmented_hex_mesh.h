@@ -175,6 +175,11 @@ struct Improve_parameters {
   /// Volume target: every material within this relative change of its input
   /// volume. Default: 0.005 (0.5 %).
   double volume_tolerance_target = 0.005;
+  /// Quality target: every hex corner's condition number (|A|_F |A^-1|_F / 3)
+  /// at most this. The scaled Jacobian does not see a corner with a
+  /// collapsed edge (a pillow copy left next to its original): its
+  /// condition number does. Default: 100 (the target).
+  double target_condition_number = 100;
   /// When the run faired the boundary and its result fails a guarantee (the
   /// input would be kept), changes a material's volume by more than
   /// `fallback_volume_change`, or misses the corner targets (worst hex

@@ -34,6 +34,14 @@ struct Pillow_parameters {
   /// Inward offset of the pillowed layer, as a fraction of the mean length of
   /// the shrink-set hex edges at each vertex. Default: 0.25. Must be in (0, 0.5].
   double offset = 0.25;
+  /// A copy whose new hexes would not be valid has its offset halved (once
+  /// per such hex, in up to 6 passes), but never below this fraction of the
+  /// offset it started with: nearer its original it only makes a collapsed
+  /// edge, which the scaled Jacobian does not see and no later stage opens
+  /// (condition numbers up to 1e9 on valid polycrystals; tutorial 3). The
+  /// hex is left to the untangling instead. In [0, 1]; 0: no floor (as
+  /// before 2026-12-24). Default: 0.125.
+  double min_offset_fraction = 0.125;
   /// At a *saddle* of the layer — a vertex whose layer quads face opposite
   /// ways, as on every voxel staircase of a diagonal interface — no single
   /// copy can make all new hexes there valid while the faces are planar

@@ -29,6 +29,8 @@ struct Pillow_curves_parameters {
   /// mean region-hex edge at the vertex, but at most half the shortest one.
   /// Default: 0.25. Must be in (0, 0.5].
   double offset = 0.25;
+  /// As `Pillow_parameters::min_offset_fraction`. Default: 0.125.
+  double min_offset_fraction = 0.125;
   /// Patches pillowed: false (default) the patches that contain a quad
   /// doublet; true every patch.
   bool all_patches = false;

@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--doublet-angle", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -97,6 +97,10 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.optimization.motion.junction_radius = args.number("--junction-radius", p.optimization.motion.junction_radius);
   if (!(p.optimization.motion.junction_radius >= 0 && p.optimization.motion.junction_radius <= 1))
     throw Usage_error("--junction-radius must be in [0, 1]");
+  p.pillowing.min_offset_fraction = args.number("--min-offset-fraction", p.pillowing.min_offset_fraction);
+  if (!(p.pillowing.min_offset_fraction >= 0 && p.pillowing.min_offset_fraction <= 1))
+    throw Usage_error("--min-offset-fraction must be in [0, 1] (0: no floor)");
+  p.curve_pillowing.min_offset_fraction = p.pillowing.min_offset_fraction;
   p.fairing_doublet_angle = args.number("--doublet-angle", p.fairing_doublet_angle);
   if (!(p.fairing_doublet_angle >= 90 && p.fairing_doublet_angle <= 180))
     throw Usage_error("--doublet-angle must be in [90, 180] degrees");
@@ -118,6 +122,8 @@ Improve_parameters parameters_from(const Arguments& args) {
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
   p.fairing.steps = static_cast<int>(args.integer("--steps", p.fairing.steps));
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
+  p.target_condition_number = args.number("--target-cond", p.target_condition_number);
+  if (!(p.target_condition_number >= 1)) throw Usage_error("--target-cond must be >= 1");
   p.target_scaled_jacobian = args.number("--target-sj", p.target_scaled_jacobian);
   if (!(p.target_scaled_jacobian > -1 && p.target_scaled_jacobian < 1)) throw Usage_error("--target-sj must be in (-1, 1)");
   return p;
@@ -406,7 +412,8 @@ int run_demo(int argc, char** argv) {
 
 const Register improve_registered({"improve", run_improve,
     "  improve MESH -o OUT               the whole method: pillow, fair curves and surfaces (SDF), untangle,\n"
-    "                                   optimise, lift corners to --target-sj 0.2; [--flow sdf|mcf|amcf|wf]\n"
+    "                                   optimise, lift corners to --target-sj 0.2 (target also: condition\n"
+    "                                   numbers <= --target-cond 100); [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
@@ -415,6 +422,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--fairing-round-smoothing-floor 0.25]\n"
     "                                   [--interior-follow-every 10] [--doublet-angle 150] (valid inputs: the\n"
     "                                   fairing opens no doublet corner wider, 180: off)\n"
+    "                                   [--min-offset-fraction 0.125] (pillow copies stay that far out, 0: no floor)\n"
     "                                   [--no-fallback] [--min-slide-entry 0.01] [--small-angle 60]\n"
     "                                   [--no-off-diagonal-slides] [--curve-retries 3] (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--block-lps 400]\n"

@@ -28,7 +28,7 @@ std::vector<int> parse_list(const std::string& s) {
 
 int run_pillow(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
-  for (const char* o : {"-o", "--offset", "--materials", "--report", "--gmsh-version"}) valued.push_back(o);
+  for (const char* o : {"-o", "--offset", "--min-offset-fraction", "--materials", "--report", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   for (const char* o : {"--all", "--dry-run", "--exclude-saddles", "--no-split-saddles", "--binary", "--curves"}) flags.push_back(o);
   for (const auto& o : curve_pillowing_valued_options()) valued.push_back(o);
@@ -39,6 +39,9 @@ int run_pillow(int argc, char** argv) {
   Pillow_parameters p;
   p.offset = args.number("--offset", p.offset);
   if (!(p.offset > 0 && p.offset <= 0.5)) throw Usage_error("--offset must be in (0, 0.5]");
+  p.min_offset_fraction = args.number("--min-offset-fraction", p.min_offset_fraction);
+  if (!(p.min_offset_fraction >= 0 && p.min_offset_fraction <= 1))
+    throw Usage_error("--min-offset-fraction must be in [0, 1] (0: no floor)");
   if (args.has("--all")) p.selection = Pillow_selection::all;
   if (args.has("--materials")) { p.selection = Pillow_selection::materials; p.materials = parse_list(args.value("--materials")); }
   p.dry_run = args.has("--dry-run");
@@ -67,6 +70,7 @@ int run_pillow(int argc, char** argv) {
   Pillow_curves_report c;
   if (curves) {
     cp.offset = p.offset;
+    cp.min_offset_fraction = p.min_offset_fraction;
     cp.dry_run = p.dry_run;
     cp.decomposition = p.decomposition;
     // After a real pillow() `boundary` is the decomposition of the mesh; a
@@ -143,7 +147,8 @@ int run_pillow(int argc, char** argv) {
 const Register registered({"pillow", run_pillow,
     "  pillow [MESH] -o OUT              insert a layer inside the components with doublets (hexes with 2+\n"
     "                                   faces on one patch; Algorithm 1): [--all | --materials 1,2]\n"
-    "                                   [--offset 0.25] [--exclude-saddles] [--no-split-saddles]\n"
+    "                                   [--offset 0.25] [--min-offset-fraction 0.125] (floor of the halved\n"
+    "                                   offsets, 0: none) [--exclude-saddles] [--no-split-saddles]\n"
     "                                   [--dry-run] [--report r.json];\n"
     "                                   --curves then also pillows along the curves of the patches with quad\n"
     "                                   doublets (boundary quads with 2+ curve edges; pillow_curves):\n"

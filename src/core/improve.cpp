@@ -182,6 +182,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: the target scaled Jacobian must be in (-1, 1)";
     return finish();
   }
+  if (!(par.target_condition_number >= 1)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: target_condition_number must be >= 1";
+    return finish();
+  }
   if (!(par.fairing_doublet_angle >= 90 && par.fairing_doublet_angle <= 180)) {
     report.status = Status::invalid_input;
     report.message = "improve: fairing_doublet_angle must be in [90, 180] degrees";
@@ -853,14 +858,17 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   boundary = std::move(br);
   const double target_volume = par.volume_tolerance_target;
   const bool reached = report.after.hex.min >= par.target_scaled_jacobian && report.after.hex.negative == 0 &&
-                       report.after.quad.negative == 0 && report.max_volume_change <= target_volume;
+                       report.after.quad.negative == 0 && report.max_volume_change <= target_volume &&
+                       report.after.hex.condition_max <= par.target_condition_number;
   if (!reached) {
+    std::ostringstream c;
+    c << report.after.hex.condition_max << " (target " << par.target_condition_number << ")";
     report.status = Status::target_not_reached;
     report.message = "target not reached: worst hex corner " + std::to_string(report.after.hex.min) + " (target " +
                      std::to_string(par.target_scaled_jacobian) + "), " + std::to_string(report.after.hex.negative) +
                      " negative hex corners, " + std::to_string(report.after.quad.negative) +
                      " negative quad corners, largest volume change " + std::to_string(100 * report.max_volume_change) +
-                     " % (target " + std::to_string(100 * target_volume) + " %)";
+                     " % (target " + std::to_string(100 * target_volume) + " %), largest condition number " + c.str();
   }
   return finish();
 }

@@ -616,6 +616,7 @@ public:
       return true;
     };
     std::vector<char> reduced(copies.size(), 0);
+    const std::vector<double> step0 = step;  // the offsets before this halving (Pillow_parameters::min_offset_fraction)
     for (int round = 0; round < 6; ++round) {
       bool changed = false;
       for (std::size_t k = 0; k < check.size(); ++k) {
@@ -636,6 +637,7 @@ public:
         for (Index v : out.hexes[hu])
           if (v >= static_cast<Index>(nv)) {
             const std::size_t i = static_cast<std::size_t>(v) - nv;
+            if (!(0.5 * step[i] >= par_.min_offset_fraction * step0[i])) continue;  // at its floor: stays
             step[i] *= 0.5;
             place(i);
             moved_at[i] = ++stamp;
@@ -997,6 +999,11 @@ Pillow_report run_pillower(
   if (!(par.offset > 0 && par.offset <= 0.5)) {
     report.status = Status::invalid_input;
     report.message = "pillow: offset must be in (0, 0.5], got " + std::to_string(par.offset);
+    return finish();
+  }
+  if (!(par.min_offset_fraction >= 0 && par.min_offset_fraction <= 1)) {
+    report.status = Status::invalid_input;
+    report.message = "pillow: min_offset_fraction must be in [0, 1], got " + std::to_string(par.min_offset_fraction);
     return finish();
   }
   try {

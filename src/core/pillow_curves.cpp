@@ -101,10 +101,12 @@ Pillow_curves_report pillow_curves(Segmented_hex_mesh& mesh, Boundary_data& boun
                                    const Pillow_curves_parameters& par) {
   const auto t0 = std::chrono::steady_clock::now();
   Pillow_curves_report r;
-  if (!(par.offset > 0 && par.offset <= 0.5) || !(par.small_angle >= 0 && par.small_angle <= 180) ||
+  if (!(par.offset > 0 && par.offset <= 0.5) || !(par.min_offset_fraction >= 0 && par.min_offset_fraction <= 1) ||
+      !(par.small_angle >= 0 && par.small_angle <= 180) ||
       !(par.min_slide_entry >= -0.1 && par.min_slide_entry <= 1)) {
     r.status = Status::invalid_input;
-    r.message = "pillow_curves: offset must be in (0, 0.5], small_angle in [0, 180] and min_slide_entry in [-0.1, 1]";
+    r.message = "pillow_curves: offset must be in (0, 0.5], min_offset_fraction in [0, 1], small_angle in [0, 180] and "
+                "min_slide_entry in [-0.1, 1]";
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }
@@ -121,6 +123,7 @@ Pillow_curves_report pillow_curves(Segmented_hex_mesh& mesh, Boundary_data& boun
   }
   internal::Region_pillowing setup;
   setup.parameters.offset = par.offset;
+  setup.parameters.min_offset_fraction = par.min_offset_fraction;
   setup.parameters.dry_run = par.dry_run;
   setup.parameters.decomposition = par.decomposition;
   setup.parameters.use_given_boundary = par.use_given_boundary;

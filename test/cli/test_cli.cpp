@@ -199,7 +199,7 @@ TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
   auto report = [&](const std::string& options) {
     fs::remove(rep);
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " --no-fallback --quiet --report " +
-                          rep.string() + " --doublet-angle 180 " + options);
+                          rep.string() + " --doublet-angle 180 --min-offset-fraction 0 " + options);
     INFO(r.out << r.err);
     REQUIRE((r.code == 0 || r.code == 3));
     return slurp(rep);
@@ -211,7 +211,7 @@ TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
   CHECK_THAT(kept, Catch::Contains("\"status\": \"success\""));
 }
 
-TEST_CASE("cli: --doublet-angle reaches the pipeline, bad values are refused", "[cli]") {
+TEST_CASE("cli: --doublet-angle reaches the pipeline, bad values (and bad --target-cond) are refused", "[cli]") {
   // A valid perturbed polycrystal whose worst hex corner, at a doublet the
   // curve sheet leaves, ends at 0.108 with the guard and 0.0001 without it
   // (measured; test_improve.cpp).
@@ -232,10 +232,11 @@ TEST_CASE("cli: --doublet-angle reaches the pipeline, bad values are refused", "
   CHECK(worst("--doublet-angle 150") == worst(""));
   CHECK(worst("--doublet-angle 180") < 0.001);
   fs::remove(out);
-  for (const char* bad : {"--doublet-angle 80", "--doublet-angle 181", "--doublet-angle x"}) {
+  for (const char* bad : {"--doublet-angle 80", "--doublet-angle 181", "--doublet-angle x", "--target-cond 0.5",
+                          "--target-cond x"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);
-    CHECK_THAT(r.err, Catch::Contains("--doublet-angle"));
+    CHECK_THAT(r.err, Catch::Contains(std::string(bad).substr(0, std::string(bad).find(' '))));
     CHECK_FALSE(fs::exists(out));
   }
 }
@@ -287,8 +288,8 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
   auto stage_message = [&](const fs::path& in, const std::string& options, const std::string& name,
                            const std::string& from) {
     fs::remove(rep);
-    const Run r = run_cli("improve " + in.string() + " -o " + sout.string() + " --fairing-rounds 1 --quiet --report " +
-                          rep.string() + " " + options);
+    const Run r = run_cli("improve " + in.string() + " -o " + sout.string() +
+                          " --fairing-rounds 1 --min-offset-fraction 0 --quiet --report " + rep.string() + " " + options);
     REQUIRE((r.code == 0 || r.code == 3));
     const std::string j = slurp(rep);
     const std::size_t k = j.find("\"" + name + "\"");

@@ -50,6 +50,13 @@ double min_scaled_jacobian(const Hex_mesh_data& d) {
   return m;
 }
 
+double max_condition(const Hex_mesh_data& d) {
+  double m = 0;
+  for (const Hex_corners& c : hex_corner_metrics(d))
+    for (double k : c.condition) m = std::max(m, k);
+  return m;
+}
+
 /// Face-connected components of each material, from the arrays (faces
 /// matched by their sorted vertex ids).
 std::map<int, int> components(const Hex_mesh_data& d) {
@@ -150,8 +157,9 @@ void check_guarantees(const Run& r, double target = Improve_parameters().target_
   // Every material within 0.5 % of its input volume.
   CHECK(r.max_volume_change <= 0.005);
   CHECK(rep.max_volume_change == Approx(r.max_volume_change).margin(1e-12));
-  // The status says whether the target was reached.
-  const bool reached = r.min_sj_out >= target && r.negative_out == 0 && rep.after.quad.negative == 0;
+  // The status says whether the targets were reached (the condition number's too).
+  const bool reached = r.min_sj_out >= target && r.negative_out == 0 && rep.after.quad.negative == 0 &&
+                       max_condition(r.output) <= Improve_parameters().target_condition_number;
   CHECK((rep.status == Status::target_not_reached) == !reached);
   CHECK(rep.after.hex.min == Approx(r.min_sj_out).margin(1e-12));
 }
@@ -182,6 +190,14 @@ std::string stage_message(const Run& r, const std::string& name) {
   for (const Stage_report& st : r.report.stages)
     if (st.name == name) return st.message;
   return std::string();
+}
+
+/// The pillowings' halved offsets without a floor, as before 2026-12-24
+/// (`Pillow_parameters::min_offset_fraction` = 0): the tests measured on
+/// that behaviour keep measuring what they were written for.
+Improve_parameters unfloored(Improve_parameters p = Improve_parameters()) {
+  p.pillowing.min_offset_fraction = p.curve_pillowing.min_offset_fraction = 0;
+  return p;
 }
 
 Improve_parameters everything_off() {
@@ -309,7 +325,7 @@ TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to
   Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 26);
   perturb_vertices(d, 0.35, 1026);
   // (Measured with the fairing's doublet guard off: with it, 0.1535 either way.)
-  Improve_parameters unguarded;
+  Improve_parameters unguarded = unfloored();  // (and with the offsets' floor off)
   unguarded.fairing_doublet_angle = 180;
   Improve_parameters single = unguarded;
   single.optimization.threshold_pass.cluster_lps = 0;
@@ -510,7 +526,7 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
   // (worst 1 -> 0, 54.4 -> 53.3 degrees), and its fallback reason says so.
   // The last fallback, the optimiser alone, keeps the cubes.
   for (unsigned salt : {91u, 0u}) {
-    auto r = run("scattered cells with negative quad corners", scattered_cells(salt));
+    auto r = run("scattered cells with negative quad corners", scattered_cells(salt), unfloored());  // measured so
     INFO("salt " << salt << ": " << r->report.message);
     REQUIRE(r->report.before.hex.negative == 0);
     REQUIRE(r->report.before.hex.min == 1.0);
@@ -535,7 +551,7 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
   perturb_vertices(d, 0.35, 1012);
   // (Measured with the fairing's doublet guard off: with it, the first
   // sheet is kept.)
-  Improve_parameters once;
+  Improve_parameters once = unfloored();  // (and with the offsets' floor off)
   once.fallback = false;
   once.curve_retries = 0;
   once.fairing_doublet_angle = 180;
@@ -779,7 +795,7 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
 }
 
 TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
-  Improve_parameters p = fewer_steps(100);
+  Improve_parameters p = unfloored(fewer_steps(100));  // measured with the offsets' floor off
   // Measured with the interior fixed during the fairing, as the pipeline
   // has it on this snapped input, which has inverted corners (set here so
   // that the measurements below stay the same if that rule changes).
@@ -915,19 +931,20 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   // Snapped 12^3 polycrystals, 8 grains (measured). Seed 1: round 4 lowers
   // the negative hex / quad corners from 7 / 1 to 4 / 0, so round 5 runs;
   // it lowers nothing, so round 6 does not.
-  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1));
+  // (Measured with the offsets' floor off: with it, seed 4 ends valid.)
+  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), unfloored());
   check_guarantees(*lowered);
   CHECK(has_stage(*lowered, "fairing round 5"));
   CHECK_FALSE(has_stage(*lowered, "fairing round 6"));
   CHECK(lowered->report.after.hex.negative > 0);
   // Seed 4 keeps 4 / 4 negative corners, but its round 4 did not lower
   // them, so no extra round runs; seed 5 ends round 4 without any.
-  auto stalled = run("snapped polycrystal 4", snapped_polycrystal(12, 8, 4));
+  auto stalled = run("snapped polycrystal 4", snapped_polycrystal(12, 8, 4), unfloored());
   check_guarantees(*stalled);
   CHECK(stalled->report.after.hex.negative > 0);
   CHECK(has_stage(*stalled, "fairing round 4"));
   CHECK_FALSE(has_stage(*stalled, "fairing round 5"));
-  auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5));
+  auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5), unfloored());
   check_guarantees(*valid);
   CHECK(valid->report.after.hex.negative == 0);
   CHECK(valid->report.after.quad.negative == 0);
@@ -1027,7 +1044,7 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
   // input has no inverted hex corner (tutorial 4: on snapped polycrystals it
   // left more inverted corners at the end).
   auto both = [](const Hex_mesh_data& d, double doublet_angle = 150) {
-    Improve_parameters p;
+    Improve_parameters p = unfloored();  // measured with the offsets' floor off
     REQUIRE(p.fairing.interior_follow_every == 10);
     p.fairing_doublet_angle = doublet_angle;
     auto on = run("interior follows", d, p);
@@ -1096,8 +1113,9 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   // 0.63 % volume change; kept, the rounds reach 7.7 degrees and every
   // target (measured).
   const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 1);
-  auto kept = run("voxel, sheet kept", m);
-  Improve_parameters strict;
+  // (Measured with the offsets' floor off.)
+  auto kept = run("voxel, sheet kept", m, unfloored());
+  Improve_parameters strict = unfloored();
   strict.fairing_round_smoothing_floor = 1;  // the sheet then may not lower the worst corner
   strict.curve_retries = 0;
   auto dropped = run("voxel, sheet dropped", m, strict);
@@ -1112,4 +1130,37 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   CHECK(kept->report.status == Status::success);
   CHECK(kept->report.interface_dihedral_after < kept->report.interface_dihedral_before / 3);
   CHECK(kept->report.interface_dihedral_after < dropped->report.interface_dihedral_after);
+}
+
+TEST_CASE("improve: the condition number is a target: a collapsed edge misses it", "[core][improve]") {
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 5`: the pipeline ends
+  // with every corner's scaled Jacobian at 0.2 or above, but a pillow copy
+  // 3.6e-5 from its original (an edge 1e-4 of the mean): condition number
+  // 18,696, which the scaled Jacobian does not see (measured).
+  // With the offsets' floor off (as before 2026-12-24): the edge is a
+  // pillow copy halved 13 times.
+  const Hex_mesh_data m = make_voronoi_polycrystal(12, 6, 5);
+  Improve_parameters p = unfloored();
+  REQUIRE(p.target_condition_number == 100);
+  const auto strict = run("voxel, condition target 100", m, p);
+  check_guarantees(*strict);
+  CHECK(strict->min_sj_out >= p.target_scaled_jacobian);
+  CHECK(max_condition(strict->output) > 1000);
+  CHECK(strict->report.status == Status::target_not_reached);
+  CHECK(strict->report.message.find("largest condition number") != std::string::npos);
+  p.target_condition_number = 1e6;
+  const auto loose = run("voxel, condition target 1e6", m, p);
+  CHECK(loose->report.status == Status::success);
+  CHECK(loose->output.points == strict->output.points);  // the target only judges
+  // With the default floor (1/8 of the offset) no copy comes that close:
+  // the largest condition number is 60.5 (measured).
+  const auto floored = run("voxel, default offsets' floor", m);
+  check_guarantees(*floored);
+  CHECK(max_condition(floored->output) <= 100);
+  Improve_parameters bad;
+  bad.target_condition_number = 0.5;
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(m, mesh).ok());
+  Boundary_data b;
+  CHECK(improve_segmented_hex_mesh(mesh, b, bad).status == Status::invalid_input);
 }

@@ -4,12 +4,14 @@
 #include <hexflow/boundary_decomposition.h>
 #include <hexflow/doublets.h>
 #include <hexflow/generators.h>
+#include <hexflow/internal/hex_ordering.h>
 #include <hexflow/internal/lcc_hex_darts.h>
 #include <hexflow/pillow.h>
 #include <hexflow/quality.h>
 
 #include "corner_pairs.h"
 
+#include <cmath>
 #include <map>
 
 using namespace hexflow;
@@ -163,6 +165,55 @@ TEST_CASE("pillow: saddles at fixed vertices off a staircase get a copy on each 
   CHECK(o->report.excluded_hexes > 0);
   // A split hex is wrapped by the layer on its faces towards its component too.
   CHECK(r->report.new_hexes > o->report.new_hexes);
+}
+
+TEST_CASE("pillow: a halved offset stops at min_offset_fraction, no copy collapses onto its original", "[core][pillow]") {
+  // A snapped polycrystal (12^3, 8 grains, like the demo): tangled, so many
+  // new hexes start invalid and their copies' offsets are halved. Without a
+  // floor some copies end almost on their originals: an edge of a new hex
+  // shorter than 1e-3 of the mean edge, a corner whose condition number the
+  // scaled Jacobian does not show.
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data poly = make_voronoi_polycrystal(12, 8, 1, &seeds);
+  snap_to_voronoi_interfaces(poly, seeds, 0.05, 2, 0.75);
+  auto distance = [](const Point_3d& a, const Point_3d& b) {
+    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  };
+  double mean = 0;
+  std::size_t edges = 0;
+  for (const Hex& h : poly.hexes)
+    for (int c = 0; c < 8; ++c)
+      for (int j = 0; j < 3; ++j, ++edges)
+        mean += distance(poly.points[h[c]], poly.points[h[internal::corner_neighbors[c][j]]]);
+  mean /= static_cast<double>(edges);
+  // The shortest edge at a new vertex, over the mean input edge.
+  auto shortest_new = [&](const Pillowed& r) {
+    const Hex_mesh_data d = to_hex_mesh_data(r.mesh);
+    double m = 1e300;
+    for (const Hex& h : d.hexes)
+      for (int c = 0; c < 8; ++c)
+        if (static_cast<std::size_t>(h[c]) >= poly.points.size())
+          for (int j = 0; j < 3; ++j) m = std::min(m, distance(d.points[h[c]], d.points[h[internal::corner_neighbors[c][j]]]));
+    return m / mean;
+  };
+  Pillow_parameters p;
+  REQUIRE(p.min_offset_fraction == 0.125);
+  auto floored = run(poly, p);
+  check_valid(*floored);
+  p.min_offset_fraction = 0;
+  auto unfloored = run(poly, p);
+  check_valid(*unfloored);
+  CHECK(floored->report.offset_reductions > 0);
+  CHECK(unfloored->report.new_hexes == floored->report.new_hexes);  // the same layer, placed differently
+  CHECK(shortest_new(*unfloored) < 1e-3);
+  CHECK(shortest_new(*floored) > 0.01);
+  // Out of [0, 1]: refused, the mesh untouched.
+  for (double f : {-0.1, 1.5}) {
+    p.min_offset_fraction = f;
+    auto bad = run(poly, p);
+    CHECK(bad->report.status == Status::invalid_input);
+    CHECK(bad->report.message.find("min_offset_fraction") != std::string::npos);
+  }
 }
 
 TEST_CASE("pillow: the Fig. 1 cube and a four-material junction stay conforming", "[core][pillow]") {

@@ -147,16 +147,17 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   // `hexflow generate voronoi --n 8 --grains 4 --seed 26 --perturb 0.35`:
   // valid; the pipeline without block moves ends at a worst hex corner of
   // 0.172, with them at the target (measured with the fairing's doublet
-  // guard off, `--doublet-angle 180`: with it, 0.1535 either way).
+  // guard off, `--doublet-angle 180`: with it, 0.1535 either way; and
+  // with the pillow offsets' floor off, `--min-offset-fraction 0`).
   Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 26);
   perturb_vertices(m, 0.35, 1026);
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
-  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --doublet-angle 180");
+  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --doublet-angle 180 --min-offset-fraction 0");
   CAPTURE(with.out, with.err);
   CHECK(with.code == 0);
-  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180");
+  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0");
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
   // hexflow optimize on the pipeline's result for seed 13 without block
@@ -166,7 +167,7 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   perturb_vertices(m13, 0.35, 1013);
   const fs::path in13 = scratch() / "blocks13.vtk";
   REQUIRE(write_hex_mesh(in13.string(), m13).ok());
-  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180").code == 3);
+  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0").code == 3);
   const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string());
   CAPTURE(blocks.out);
   CHECK(blocks.code == 3);
