@@ -56,7 +56,8 @@ struct Improve_parameters {
   /// no such guard. With it, the curve sheet's keep rule gives a rough mesh
   /// some leeway (`pillow_curves`). Default: 150, by measurement (tutorials
   /// 4 and 7): on the 36 generated valid inputs 15 instead of 6 reach every
-  /// target, 285 instead of 1,192 hex corners below 0.2, the worst corner
+  /// target (judged without the condition number; with it, 10 instead of
+  /// 3), 285 instead of 1,192 hex corners below 0.2, the worst corner
   /// 0.148 instead of 0.077 on average, the interfaces 4.46 instead of 4.31
   /// times smoother; of ../shared/data, neper's n5-hex misses the target
   /// (0.157). On snapped, tangled polycrystals it left more corners below
