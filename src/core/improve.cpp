@@ -502,6 +502,13 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     measure(data, input_volumes, s);
   }
 
+  // The input's boundary dihedral angle (the smoothing floor's measure, for
+  // the curve sheet's keep rule and the fairing rounds), computed once.
+  double input_dihedral_cache = -1;
+  auto input_dihedral_angle = [&]() {
+    if (input_dihedral_cache < 0) input_dihedral_cache = mean_over(patch_dihedral_angles(input, b0), b0, true);
+    return input_dihedral_cache;
+  };
   if (!curves_first) {
     // After the optimiser, then the optimiser once more: inserted earlier,
     // the sheet's thin hexes blocked the guarded fairing, or split hexes
@@ -581,9 +588,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         bool smoothing_sheet = false;
         if (valid_before && doublet_guard && fairs && par.fairing_rounds > 1 &&
             cr.quad_doublets_after < cr.quad_doublets_before) {
-          const double d_input = mean_over(patch_dihedral_angles(input, b0), b0, true);
           const double d_before = mean_over(patch_dihedral_angles(kept, kept_boundary), kept_boundary, true);
-          smoothing_sheet = d_before > d_input / 3 &&
+          smoothing_sheet = d_before > input_dihedral_angle() / 3 &&
                             after_curves.hex.min >= par.fairing_round_smoothing_floor *
                                                         std::min(before_curves.hex.min, par.target_scaled_jacobian);
         }
@@ -672,7 +678,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   if (fairs && last_round > 1) round_figures = measure_round();
   // The input's boundary dihedral angle, measured as the rounds' (for the
   // smoothing floor).
-  const double input_dihedral = fairs && last_round > 1 ? mean_over(patch_dihedral_angles(input, b0), b0, true) : 0.0;
+  const double input_dihedral = fairs && last_round > 1 ? input_dihedral_angle() : 0.0;
   for (int round = 2; fairs && round <= last_round; ++round) {
     // The extra rounds run only while negative corners are left and the
     // round before lowered them.
