@@ -80,6 +80,8 @@ const std::vector<std::string>& curve_pillowing_flag_options();
 void curve_pillowing_options(const Arguments& args, Pillow_curves_parameters& p);
 /// Whether any curve-pillowing option was given.
 bool has_curve_pillowing_options(const Arguments& args);
+/// `--min-offset-fraction F` (both pillowings' floor of the halved offsets), in [0, 1]; `fallback` when absent.
+double min_offset_fraction_option(const Arguments& args, double fallback);
 /// Writes `text` to `file` under a temporary name, renamed into place when
 /// complete (never a half-written file); throws Bad_input naming the file.
 void write_text_file(const std::string& file, const std::string& text);

@@ -97,9 +97,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.optimization.motion.junction_radius = args.number("--junction-radius", p.optimization.motion.junction_radius);
   if (!(p.optimization.motion.junction_radius >= 0 && p.optimization.motion.junction_radius <= 1))
     throw Usage_error("--junction-radius must be in [0, 1]");
-  p.pillowing.min_offset_fraction = args.number("--min-offset-fraction", p.pillowing.min_offset_fraction);
-  if (!(p.pillowing.min_offset_fraction >= 0 && p.pillowing.min_offset_fraction <= 1))
-    throw Usage_error("--min-offset-fraction must be in [0, 1] (0: no floor)");
+  p.pillowing.min_offset_fraction = min_offset_fraction_option(args, p.pillowing.min_offset_fraction);
   p.curve_pillowing.min_offset_fraction = p.pillowing.min_offset_fraction;
   p.fairing_doublet_angle = args.number("--doublet-angle", p.fairing_doublet_angle);
   if (!(p.fairing_doublet_angle >= 90 && p.fairing_doublet_angle <= 180))

@@ -39,9 +39,7 @@ int run_pillow(int argc, char** argv) {
   Pillow_parameters p;
   p.offset = args.number("--offset", p.offset);
   if (!(p.offset > 0 && p.offset <= 0.5)) throw Usage_error("--offset must be in (0, 0.5]");
-  p.min_offset_fraction = args.number("--min-offset-fraction", p.min_offset_fraction);
-  if (!(p.min_offset_fraction >= 0 && p.min_offset_fraction <= 1))
-    throw Usage_error("--min-offset-fraction must be in [0, 1] (0: no floor)");
+  p.min_offset_fraction = min_offset_fraction_option(args, p.min_offset_fraction);
   if (args.has("--all")) p.selection = Pillow_selection::all;
   if (args.has("--materials")) { p.selection = Pillow_selection::materials; p.materials = parse_list(args.value("--materials")); }
   p.dry_run = args.has("--dry-run");

@@ -134,6 +134,12 @@ void curve_pillowing_options(const Arguments& args, Pillow_curves_parameters& p)
   if (args.has("--no-off-diagonal-slides")) p.off_diagonal_slides = false;
 }
 
+double min_offset_fraction_option(const Arguments& args, double fallback) {
+  const double f = args.number("--min-offset-fraction", fallback);
+  if (!(f >= 0 && f <= 1)) throw Usage_error("--min-offset-fraction must be in [0, 1] (0: no floor)");
+  return f;
+}
+
 bool has_curve_pillowing_options(const Arguments& args) {
   for (const auto& o : curve_pillowing_valued_options())
     if (args.has(o)) return true;
