@@ -79,6 +79,17 @@ struct Motion_parameters {
   /// corners; doc/tutorials/05_interior_optimization.md). 0: fixed vertices
   /// never move. Must be in [0, 1]. Default: 0.3.
   double junction_radius = 0.3;
+  /// With `slide`, a curve vertex v at a flat quad doublet corner (a boundary
+  /// quad whose two edges at v are both v's curve edges, with its corner at v
+  /// below `min_quad_scaled_jacobian` at the start of the call) may leave its
+  /// curve: it moves within this fraction of its mean edge length of the
+  /// nearest point of its reference curve, in 3D inside the mesh, in a box
+  /// side's plane on it (on a box edge or a skin off the box sides it only
+  /// slides). Such a move is guarded like a junction's. Along a straight
+  /// curve that corner is flat, and sliding cannot open it: the demo's last
+  /// inverted corners were there (doc/tutorials/05_interior_optimization.md).
+  /// 0: curve vertices only slide. Must be in [0, 1]. Default: 0.3.
+  double doublet_kink_radius = 0.3;
 };
 
 /// Local untangling, Eq. (19): each vertex v one of whose dependent corners

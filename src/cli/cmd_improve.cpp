@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -94,9 +94,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   const long block_lps = args.integer("--block-lps", p.optimization.threshold_pass.cluster_lps);
   if (block_lps < 0 || block_lps > 1000000) throw Usage_error("--block-lps must be in [0, 1000000]");
   p.optimization.threshold_pass.cluster_lps = static_cast<int>(block_lps);
-  p.optimization.motion.junction_radius = args.number("--junction-radius", p.optimization.motion.junction_radius);
-  if (!(p.optimization.motion.junction_radius >= 0 && p.optimization.motion.junction_radius <= 1))
-    throw Usage_error("--junction-radius must be in [0, 1]");
+  motion_options(args, p.optimization.motion);
   p.pillowing.min_offset_fraction = min_offset_fraction_option(args, p.pillowing.min_offset_fraction);
   p.curve_pillowing.min_offset_fraction = p.pillowing.min_offset_fraction;
   p.fairing_doublet_angle = args.number("--doublet-angle", p.fairing_doublet_angle);
@@ -425,7 +423,9 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--no-off-diagonal-slides] [--curve-retries 3] (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--block-lps 400]\n"
     "                                   (block moves of the threshold pass, 0: none) [--junction-radius 0.3]\n"
-    "                                   (fixed vertices move within it, 0: never) [--report r.json]\n"
+    "                                   (fixed vertices move within it, 0: never) [--kink-radius 0.3]\n"
+    "                                   (curve vertices at flat quad doublets move that far off their curve,\n"
+    "                                   0: never) [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});

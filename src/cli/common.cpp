@@ -140,6 +140,13 @@ double min_offset_fraction_option(const Arguments& args, double fallback) {
   return f;
 }
 
+void motion_options(const Arguments& args, Motion_parameters& m) {
+  m.junction_radius = args.number("--junction-radius", m.junction_radius);
+  if (!(m.junction_radius >= 0 && m.junction_radius <= 1)) throw Usage_error("--junction-radius must be in [0, 1]");
+  m.doublet_kink_radius = args.number("--kink-radius", m.doublet_kink_radius);
+  if (!(m.doublet_kink_radius >= 0 && m.doublet_kink_radius <= 1)) throw Usage_error("--kink-radius must be in [0, 1]");
+}
+
 bool has_curve_pillowing_options(const Arguments& args) {
   for (const auto& o : curve_pillowing_valued_options())
     if (args.has(o)) return true;

@@ -187,6 +187,8 @@ std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_d
     return "min_quad_scaled_jacobian must be in [-1, 1]";
   if (!(motion.junction_radius >= 0 && motion.junction_radius <= 1))
     return "junction_radius must be in [0, 1]";
+  if (!(motion.doublet_kink_radius >= 0 && motion.doublet_kink_radius <= 1))
+    return "doublet_kink_radius must be in [0, 1]";
   return std::string();
 }
 
@@ -278,30 +280,76 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
   // reference position, of the given fraction of the mean edge length there;
   // on the outer skin the coordinate of every box side the vertex lies on is
   // kept, and a vertex at a box corner or on a skin off the box sides stays.
-  if (motion.boundary == Boundary_motion::slide && motion.junction_radius > 0) {
+  // Doublet kinks (Motion_parameters::doublet_kink_radius): curve vertices at
+  // a flat quad doublet corner, within a tube around the reference curve.
+  const bool junctions = motion.boundary == Boundary_motion::slide && motion.junction_radius > 0;
+  const bool kinks = motion.boundary == Boundary_motion::slide && motion.doublet_kink_radius > 0;
+  if (junctions || kinks) {
     junction_radius_.assign(n, 0.0);
     junction_kept_axes_.assign(n, 0);
-    for (std::size_t v = 0; v < n; ++v) {
-      if (vh_offset_[v] == vh_offset_[v + 1] || boundary.vertex_class[v] != Vertex_class::fixed) continue;
+    // the box sides v lies on (bit a: coordinate a), or 8 on a skin off them
+    auto box_axes = [&](std::size_t v) {
       unsigned axes = 0;
-      bool off_box = false;
       for (const int* q = projector_->quads_begin(static_cast<Index>(v)); q != projector_->quads_end(static_cast<Index>(v)); ++q) {
         const Boundary_quad& bq = boundary.quads[static_cast<std::size_t>(*q)];
         if (bq.other_hex != -1) continue;
         const int side = boundary.patches[static_cast<std::size_t>(bq.patch)].box_side;
-        if (side == no_box_side) off_box = true;
-        else axes |= 1u << (side / 2);
+        if (side == no_box_side) return 8u;
+        axes |= 1u << (side / 2);
       }
-      if (off_box || axes == 7u) continue;
+      return axes;
+    };
+    // f times the mean reference length of the edges at v's hex corners
+    auto radius = [&](std::size_t v, double f) {
       double sum = 0;
       int count = 0;
       for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
         const Hex& hex = mesh.hexes[vh_[i] / 8];
         for (int j = 0; j < 3; ++j, ++count) sum += distance(reference[v], reference[hex[corner_neighbors[vh_[i] % 8][j]]]);
       }
-      mobility_[v] = at_junction;
-      junction_radius_[v] = motion.junction_radius * sum / count;
-      junction_kept_axes_[v] = static_cast<std::uint8_t>(axes);
+      return f * sum / count;
+    };
+    // the curve neighbours of every curve vertex
+    std::vector<std::array<Index, 2>> curve_nb;
+    if (kinks) {
+      curve_nb.assign(n, {{-1, -1}});
+      for (const Curve& c : boundary.curves)
+        for (std::size_t i = 0; i + 1 < c.vertices.size(); ++i) {
+          const std::size_t a = static_cast<std::size_t>(c.vertices[i]), b = static_cast<std::size_t>(c.vertices[i + 1]);
+          curve_nb[a][1] = c.vertices[i + 1];
+          curve_nb[b][0] = c.vertices[i];
+        }
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+      if (vh_offset_[v] == vh_offset_[v + 1]) continue;
+      const Vertex_class cls = boundary.vertex_class[v];
+      if (cls == Vertex_class::fixed && junctions) {
+        const unsigned axes = box_axes(v);
+        if (axes >= 7u) continue;
+        mobility_[v] = at_junction;
+        junction_radius_[v] = radius(v, motion.junction_radius);
+        junction_kept_axes_[v] = static_cast<std::uint8_t>(axes);
+      } else if (cls == Vertex_class::curve && kinks && mobility_[v] == on_curve) {
+        const Index a = curve_nb[v][0], b = curve_nb[v][1];
+        if (a < 0 || b < 0) continue;
+        bool flat = false;
+        for (const int* q = projector_->quads_begin(static_cast<Index>(v)); q != projector_->quads_end(static_cast<Index>(v)) && !flat; ++q) {
+          const auto& qv = boundary.quads[static_cast<std::size_t>(*q)].vertices;
+          for (int j = 0; j < 4; ++j) {
+            if (qv[j] != static_cast<Index>(v)) continue;
+            const Index next = qv[(j + 1) % 4], prev = qv[(j + 3) % 4];
+            if (((next == a && prev == b) || (next == b && prev == a)) &&
+                projector_->quad_corner(*q, j, mesh.points) < motion.min_quad_scaled_jacobian)
+              flat = true;
+          }
+        }
+        if (!flat) continue;
+        const unsigned axes = box_axes(v);
+        if (axes == 8u || (axes & (axes - 1)) != 0) continue;  // off the box sides, or on a box edge
+        mobility_[v] = off_curve;
+        junction_radius_[v] = radius(v, motion.doublet_kink_radius);
+        junction_kept_axes_[v] = static_cast<std::uint8_t>(axes);
+      }
     }
   }
 
@@ -453,7 +501,8 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
     for (std::size_t i = 0; i < quad_scratch_values_.size() && quads_ok; ++i) {
       const double a = quad_scratch_values_[i];
       if (!(a >= quad_floor)) quads_ok = false;
-      else if (mobility_[v] == at_junction && quad_cache_values_[i] > 0 && !(a > 0)) quads_ok = false;
+      else if ((mobility_[v] == at_junction || mobility_[v] == off_curve) && quad_cache_values_[i] > 0 && !(a > 0))
+        quads_ok = false;
     }
     if (!quads_ok) return false;
   }
@@ -519,7 +568,8 @@ double Hex_optimizer::local_edge_length(Index v) const {
 
 int Hex_optimizer::basis(Index v, std::array<Point_3d, 3>& b) const {
   switch (mobility_[v]) {
-    case at_junction: {
+    case at_junction:
+    case off_curve: {
       int d = 0;
       for (int a = 0; a < 3; ++a)
         if (!(junction_kept_axes_[v] & (1u << a))) { b[d] = Point_3d{{0, 0, 0}}; b[d][a] = 1; ++d; }
@@ -553,6 +603,23 @@ Point_3d Hex_optimizer::constrain(Index v, const Point_3d& p, int& foot) const {
   foot = -1;
   if (mobility_[v] == on_surface) return projector_->project_surface(v, p, foot);
   if (mobility_[v] == on_curve) return projector_->project_curve(v, p, foot);
+  if (mobility_[v] == off_curve) {
+    // the box side's coordinate is the reference position's, bit-exactly
+    // (the reference curve may be off the side's plane by rounding)
+    const Point_3d& o = projector_->reference(v);
+    Point_3d q = p;
+    for (int a = 0; a < 3; ++a)
+      if (junction_kept_axes_[v] & (1u << a)) q[a] = o[a];
+    const Point_3d c = projector_->project_curve(v, q, foot);
+    const Point_3d d = q - c;
+    const double l = norm(d), r = junction_radius_[v];
+    if (l > r) {
+      q = c + (r / l) * d;
+      for (int a = 0; a < 3; ++a)
+        if (junction_kept_axes_[v] & (1u << a)) q[a] = o[a];
+    }
+    return q;
+  }
   if (mobility_[v] == at_junction) {
     const Point_3d& c = projector_->reference(v);
     Point_3d q = p;
@@ -717,6 +784,7 @@ bool Hex_optimizer::halving_move(Index v, Point_3d x0, const Point_3d& dir, doub
     if (i > 0) ++r.moves_shortened;
     if (mobility_[v] != free_3d) ++r.boundary_moves;
     if (mobility_[v] == at_junction) ++r.junction_moves;
+    if (mobility_[v] == off_curve) ++r.kink_moves;
     return true;
   }
   if (volume_refused) ++r.moves_refused_volume;

@@ -211,9 +211,10 @@ TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
   CHECK_THAT(kept, Catch::Contains("\"status\": \"success\""));
 }
 
-TEST_CASE("cli: --doublet-angle reaches the pipeline, bad values (and bad --target-cond) are refused", "[cli]") {
+TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values (and bad --target-cond) are refused", "[cli]") {
   // A valid perturbed polycrystal whose worst hex corner, at a doublet the
-  // curve sheet leaves, ends at 0.108 with the guard and 0.0001 without it
+  // curve sheet leaves, ends at 0.108 with the guard, 0.087 without it and
+  // 0.0001 without it when the curve vertices stay on their curves
   // (measured; test_improve.cpp).
   const fs::path in = scratch() / "da_in.vtk", out = scratch() / "da_out.vtk", rep = scratch() / "da.json";
   REQUIRE(run_cli("generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3 -o " + in.string()).code == 0);
@@ -230,10 +231,11 @@ TEST_CASE("cli: --doublet-angle reaches the pipeline, bad values (and bad --targ
   };
   CHECK(worst("") > 0.1);
   CHECK(worst("--doublet-angle 150") == worst(""));
-  CHECK(worst("--doublet-angle 180") < 0.001);
+  CHECK(worst("--doublet-angle 180") > 0.05);
+  CHECK(worst("--doublet-angle 180 --kink-radius 0") < 0.001);
   fs::remove(out);
   for (const char* bad : {"--doublet-angle 80", "--doublet-angle 181", "--doublet-angle x", "--target-cond 0.5",
-                          "--target-cond x"}) {
+                          "--target-cond x", "--kink-radius 1.5", "--kink-radius -0.1", "--kink-radius x"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains(std::string(bad).substr(0, std::string(bad).find(' '))));
@@ -278,7 +280,8 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
 
   // improve: the same options reach the pipeline's curve-pillowing stage
   // (snapped 10^3 polycrystal, 6 grains, one fairing round; 200 quad
-  // doublets when the stage starts).
+  // doublets when the stage starts; measured with the pillow offsets' floor
+  // off and the curve vertices on their curves).
   std::vector<hexflow::Point_3d> seeds;
   hexflow::Hex_mesh_data snapped = hexflow::make_voronoi_polycrystal(10, 6, 2, &seeds);
   hexflow::snap_to_voronoi_interfaces(snapped, seeds, 0.05, 2, 0.75);
@@ -289,7 +292,8 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
                            const std::string& from) {
     fs::remove(rep);
     const Run r = run_cli("improve " + in.string() + " -o " + sout.string() +
-                          " --fairing-rounds 1 --min-offset-fraction 0 --quiet --report " + rep.string() + " " + options);
+                          " --fairing-rounds 1 --min-offset-fraction 0 --kink-radius 0 --quiet --report " + rep.string() +
+                          " " + options);
     REQUIRE((r.code == 0 || r.code == 3));
     const std::string j = slurp(rep);
     const std::size_t k = j.find("\"" + name + "\"");

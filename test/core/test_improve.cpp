@@ -200,6 +200,15 @@ Improve_parameters unfloored(Improve_parameters p = Improve_parameters()) {
   return p;
 }
 
+/// Curve vertices kept on their curves, as before 2026-12-24's kinks
+/// (`Motion_parameters::doublet_kink_radius` = 0): the tests whose inputs
+/// were chosen for what the optimiser left at those flat quad doublets keep
+/// measuring what they were written for.
+Improve_parameters unkinked(Improve_parameters p = Improve_parameters()) {
+  p.optimization.motion.doublet_kink_radius = 0;
+  return p;
+}
+
 Improve_parameters everything_off() {
   Improve_parameters p;
   p.pillow = p.pillow_curves = p.fair_curves = p.fair_surfaces = p.restore_volumes = false;
@@ -325,7 +334,9 @@ TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to
   Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 26);
   perturb_vertices(d, 0.35, 1026);
   // (Measured with the fairing's doublet guard off: with it, 0.1535 either way.)
-  Improve_parameters unguarded = unfloored();  // (and with the offsets' floor off)
+  // (And with the offsets' floor off and the curve vertices on their curves:
+  // with the kinks the single-vertex moves reach 0.2000 too.)
+  Improve_parameters unguarded = unkinked(unfloored());
   unguarded.fairing_doublet_angle = 180;
   Improve_parameters single = unguarded;
   single.optimization.threshold_pass.cluster_lps = 0;
@@ -551,7 +562,9 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
   perturb_vertices(d, 0.35, 1012);
   // (Measured with the fairing's doublet guard off: with it, the first
   // sheet is kept.)
-  Improve_parameters once = unfloored();  // (and with the offsets' floor off)
+  // (And with the offsets' floor off and the curve vertices on their curves:
+  // with the kinks the first sheet ends at 0.2014.)
+  Improve_parameters once = unkinked(unfloored());
   once.fallback = false;
   once.curve_retries = 0;
   once.fairing_doublet_angle = 180;
@@ -754,11 +767,12 @@ TEST_CASE("improve: curve pillowing first (the paper's order) runs once, right a
 }
 
 TEST_CASE("improve: more optimisation rounds continue from the first and never end worse", "[core][improve]") {
-  Improve_parameters p = fewer_steps(100);
+  Improve_parameters p = unkinked(fewer_steps(100));
   CHECK(p.optimization_rounds == 1);
   p.pillow_curves = false;
-  // With the junctions fixed: moving, they let the first round end without
-  // an inverted corner here, and the rounds after it are what is tested.
+  // With the junctions fixed and the curve vertices on their curves: moving,
+  // they let the first round end without an inverted corner here, and the
+  // rounds after it are what is tested.
   p.optimization.motion.junction_radius = 0;
   auto one = run("snapped polycrystal, one round", snapped_polycrystal(8, 6, 1), p);
   p.optimization_rounds = 3;
@@ -795,7 +809,8 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
 }
 
 TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
-  Improve_parameters p = unfloored(fewer_steps(100));  // measured with the offsets' floor off
+  // measured with the offsets' floor off and the curve vertices on their curves
+  Improve_parameters p = unkinked(unfloored(fewer_steps(100)));
   // Measured with the interior fixed during the fairing, as the pipeline
   // has it on this snapped input, which has inverted corners (set here so
   // that the measurements below stay the same if that rule changes).
@@ -903,11 +918,13 @@ TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner unti
   // corner of 0.029 (measured). With the floor at 1 (never lower) that round
   // is not kept and the run ends 2.75 times smoother; with the default 0.25
   // it is kept.
+  // (Measured with the curve vertices on their curves: with the kinks the
+  // default run ends at 0.2000, above the strict one.)
   const Hex_mesh_data d = make_voronoi_polycrystal(12, 6, 11);
-  Improve_parameters strict;
+  Improve_parameters strict = unkinked();
   strict.fairing_round_smoothing_floor = 1;
   auto never = run("voxel polycrystal, worst corner never lowered", d, strict);
-  auto floor = run("voxel polycrystal, the default smoothing floor", d, Improve_parameters());
+  auto floor = run("voxel polycrystal, the default smoothing floor", d, unkinked());
   check_guarantees(*floor);
   auto round2 = [](const Run& r) { return stage_message(r, "fairing round 2"); };
   INFO(round2(*never));
@@ -931,20 +948,21 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   // Snapped 12^3 polycrystals, 8 grains (measured). Seed 1: round 4 lowers
   // the negative hex / quad corners from 7 / 1 to 4 / 0, so round 5 runs;
   // it lowers nothing, so round 6 does not.
-  // (Measured with the offsets' floor off: with it, seed 4 ends valid.)
-  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), unfloored());
+  // (Measured with the offsets' floor off and the curve vertices on their
+  // curves: with the floor, seed 4 ends valid.)
+  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), unkinked(unfloored()));
   check_guarantees(*lowered);
   CHECK(has_stage(*lowered, "fairing round 5"));
   CHECK_FALSE(has_stage(*lowered, "fairing round 6"));
   CHECK(lowered->report.after.hex.negative > 0);
   // Seed 4 keeps 4 / 4 negative corners, but its round 4 did not lower
   // them, so no extra round runs; seed 5 ends round 4 without any.
-  auto stalled = run("snapped polycrystal 4", snapped_polycrystal(12, 8, 4), unfloored());
+  auto stalled = run("snapped polycrystal 4", snapped_polycrystal(12, 8, 4), unkinked(unfloored()));
   check_guarantees(*stalled);
   CHECK(stalled->report.after.hex.negative > 0);
   CHECK(has_stage(*stalled, "fairing round 4"));
   CHECK_FALSE(has_stage(*stalled, "fairing round 5"));
-  auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5), unfloored());
+  auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5), unkinked(unfloored()));
   check_guarantees(*valid);
   CHECK(valid->report.after.hex.negative == 0);
   CHECK(valid->report.after.quad.negative == 0);
@@ -1044,7 +1062,8 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
   // input has no inverted hex corner (tutorial 4: on snapped polycrystals it
   // left more inverted corners at the end).
   auto both = [](const Hex_mesh_data& d, double doublet_angle = 150) {
-    Improve_parameters p = unfloored();  // measured with the offsets' floor off
+    // measured with the offsets' floor off and the curve vertices on their curves
+    Improve_parameters p = unkinked(unfloored());
     REQUIRE(p.fairing.interior_follow_every == 10);
     p.fairing_doublet_angle = doublet_angle;
     auto on = run("interior follows", d, p);
@@ -1077,20 +1096,26 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
   // `hexflow generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3`:
   // valid; its curve sheet leaves 18 quads with two edges on curves. With
   // the doublet guard off the curve flow straightens the curves through
-  // them and the worst hex corner ends at 0.0001, with the default 150
-  // degrees at 0.108 (measured).
+  // them and the worst hex corner ends at 0.0001 when the optimiser keeps
+  // the curve vertices on their curves, at 0.087 when it lets them leave
+  // them at those flat corners (Motion_parameters::doublet_kink_radius),
+  // with the default 150 degrees at 0.108 (measured).
   Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 6);
   perturb_vertices(m, 0.3, 1006);
   Improve_parameters p;
   REQUIRE(p.fairing_doublet_angle == 150);
   const auto guarded = run("doublet guard", m, p);
   p.fairing_doublet_angle = 180;
-  const auto flat = run("no doublet guard", m, p);
+  const auto kinked = run("no doublet guard", m, p);
+  const auto flat = run("no doublet guard, no kinks", m, unkinked(p));
   check_guarantees(*guarded);
+  check_guarantees(*kinked);
   check_guarantees(*flat);
   REQUIRE(guarded->negative_in == 0);
   CHECK(guarded->negative_out == 0);
+  CHECK(kinked->negative_out == 0);
   CHECK(flat->min_sj_out < 0.001);
+  CHECK(kinked->min_sj_out > 0.05);
   CHECK(guarded->min_sj_out > 0.1);
   // On a tangled input the guard is not used (it left a worse worst corner
   // on the snapped polycrystals): the same result either way.

@@ -148,16 +148,17 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   // valid; the pipeline without block moves ends at a worst hex corner of
   // 0.172, with them at the target (measured with the fairing's doublet
   // guard off, `--doublet-angle 180`: with it, 0.1535 either way; and
-  // with the pillow offsets' floor off, `--min-offset-fraction 0`).
+  // with the pillow offsets' floor off, `--min-offset-fraction 0`, and the
+  // curve vertices on their curves, `--kink-radius 0`).
   Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 26);
   perturb_vertices(m, 0.35, 1026);
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
-  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --doublet-angle 180 --min-offset-fraction 0");
+  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0");
   CAPTURE(with.out, with.err);
   CHECK(with.code == 0);
-  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0");
+  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0");
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
   // hexflow optimize on the pipeline's result for seed 13 without block
@@ -167,8 +168,8 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   perturb_vertices(m13, 0.35, 1013);
   const fs::path in13 = scratch() / "blocks13.vtk";
   REQUIRE(write_hex_mesh(in13.string(), m13).ok());
-  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0").code == 3);
-  const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string());
+  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0").code == 3);
+  const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string() + " --kink-radius 0");
   CAPTURE(blocks.out);
   CHECK(blocks.code == 3);
   CHECK_THAT(blocks.out, Catch::Contains("block moves 9, junction moves"));  // the improve_jacobians line (measured)
@@ -178,7 +179,7 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
     moves += std::stoul(json.substr(at + key.size()));
   CHECK(moves == 9);
-  const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0");
+  const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0 --kink-radius 0");
   CAPTURE(none.out);
   CHECK(none.code == 3);
   CHECK_THAT(none.out, Catch::Contains("min SJ 0.1000 -> 0.1742, moves 665 (LPs 0, block moves 0, junction moves"));
@@ -235,6 +236,50 @@ TEST_CASE("cli improve and optimize: --junction-radius lets the fixed vertices m
   for (const char* bad : {"--junction-radius -0.1", "--junction-radius 1.5", "--junction-radius x"}) {
     CHECK(run_cli("optimize " + in.string() + " -o x.vtk " + bad).code == 2);
     CHECK(run_cli("improve " + in.string() + " -o x.vtk " + bad).code == 2);
+    CHECK_FALSE(fs::exists("x.vtk"));
+  }
+}
+
+TEST_CASE("cli optimize: --kink-radius lets curve vertices at flat quad doublets leave their curve, 0 keeps them",
+          "[optimize][cli][kink]") {
+  // The snapped polycrystal of the junction test (measured with the
+  // optimiser alone: 13 / 0 negative hex / quad corners with the kinks, 27 / 2
+  // without; test_optimize_stages.cpp).
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
+  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  const fs::path in = scratch() / "kinks.vtk", out = scratch() / "kinks_out.vtk", still = scratch() / "kinks_still.vtk",
+                 rep = scratch() / "kinks.json";
+  REQUIRE(write_hex_mesh(in.string(), m).ok());
+  const Run kinked = run_cli("optimize " + in.string() + " -o " + out.string() + " --report " + rep.string());
+  CAPTURE(kinked.out);
+  CHECK(kinked.code == 3);
+  const std::string json = slurp(rep), key = "\"kink_moves\": ";
+  unsigned long moves = 0;
+  for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
+    moves += std::stoul(json.substr(at + key.size()));
+  // the kink moves of the stage lines, summed
+  auto kink_moves = [](const std::string& text) {
+    const std::string k = "kink moves ";
+    unsigned long n = 0;
+    for (std::size_t at = text.find(k); at != std::string::npos; at = text.find(k, at + 1))
+      n += std::stoul(text.substr(at + k.size()));
+    return n;
+  };
+  CHECK(moves > 0);
+  CHECK(kink_moves(kinked.out) == moves);
+  const Run sliding = run_cli("optimize " + in.string() + " -o " + still.string() + " --kink-radius 0");
+  CAPTURE(sliding.out);
+  CHECK(sliding.code == 3);
+  CHECK(kink_moves(sliding.out) == 0);
+  Hex_mesh_data a, b;
+  REQUIRE(read_hex_mesh(out.string(), a).ok());
+  REQUIRE(read_hex_mesh(still.string(), b).ok());
+  CHECK(negative_corners(a) < negative_corners(b));
+  for (const char* bad : {"--kink-radius -0.1", "--kink-radius 1.5", "--kink-radius x"}) {
+    const Run r = run_cli("optimize " + in.string() + " -o x.vtk " + bad);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--kink-radius"));
     CHECK_FALSE(fs::exists("x.vtk"));
   }
 }

@@ -209,6 +209,83 @@ TEST_CASE("optimize_hex_mesh: junction vertices move within their ball, on the b
   CHECK(r.after.hex.min > r0.after.hex.min + 0.3);
 }
 
+namespace {
+// Distance from p to the polyline of curve c at `points`.
+double curve_distance(const Curve& c, const std::vector<Point_3d>& points, const Point_3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < c.vertices.size(); ++i) {
+    const Point_3d& a = points[c.vertices[i]];
+    const Point_3d& b = points[c.vertices[i + 1]];
+    double ab2 = 0, t = 0;
+    for (int k = 0; k < 3; ++k) {
+      ab2 += (b[k] - a[k]) * (b[k] - a[k]);
+      t += (p[k] - a[k]) * (b[k] - a[k]);
+    }
+    t = ab2 > 0 ? std::min(1.0, std::max(0.0, t / ab2)) : 0.0;
+    Point_3d f;
+    for (int k = 0; k < 3; ++k) f[k] = a[k] + t * (b[k] - a[k]);
+    best = std::min(best, length(p, f));
+  }
+  return best;
+}
+} // namespace
+
+TEST_CASE("optimize_hex_mesh: curve vertices at flat quad doublets leave their curve, within their tube",
+          "[optimize][slide][kink]") {
+  // The snapped polycrystal of the junction test: where a curve runs
+  // straight through two edges of one boundary quad, its corner there is
+  // flat, and sliding along the curve cannot open it.
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
+  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  const Boundary_data b = boundary_of(m);
+  const std::vector<Point_3d> before = m.points;
+
+  Hex_mesh_data sliding = m;
+  Hex_optimization_parameters p0;
+  p0.motion.doublet_kink_radius = 0;
+  const Hex_optimization_report r0 = optimize_hex_mesh(sliding, b, p0);
+  const Hex_optimization_report r = optimize_hex_mesh(m, b);
+  REQUIRE((r0.status == Status::success || r0.status == Status::target_not_reached));
+  REQUIRE((r.status == Status::success || r.status == Status::target_not_reached));
+  std::size_t kinks = 0, kinks0 = 0;
+  for (const Optimization_report& st : r.stages) kinks += st.kink_moves;
+  for (const Optimization_report& st : r0.stages) kinks0 += st.kink_moves;
+  CHECK(kinks0 == 0);
+  CHECK(kinks > 0);
+
+  // The tube: 0.3 times the mean length of the edges at the vertex's hex
+  // corners, around its reference curve; a box side it lies on keeps its
+  // coordinate exactly. Without the kinks every curve vertex is on its curve.
+  const std::vector<double> mean_edge = corner_edge_means(m, before);
+  const double lo = 0, hi = 10;
+  std::size_t off = 0;
+  double farthest = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    if (b.vertex_class[v] != Vertex_class::curve) continue;
+    const Curve& c = b.curves[static_cast<std::size_t>(b.vertex_curve[v])];
+    const double l = mean_edge[v];
+    CHECK(curve_distance(c, before, sliding.points[v]) <= 1e-9 * l);
+    const double d = curve_distance(c, before, m.points[v]);
+    CHECK(d <= 0.3 * l * (1 + 1e-9));
+    farthest = std::max(farthest, d / l);
+    off += d > 1e-9 * l;
+    for (int a = 0; a < 3; ++a)
+      // (the snapped curves are off the box sides by rounding, up to 7e-16,
+      // and the sliding vertices with them)
+      if (before[v][a] == lo || before[v][a] == hi) CHECK(std::fabs(m.points[v][a] - before[v][a]) <= 1e-12 * hi);
+  }
+  INFO("curve vertices off their curve: " << off << ", farthest " << farthest << " l");
+  CHECK(off > 0);
+  CHECK(r.max_relative_volume_change <= p0.motion.volume_tolerance);
+  const std::size_t bad = r.after.hex.negative + r.after.quad.negative;
+  const std::size_t bad0 = r0.after.hex.negative + r0.after.quad.negative;
+  INFO("negative hex / quad corners " << r.after.hex.negative << " / " << r.after.quad.negative << " against "
+       << r0.after.hex.negative << " / " << r0.after.quad.negative << "; worst " << r.after.hex.min << " against "
+       << r0.after.hex.min);
+  CHECK(bad < bad0);
+}
+
 TEST_CASE("optimize_interior: never makes a valid corner invalid, moves interior vertices only", "[optimize][global]") {
   for (std::uint64_t seed : {1, 2, 3}) {
     Perturbed_grid g(6, 0.6, seed);

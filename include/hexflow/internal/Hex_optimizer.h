@@ -81,12 +81,11 @@ public:
   std::size_t vertices() const { return mesh_.points.size(); }
 
 private:
-  /// at_junction: a vertex of class fixed within Motion_parameters::junction_radius
-  enum Mobility : std::uint8_t { immobile = 0, on_curve = 1, on_surface = 2, free_3d = 3, at_junction = 4 };
+  /// at_junction: a vertex of class fixed within Motion_parameters::junction_radius;
+  /// off_curve: a curve vertex within Motion_parameters::doublet_kink_radius of its curve
+  enum Mobility : std::uint8_t { immobile = 0, on_curve = 1, on_surface = 2, free_3d = 3, at_junction = 4, off_curve = 5 };
   /// A boundary vertex that moves (its quads and the volumes are guarded).
-  bool boundary_mobile(Index v) const {
-    return mobility_[v] == on_surface || mobility_[v] == on_curve || mobility_[v] == at_junction;
-  }
+  bool boundary_mobile(Index v) const { return mobility_[v] != immobile && mobility_[v] != free_3d; }
   struct Star_state {
     double min = 0;       // smallest scaled Jacobian
     double deficit = 0;   // sum of max(0, tau - SJ)
@@ -153,8 +152,9 @@ private:
   std::vector<Point_3d> start_;
   std::unique_ptr<Boundary_projector> projector_;
   std::vector<std::uint8_t> mobility_;
-  // at_junction vertices: the radius of their ball around the reference
-  // position, and the axes (bit a: coordinate a) of the box sides they keep
+  // at_junction (off_curve) vertices: the radius of their ball around the
+  // reference position (of their tube around the reference curve), and the
+  // axes (bit a: coordinate a) of the box sides they keep
   std::vector<double> junction_radius_;
   std::vector<std::uint8_t> junction_kept_axes_;
   std::vector<std::size_t> vh_offset_;  // vertex -> 8 h + corner (CSR)
