@@ -181,6 +181,21 @@ struct Improve_parameters {
   /// collapsed edge (a pillow copy left next to its original): its
   /// condition number does. Default: 100 (the target).
   double target_condition_number = 100;
+  /// Distance targets: every boundary vertex of the result within
+  /// `target_boundary_distance`, and their mean within
+  /// `target_mean_boundary_distance`, of the input interface
+  /// (`Improve_report::max_boundary_distance`, in mean input edge lengths).
+  /// Defaults: 1 and 0.3 (the issue's). Both > 0.
+  double target_boundary_distance = 1.0;
+  double target_mean_boundary_distance = 0.3;
+  /// Smoothing target, on a voxel staircase input (every boundary quad flat
+  /// across an axis; `Improve_report::staircase_input`) when the call fairs
+  /// the boundary: the mean dihedral angle of the boundary off the box sides
+  /// (`boundary_dihedral_after`) at most `1 / target_smoothing` of the
+  /// input's. Checked against the parameters of the call, so a fallback
+  /// without fairing misses it. Default: 3 (the threefold). At least
+  /// 1 (1: any result meets it).
+  double target_smoothing = 3;
   /// When the run faired the boundary and its result fails a guarantee (the
   /// input would be kept), changes a material's volume by more than
   /// `fallback_volume_change`, or misses the corner targets (worst hex
@@ -251,6 +266,9 @@ struct Improve_report {
   /// `interface_distance()`), in mean hex edge lengths of the input.
   double max_boundary_distance = 0;
   double mean_boundary_distance = 0;
+  /// The input is a voxel staircase: every boundary quad flat across an axis
+  /// (Improve_parameters::target_smoothing applies).
+  bool staircase_input = false;
   /// Mean angle (degrees) between the normals of neighbouring boundary quads
   /// of one interface patch (skin patches left out: box sides are flat), before
   /// and after (`patch_dihedral_angles()`): how bumpy the interfaces are.

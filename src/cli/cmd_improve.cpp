@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -120,6 +120,13 @@ Improve_parameters parameters_from(const Arguments& args) {
   if (p.fairing.steps < 0) throw Usage_error("--steps must be >= 0");
   p.target_condition_number = args.number("--target-cond", p.target_condition_number);
   if (!(p.target_condition_number >= 1)) throw Usage_error("--target-cond must be >= 1");
+  p.target_boundary_distance = args.number("--target-distance", p.target_boundary_distance);
+  if (!(p.target_boundary_distance > 0)) throw Usage_error("--target-distance must be > 0 (mean input edge lengths)");
+  p.target_mean_boundary_distance = args.number("--target-mean-distance", p.target_mean_boundary_distance);
+  if (!(p.target_mean_boundary_distance > 0))
+    throw Usage_error("--target-mean-distance must be > 0 (mean input edge lengths)");
+  p.target_smoothing = args.number("--target-smoothing", p.target_smoothing);
+  if (!(p.target_smoothing >= 1)) throw Usage_error("--target-smoothing must be >= 1 (1: none)");
   p.target_scaled_jacobian = args.number("--target-sj", p.target_scaled_jacobian);
   if (!(p.target_scaled_jacobian > -1 && p.target_scaled_jacobian < 1)) throw Usage_error("--target-sj must be in (-1, 1)");
   return p;
@@ -180,6 +187,7 @@ std::string report_json(const std::string& input, const Improve_report& r) {
   j.member("mean_boundary_move_h", r.mean_boundary_move);
   j.member("max_distance_to_input_interface_h", r.max_boundary_distance);
   j.member("mean_distance_to_input_interface_h", r.mean_boundary_distance);
+  j.member("staircase_input", r.staircase_input);
   j.member("interface_dihedral_before_deg", r.interface_dihedral_before);
   j.member("interface_dihedral_after_deg", r.interface_dihedral_after);
   j.member("boundary_dihedral_before_deg", r.boundary_dihedral_before);
@@ -408,8 +416,11 @@ int run_demo(int argc, char** argv) {
 
 const Register improve_registered({"improve", run_improve,
     "  improve MESH -o OUT               the whole method: pillow, fair curves and surfaces (SDF), untangle,\n"
-    "                                   optimise, lift corners to --target-sj 0.2 (target also: condition\n"
-    "                                   numbers <= --target-cond 100); [--flow sdf|mcf|amcf|wf]\n"
+    "                                   optimise, lift corners to --target-sj 0.2 (targets also: condition\n"
+    "                                   numbers <= --target-cond 100, boundary within --target-distance 1\n"
+    "                                   and on average --target-mean-distance 0.3 mean edges of the input\n"
+    "                                   interface, a voxel staircase --target-smoothing 3 times smoother);\n"
+    "                                   [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
     "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"

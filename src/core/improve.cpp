@@ -161,8 +161,10 @@ double area_weighted_mean_over(const Dihedral_report& d, const Boundary_data& b,
 
 /// One run of the pipeline. `input_out` (optional) receives the arrays of the
 /// input mesh (empty when the run stopped before reading them: invalid input).
+// `smoothing_asked`: Improve_parameters::target_smoothing applies (the caller
+// fairs the boundary; a fallback without fairing is judged as asked).
 Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, const Improve_parameters& par,
-                            Hex_mesh_data* input_out = nullptr) {
+                            Hex_mesh_data* input_out, bool smoothing_asked) {
   const auto t0 = Clock::now();
   Improve_report report;
   Hex_mesh_data input;  // the input's arrays, once decomposed
@@ -185,6 +187,16 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   if (!(par.target_condition_number >= 1)) {
     report.status = Status::invalid_input;
     report.message = "improve: target_condition_number must be >= 1";
+    return finish();
+  }
+  if (!(par.target_boundary_distance > 0) || !(par.target_mean_boundary_distance > 0)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: target_boundary_distance and target_mean_boundary_distance must be > 0";
+    return finish();
+  }
+  if (!(par.target_smoothing >= 1)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: target_smoothing must be >= 1";
     return finish();
   }
   if (!(par.fairing_doublet_angle >= 90 && par.fairing_doublet_angle <= 180)) {
@@ -257,6 +269,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     return l > 0 && std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])}) > 0.999 * l;
   });
+  report.staircase_input = staircase_input;
   // The interior follows the guarded fairing (Improve_surface_parameters::
   // interior_follow_every) only when the input has no inverted hex corner:
   // on the snapped (tangled) polycrystals it left more inverted corners at
@@ -864,12 +877,23 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   mesh.swap(result);
   boundary = std::move(br);
   const double target_volume = par.volume_tolerance_target;
+  const bool smoothing_applies =
+      smoothing_asked && report.staircase_input && report.boundary_dihedral_before > 0;
+  const bool smooth_enough =
+      !smoothing_applies || report.boundary_dihedral_after * par.target_smoothing <= report.boundary_dihedral_before;
   const bool reached = report.after.hex.min >= par.target_scaled_jacobian && report.after.hex.negative == 0 &&
                        report.after.quad.negative == 0 && report.max_volume_change <= target_volume &&
-                       report.after.hex.condition_max <= par.target_condition_number;
+                       report.after.hex.condition_max <= par.target_condition_number &&
+                       report.max_boundary_distance <= par.target_boundary_distance &&
+                       report.mean_boundary_distance <= par.target_mean_boundary_distance && smooth_enough;
   if (!reached) {
     std::ostringstream c;
-    c << report.after.hex.condition_max << " (target " << par.target_condition_number << ")";
+    c << report.after.hex.condition_max << " (target " << par.target_condition_number << "), boundary to the input "
+      << "interface max " << report.max_boundary_distance << " h (target " << par.target_boundary_distance << "), mean "
+      << report.mean_boundary_distance << " h (target " << par.target_mean_boundary_distance << ")";
+    if (smoothing_applies)
+      c << ", boundary dihedral angle " << report.boundary_dihedral_before << " -> " << report.boundary_dihedral_after
+        << " deg (target: " << par.target_smoothing << " times smoother, a voxel staircase)";
     report.status = Status::target_not_reached;
     report.message = "target not reached: worst hex corner " + std::to_string(report.after.hex.min) + " (target " +
                      std::to_string(par.target_scaled_jacobian) + "), " + std::to_string(report.after.hex.negative) +
@@ -892,7 +916,8 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   }
   const bool may_fall_back = par.fallback && (par.fair_curves || par.fair_surfaces);
   Hex_mesh_data input;
-  Improve_report first = improve_once(mesh, boundary, par, may_fall_back ? &input : nullptr);
+  auto fairs = [](const Improve_parameters& q) { return q.fair_curves || q.fair_surfaces; };
+  Improve_report first = improve_once(mesh, boundary, par, may_fall_back ? &input : nullptr, fairs(par));
   const double volume_limit = par.fallback_volume_change;
   auto refused = [](const Improve_report& r) { return r.status == Status::solver_failed; };
   // The corner targets: the worst hex corner, no negative hex or quad corner.
@@ -936,7 +961,6 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     if (!input_met) return !worse_than_input(r, faired);
     return (corners_met(r.after) && (!strict || r.after.hex.min >= r.before.hex.min)) || smoother(r, faired);
   };
-  auto fairs = [](const Improve_parameters& q) { return q.fair_curves || q.fair_surfaces; };
   if (!may_fall_back || first.status == Status::invalid_input || acceptable(first, fairs(par))) return first;
   // The mesh holds the input (refused) or the run's result (volume target
   // missed); the fallbacks run on copies of the input.
@@ -982,7 +1006,7 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
     Segmented_hex_mesh m;
     if (!build_segmented_hex_mesh(input, m).ok()) break;  // it was built once: cannot happen
     Boundary_data b;
-    Improve_report r = improve_once(m, b, t.second);
+    Improve_report r = improve_once(m, b, t.second, nullptr, fairs(par));
     seconds += r.seconds;
     const bool faired = fairs(t.second);
     // A fallback worse than a valid input is never taken, not even when

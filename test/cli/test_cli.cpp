@@ -211,7 +211,7 @@ TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
   CHECK_THAT(kept, Catch::Contains("\"status\": \"success\""));
 }
 
-TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values (and bad --target-cond) are refused", "[cli]") {
+TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values (and bad targets) are refused", "[cli]") {
   // A valid perturbed polycrystal whose worst hex corner, at a doublet the
   // curve sheet leaves, ends at 0.108 with the guard, 0.087 without it and
   // 0.0001 without it when the curve vertices stay on their curves
@@ -235,7 +235,8 @@ TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values
   CHECK(worst("--doublet-angle 180 --kink-radius 0") < 0.001);
   fs::remove(out);
   for (const char* bad : {"--doublet-angle 80", "--doublet-angle 181", "--doublet-angle x", "--target-cond 0.5",
-                          "--target-cond x", "--kink-radius 1.5", "--kink-radius -0.1", "--kink-radius x"}) {
+                          "--target-cond x", "--kink-radius 1.5", "--kink-radius -0.1", "--kink-radius x",
+                          "--target-distance 0", "--target-mean-distance -1", "--target-smoothing 0.5"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains(std::string(bad).substr(0, std::string(bad).find(' '))));
@@ -408,9 +409,10 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots, exit 3 when t
   // A one-voxel-thick letter F: fairing takes 18 % of its volume, so the run
   // as asked is not used. The run without fairing pillows it: its worst
   // corner falls from 1 to 0.46 and its boundary gets no smoother, so the
-  // input itself comes back, via the second fallback (exit 0, the fallback in
-  // the status line and the report); --no-fallback keeps the run as asked
-  // (exit 3).
+  // input itself comes back, via the second fallback (the fallback in the
+  // status line and the report; exit 3: a voxel staircase whose boundary is
+  // not three times smoother misses Improve_parameters::target_smoothing);
+  // --no-fallback keeps the run as asked (exit 3).
   const fs::path f_in = scratch() / "letter_f.vtk", f_out = scratch() / "letter_f_out.vtk",
                  f_report = scratch() / "letter_f.json";
   REQUIRE(hexflow::write_hex_mesh(f_in.string(),
@@ -421,9 +423,10 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots, exit 3 when t
               .ok());
   const Run fallback = run_cli("improve " + f_in.string() + " -o " + f_out.string() + " --report " +
                                f_report.string() + " --steps 100 --quiet");
-  CHECK(fallback.code == 0);
-  CHECK_THAT(fallback.out, Catch::Contains("status: success (fallback without fairing and pillowing (the run as asked "
-                                           "was not used: largest volume change"));
+  CHECK(fallback.code == 3);
+  CHECK_THAT(fallback.out, Catch::Contains("status: target_not_reached (fallback without fairing and pillowing (the run "
+                                           "as asked was not used: largest volume change"));
+  CHECK_THAT(fallback.out, Catch::Contains("deg (target: 3 times smoother, a voxel staircase)"));
   CHECK_THAT(slurp(f_report), Catch::Contains("\"fallback\": \"without fairing and pillowing\""));
   hexflow::Hex_mesh_data f;
   REQUIRE(hexflow::read_hex_mesh(f_out.string(), f).ok());

@@ -95,12 +95,14 @@ struct Run {
   double max_volume_change = 0;  ///< recomputed from the arrays
   std::size_t negative_in = 0, negative_out = 0;
   double min_sj_in = 0, min_sj_out = 0;
+  bool fairs = true;  ///< the call faired the boundary (Improve_parameters::target_smoothing applies)
 };
 
 std::unique_ptr<Run> run(const char* name, const Hex_mesh_data& data, const Improve_parameters& p = {}) {
   auto r = std::make_unique<Run>();
   REQUIRE(build_segmented_hex_mesh(data, r->mesh).ok());
   r->input = to_hex_mesh_data(r->mesh);
+  r->fairs = p.fair_curves || p.fair_surfaces;
   r->report = improve_segmented_hex_mesh(r->mesh, r->boundary, p);
   r->output = to_hex_mesh_data(r->mesh);
   r->volume_in = volumes(r->input);
@@ -157,9 +159,23 @@ void check_guarantees(const Run& r, double target = Improve_parameters().target_
   // Every material within 0.5 % of its input volume.
   CHECK(r.max_volume_change <= 0.005);
   CHECK(rep.max_volume_change == Approx(r.max_volume_change).margin(1e-12));
-  // The status says whether the targets were reached (the condition number's too).
+  // The status says whether the targets were reached: the corners, the
+  // condition number, the distance to the input interface (recomputed) and,
+  // on a voxel staircase that the call fairs, the threefold smoothing.
+  const Improve_parameters d;
+  Segmented_hex_mesh in;
+  REQUIRE(build_segmented_hex_mesh(r.input, in).ok());
+  Boundary_data b_in;
+  REQUIRE(decompose_boundary(in, b_in).ok());
+  const Interface_distance_report dist = interface_distance(r.input, b_in, r.output, r.boundary);
+  REQUIRE(dist.ok());
+  CHECK(rep.max_boundary_distance == Approx(dist.relative_max).margin(1e-12));
+  const bool smooth = !(r.fairs && rep.staircase_input && rep.boundary_dihedral_before > 0) ||
+                      rep.boundary_dihedral_after * d.target_smoothing <= rep.boundary_dihedral_before;
   const bool reached = r.min_sj_out >= target && r.negative_out == 0 && rep.after.quad.negative == 0 &&
-                       max_condition(r.output) <= Improve_parameters().target_condition_number;
+                       max_condition(r.output) <= d.target_condition_number &&
+                       dist.relative_max <= d.target_boundary_distance &&
+                       dist.relative_mean <= d.target_mean_boundary_distance && smooth;
   CHECK((rep.status == Status::target_not_reached) == !reached);
   CHECK(rep.after.hex.min == Approx(r.min_sj_out).margin(1e-12));
 }
@@ -1188,4 +1204,66 @@ TEST_CASE("improve: the condition number is a target: a collapsed edge misses it
   REQUIRE(build_segmented_hex_mesh(m, mesh).ok());
   Boundary_data b;
   CHECK(improve_segmented_hex_mesh(mesh, b, bad).status == Status::invalid_input);
+}
+
+TEST_CASE("improve: the distance to the input interface and a staircase's threefold smoothing are targets",
+          "[core][improve]") {
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 1`: a voxel staircase
+  // that meets every target with the defaults (measured: boundary dihedral
+  // angle 46.5 -> 14.2 degrees, 3.27 times smoother; boundary within 0.50 h
+  // of the input interface, 0.051 h on average).
+  const Hex_mesh_data vox = make_voronoi_polycrystal(12, 6, 1);
+  const auto met = run("voxel, defaults", vox);
+  check_guarantees(*met);
+  REQUIRE(met->report.status == Status::success);
+  CHECK(met->report.staircase_input);
+  CHECK(met->report.boundary_dihedral_after * 3 <= met->report.boundary_dihedral_before);
+  CHECK(met->report.max_boundary_distance <= 1.0);
+  CHECK(met->report.mean_boundary_distance <= 0.3);
+  // Each target judges only: the same mesh, the status and message change.
+  auto judged = [&](const char* name, const Improve_parameters& p, const char* says) {
+    const auto r = run(name, vox, p);
+    INFO(r->report.message);
+    CHECK(r->report.status == Status::target_not_reached);
+    CHECK(r->report.message.find(says) != std::string::npos);
+    CHECK(r->output.points == met->output.points);
+  };
+  Improve_parameters p;
+  p.target_smoothing = 4;
+  judged("voxel, four times smoother", p, "times smoother, a voxel staircase");
+  p = Improve_parameters();
+  p.target_boundary_distance = 0.1;
+  judged("voxel, within 0.1 h", p, "boundary to the input interface max");
+  p = Improve_parameters();
+  p.target_mean_boundary_distance = 0.01;
+  judged("voxel, within 0.01 h on average", p, "mean ");
+  // Off staircases the smoothing target does not apply (a perturbed
+  // polycrystal that meets the others: 43.6 -> 8.0 degrees, measured), nor
+  // when the call does not fair the boundary.
+  Hex_mesh_data perturbed = make_voronoi_polycrystal(8, 4, 12);
+  perturb_vertices(perturbed, 0.35, 1012);
+  p = Improve_parameters();
+  p.target_smoothing = 1000;
+  const auto off = run("perturbed, smoothing target 1000", perturbed, p);
+  CHECK_FALSE(off->report.staircase_input);
+  CHECK(off->report.message.find("times smoother") == std::string::npos);
+  p.fair_curves = p.fair_surfaces = false;
+  const auto unfaired = run("voxel, no fairing, smoothing target 1000", vox, p);
+  CHECK(unfaired->report.staircase_input);
+  CHECK(unfaired->report.message.find("times smoother") == std::string::npos);
+  for (auto bad : {std::make_pair(0.0, 0.3), std::make_pair(1.0, 0.0), std::make_pair(-1.0, 0.3)}) {
+    Improve_parameters q;
+    q.target_boundary_distance = bad.first;
+    q.target_mean_boundary_distance = bad.second;
+    Segmented_hex_mesh mesh;
+    REQUIRE(build_segmented_hex_mesh(vox, mesh).ok());
+    Boundary_data b;
+    CHECK(improve_segmented_hex_mesh(mesh, b, q).status == Status::invalid_input);
+  }
+  Improve_parameters q;
+  q.target_smoothing = 0.5;
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(vox, mesh).ok());
+  Boundary_data b;
+  CHECK(improve_segmented_hex_mesh(mesh, b, q).status == Status::invalid_input);
 }
