@@ -1156,6 +1156,7 @@ struct Curve_index {
 void Surface_fairer::curve_diffusion_step(const Curve_fairing_parameters& p) {
   std::vector<std::pair<Index, P>> moves;
   std::vector<double> ells;
+  std::vector<std::size_t> moved;  // of a closed curve: the indices of its moving vertices
   for (const Curve& cv : s_.curves) {
     const Curve_index ci(cv);
     if (ci.n < 3) continue;
@@ -1194,6 +1195,31 @@ void Surface_fairer::curve_diffusion_step(const Curve_fairing_parameters& p) {
       const double tau = p.time_step * si[i] * si[i] * si[i] * si[i];
       moves.push_back({cv.vertices[i], tau * vel});
       ells.push_back(si[i]);
+      if (cv.closed) moved.push_back(i);
+    }
+    // A closed curve keeps its (vector) area to first order: the continuous
+    // flow preserves the area of a closed plane curve, but on a coarse loop
+    // the discrete Laplacian pulls every vertex inwards (a 4-vertex square
+    // shrank to a point, automesh's spheres_radius_5). The moves are
+    // projected off the area's gradient g_i = (x_{i+1} - x_{i-1}) x N / 2.
+    if (cv.closed && !moved.empty()) {
+      P area{};
+      for (std::size_t i = 0; i < ci.n; ++i) area = area + 0.5 * cross(X(i), X(ci.next(i)));
+      const double a = norm(area);
+      if (a > 0) {
+        const P N = (1.0 / a) * area;
+        const std::size_t first = moves.size() - moved.size();
+        double dg = 0, gg = 0;
+        std::vector<P> g(moved.size());
+        for (std::size_t k = 0; k < moved.size(); ++k) {
+          g[k] = 0.5 * cross(X(ci.next(moved[k])) - X(ci.prev(moved[k])), N);
+          dg += dot(moves[first + k].second, g[k]);
+          gg += dot(g[k], g[k]);
+        }
+        if (gg > 0)
+          for (std::size_t k = 0; k < moved.size(); ++k) moves[first + k].second = moves[first + k].second - (dg / gg) * g[k];
+      }
+      moved.clear();
     }
   }
   begin_step();

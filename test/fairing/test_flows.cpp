@@ -200,6 +200,43 @@ TEST_CASE("fair_curves: noisy border curves are smoothed, their end points stay"
     if (s.vertex_class[v] != Vertex_class::curve) CHECK(s.points[v] == before.points[v]);
 }
 
+namespace {
+// |vector area| of a closed curve (front() repeated at back()).
+double loop_area(const Quad_surface& s, const Curve& c) {
+  Point_3d a{{0, 0, 0}};
+  for (std::size_t i = 0; i + 1 < c.vertices.size(); ++i) {
+    const Point_3d& x = s.points[c.vertices[i]];
+    const Point_3d& y = s.points[c.vertices[i + 1]];
+    a[0] += 0.5 * (x[1] * y[2] - x[2] * y[1]);
+    a[1] += 0.5 * (x[2] * y[0] - x[0] * y[2]);
+    a[2] += 0.5 * (x[0] * y[1] - x[1] * y[0]);
+  }
+  return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
+} // namespace
+
+TEST_CASE("fair_curves: a closed curve keeps its area (a 4-vertex loop does not shrink to a point)", "[fairing][flows]") {
+  // The borders of a 4-sided cylinder are squares of four vertices: the
+  // discrete curve diffusion pulls all four inwards alike, and before the
+  // area projection 400 steps shrank them to a point (as on automesh's
+  // spheres_radius_5, where a sphere touches each box side in one voxel face).
+  for (int around : {4, 16}) {
+    Quad_surface s = make_cylinder(around, 3, 1.0, 2.0);
+    if (around == 16) add_z_noise(s, Vertex_class::curve, 0.15, 7);  // rough loops, out of their planes
+    REQUIRE(s.curves.size() == 2);
+    std::vector<double> a0;
+    for (const Curve& c : s.curves) a0.push_back(loop_area(s, c));
+    Curve_fairing_parameters p;
+    p.steps = 400;
+    const Fairing_report r = fair_curves(s, p);
+    REQUIRE(r.ok());
+    for (std::size_t k = 0; k < s.curves.size(); ++k) {
+      CAPTURE(around, k);
+      CHECK(loop_area(s, s.curves[k]) == Approx(a0[k]).epsilon(around == 4 ? 1e-12 : 0.02));
+    }
+  }
+}
+
 TEST_CASE("regularize_boundary: a jittered plane grid becomes regular and stays in its plane", "[fairing][flows]") {
   Quad_surface s = make_height_field(10, 10, 1.0, [](double, double) { return 0.0; });
   Random rng(11);
