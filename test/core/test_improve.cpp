@@ -225,6 +225,14 @@ Improve_parameters unkinked(Improve_parameters p = Improve_parameters()) {
   return p;
 }
 
+/// The status of improve_segmented_hex_mesh() on `d` with `p` (for refused parameters).
+Status status_of(const Hex_mesh_data& d, const Improve_parameters& p) {
+  Segmented_hex_mesh mesh;
+  REQUIRE(build_segmented_hex_mesh(d, mesh).ok());
+  Boundary_data b;
+  return improve_segmented_hex_mesh(mesh, b, p).status;
+}
+
 Improve_parameters everything_off() {
   Improve_parameters p;
   p.pillow = p.pillow_curves = p.fair_curves = p.fair_surfaces = p.restore_volumes = false;
@@ -1200,10 +1208,7 @@ TEST_CASE("improve: the condition number is a target: a collapsed edge misses it
   CHECK(max_condition(floored->output) <= 100);
   Improve_parameters bad;
   bad.target_condition_number = 0.5;
-  Segmented_hex_mesh mesh;
-  REQUIRE(build_segmented_hex_mesh(m, mesh).ok());
-  Boundary_data b;
-  CHECK(improve_segmented_hex_mesh(mesh, b, bad).status == Status::invalid_input);
+  CHECK(status_of(m, bad) == Status::invalid_input);
 }
 
 TEST_CASE("improve: the distance to the input interface and a staircase's threefold smoothing are targets",
@@ -1255,15 +1260,9 @@ TEST_CASE("improve: the distance to the input interface and a staircase's threef
     Improve_parameters q;
     q.target_boundary_distance = bad.first;
     q.target_mean_boundary_distance = bad.second;
-    Segmented_hex_mesh mesh;
-    REQUIRE(build_segmented_hex_mesh(vox, mesh).ok());
-    Boundary_data b;
-    CHECK(improve_segmented_hex_mesh(mesh, b, q).status == Status::invalid_input);
+    CHECK(status_of(vox, q) == Status::invalid_input);
   }
   Improve_parameters q;
   q.target_smoothing = 0.5;
-  Segmented_hex_mesh mesh;
-  REQUIRE(build_segmented_hex_mesh(vox, mesh).ok());
-  Boundary_data b;
-  CHECK(improve_segmented_hex_mesh(mesh, b, q).status == Status::invalid_input);
+  CHECK(status_of(vox, q) == Status::invalid_input);
 }

@@ -58,6 +58,26 @@ std::vector<double> corner_edge_means(const Hex_mesh_data& m, const std::vector<
   return sum;
 }
 
+// `m` optimised with the defaults (in place) and, in `off`, with `p_off`;
+// both must end success or target_not_reached.
+std::pair<Hex_optimization_report, Hex_optimization_report> with_and_without(Hex_mesh_data& m, Hex_mesh_data& off,
+                                                                             const Boundary_data& b,
+                                                                             const Hex_optimization_parameters& p_off) {
+  off = m;
+  const Hex_optimization_report r0 = optimize_hex_mesh(off, b, p_off);
+  const Hex_optimization_report r = optimize_hex_mesh(m, b);
+  REQUIRE((r0.status == Status::success || r0.status == Status::target_not_reached));
+  REQUIRE((r.status == Status::success || r.status == Status::target_not_reached));
+  return {r, r0};
+}
+
+// A counter of Optimization_report summed over the stages of a run.
+std::size_t stage_sum(const Hex_optimization_report& r, std::size_t Optimization_report::*counter) {
+  std::size_t n = 0;
+  for (const Optimization_report& st : r.stages) n += st.*counter;
+  return n;
+}
+
 std::map<int, double> volumes(const Hex_mesh_data& m) {
   std::map<int, double> v;
   for (std::size_t h = 0; h < m.hexes.size(); ++h) v[m.materials[h]] += hex_volume(hex_points(m, static_cast<Index>(h)));
@@ -159,18 +179,12 @@ TEST_CASE("optimize_hex_mesh: junction vertices move within their ball, on the b
   const std::vector<Point_3d> before = m.points;
   REQUIRE(b.count(Vertex_class::fixed) > 0);
 
-  Hex_mesh_data still = m;
+  Hex_mesh_data still;
   Hex_optimization_parameters p0;
   p0.motion.junction_radius = 0;
-  const Hex_optimization_report r0 = optimize_hex_mesh(still, b, p0);
-  const Hex_optimization_report r = optimize_hex_mesh(m, b);
-  REQUIRE((r0.status == Status::success || r0.status == Status::target_not_reached));
-  REQUIRE((r.status == Status::success || r.status == Status::target_not_reached));
-  std::size_t junction_moves = 0, junction_moves0 = 0;
-  for (const Optimization_report& st : r.stages) junction_moves += st.junction_moves;
-  for (const Optimization_report& st : r0.stages) junction_moves0 += st.junction_moves;
-  CHECK(junction_moves0 == 0);
-  CHECK(junction_moves > 0);
+  const auto [r, r0] = with_and_without(m, still, b, p0);
+  CHECK(stage_sum(r0, &Optimization_report::junction_moves) == 0);
+  CHECK(stage_sum(r, &Optimization_report::junction_moves) > 0);
 
   // The ball: junction_radius (0.3) times the mean length of the edges at
   // the vertex's hex corners, around where it started; the box sides it
@@ -241,18 +255,12 @@ TEST_CASE("optimize_hex_mesh: curve vertices at flat quad doublets leave their c
   const Boundary_data b = boundary_of(m);
   const std::vector<Point_3d> before = m.points;
 
-  Hex_mesh_data sliding = m;
+  Hex_mesh_data sliding;
   Hex_optimization_parameters p0;
   p0.motion.doublet_kink_radius = 0;
-  const Hex_optimization_report r0 = optimize_hex_mesh(sliding, b, p0);
-  const Hex_optimization_report r = optimize_hex_mesh(m, b);
-  REQUIRE((r0.status == Status::success || r0.status == Status::target_not_reached));
-  REQUIRE((r.status == Status::success || r.status == Status::target_not_reached));
-  std::size_t kinks = 0, kinks0 = 0;
-  for (const Optimization_report& st : r.stages) kinks += st.kink_moves;
-  for (const Optimization_report& st : r0.stages) kinks0 += st.kink_moves;
-  CHECK(kinks0 == 0);
-  CHECK(kinks > 0);
+  const auto [r, r0] = with_and_without(m, sliding, b, p0);
+  CHECK(stage_sum(r0, &Optimization_report::kink_moves) == 0);
+  CHECK(stage_sum(r, &Optimization_report::kink_moves) > 0);
 
   // The tube: 0.3 times the mean length of the edges at the vertex's hex
   // corners, around its reference curve; a box side it lies on keeps its
