@@ -352,20 +352,18 @@ TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner",
 }
 
 TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to the target", "[core][improve]") {
-  // hexflow generate voronoi --n 8 --grains 4 --seed 26 --perturb 0.35:
-  // valid throughout; the single-vertex moves of the threshold pass stop at
-  // a worst hex corner of 0.172 (measured), the block moves reach 0.2.
-  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 26);
-  perturb_vertices(d, 0.35, 1026);
-  // (Measured with the fairing's doublet guard off: with it, 0.1535 either way.)
-  // (And with the offsets' floor off and the curve vertices on their curves:
-  // with the kinks the single-vertex moves reach 0.2000 too.)
-  Improve_parameters unguarded = unkinked(unfloored());
-  unguarded.fairing_doublet_angle = 180;
-  Improve_parameters single = unguarded;
+  // hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35:
+  // valid throughout; with the defaults of 2026-12-24 (the kinks, the
+  // offsets' floor, the doublet guard) the single-vertex moves of the
+  // threshold pass stop at a worst hex corner of 0.117 (measured), the
+  // block moves reach 0.2.
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 2);
+  perturb_vertices(d, 0.35, 1002);
+  const Improve_parameters defaults;
+  Improve_parameters single = defaults;
   single.optimization.threshold_pass.cluster_lps = 0;
   auto without = run("perturbed, single-vertex moves", d, single);
-  auto with = run("perturbed, block moves", d, unguarded);
+  auto with = run("perturbed, block moves", d, defaults);
   CHECK(without->report.status == Status::target_not_reached);
   CHECK(without->min_sj_out < 0.19);
   CHECK(with->report.status == Status::success);

@@ -144,23 +144,24 @@ TEST_CASE("cli optimize: --quad-threshold: the negative boundary-quad corners ar
 
 TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad values are refused",
           "[optimize][cli]") {
-  // `hexflow generate voronoi --n 8 --grains 4 --seed 26 --perturb 0.35`:
-  // valid; the pipeline without block moves ends at a worst hex corner of
-  // 0.172, with them at the target (measured with the fairing's doublet
-  // guard off, `--doublet-angle 180`: with it, 0.1535 either way; and
-  // with the pillow offsets' floor off, `--min-offset-fraction 0`, and the
-  // curve vertices on their curves, `--kink-radius 0`).
-  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 26);
-  perturb_vertices(m, 0.35, 1026);
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35`:
+  // valid; with the defaults the pipeline without block moves ends at a
+  // worst hex corner of 0.117, with them at the target (measured).
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 2);
+  perturb_vertices(m, 0.35, 1002);
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
-  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0");
+  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet");
   CAPTURE(with.out, with.err);
   CHECK(with.code == 0);
-  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0");
+  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0");
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
+  // (The rest measured with the fairing's doublet guard off,
+  // `--doublet-angle 180`, the pillow offsets' floor off,
+  // `--min-offset-fraction 0`, and the curve vertices on their curves,
+  // `--kink-radius 0`: the exact counts below are of that pipeline.)
   // hexflow optimize on the pipeline's result for seed 13 without block
   // moves (worst 0.184): 9 block moves take it to 0.1956, the single moves
   // alone to 0.1742 (measured).
