@@ -603,33 +603,25 @@ Point_3d Hex_optimizer::constrain(Index v, const Point_3d& p, int& foot) const {
   foot = -1;
   if (mobility_[v] == on_surface) return projector_->project_surface(v, p, foot);
   if (mobility_[v] == on_curve) return projector_->project_curve(v, p, foot);
-  if (mobility_[v] == off_curve) {
-    // the box side's coordinate is the reference position's, bit-exactly
-    // (the reference curve may be off the side's plane by rounding)
-    const Point_3d& o = projector_->reference(v);
-    Point_3d q = p;
+  if (mobility_[v] != off_curve && mobility_[v] != at_junction) return p;
+  // The coordinates of the box sides v lies on are the reference position's,
+  // bit-exactly (a reference curve may be off a side's plane by rounding);
+  // then the ball around the reference position (a junction) or the tube
+  // around the reference curve (a kink).
+  const Point_3d& o = projector_->reference(v);
+  auto keep_sides = [&](Point_3d& q) {
     for (int a = 0; a < 3; ++a)
       if (junction_kept_axes_[v] & (1u << a)) q[a] = o[a];
-    const Point_3d c = projector_->project_curve(v, q, foot);
-    const Point_3d d = q - c;
-    const double l = norm(d), r = junction_radius_[v];
-    if (l > r) {
-      q = c + (r / l) * d;
-      for (int a = 0; a < 3; ++a)
-        if (junction_kept_axes_[v] & (1u << a)) q[a] = o[a];
-    }
-    return q;
-  }
-  if (mobility_[v] == at_junction) {
-    const Point_3d& c = projector_->reference(v);
-    Point_3d q = p;
-    for (int a = 0; a < 3; ++a)
-      if (junction_kept_axes_[v] & (1u << a)) q[a] = c[a];
-    const Point_3d d = q - c;
-    const double l = norm(d), r = junction_radius_[v];
-    return l > r ? c + (r / l) * d : q;
-  }
-  return p;
+  };
+  Point_3d q = p;
+  keep_sides(q);
+  const Point_3d c = mobility_[v] == off_curve ? projector_->project_curve(v, q, foot) : o;
+  const Point_3d d = q - c;
+  const double l = norm(d), r = junction_radius_[v];
+  if (!(l > r)) return q;
+  q = c + (r / l) * d;
+  if (mobility_[v] == off_curve) keep_sides(q);
+  return q;
 }
 
 // ---------------------------------------------------------------------------
