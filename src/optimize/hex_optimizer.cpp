@@ -1268,6 +1268,49 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
     if (low) old_min = std::min(old_min, sj_[hk]);
   }
   if (!(old_min < tau)) usable = false;  // nothing to raise
+  // One row per edge at a cluster vertex v (each edge once from each of its
+  // cluster ends): the move keeps it at min(its length, min_edge_fraction
+  // l_v) or longer, the rule that refuses a move below. Linearised along the
+  // edge, |d + delta| >= |d| + d.delta / |d| (Cauchy-Schwarz), so every point
+  // of the LP's box that meets the row meets the rule, at any halving too.
+  // Without these rows the LP shortened a short edge of a thin hex, and every
+  // halving of its move was refused (tutorial 5).
+  if (usable && motion_.min_edge_fraction > 0) {
+    std::vector<Index> seen;
+    for (std::size_t i = 0; i < nv; ++i) {
+      const Index v = cluster[i];
+      const double shortest = motion_.min_edge_fraction * length[i];
+      seen.clear();
+      for (std::size_t c = vh_offset_[v]; c < vh_offset_[v + 1]; ++c)
+        for (int j = 0; j < 3; ++j) {
+          const Index w = mesh_.hexes[vh_[c] / 8][corner_neighbors[vh_[c] % 8][j]];
+          if (std::find(seen.begin(), seen.end(), w) != seen.end()) continue;
+          seen.push_back(w);
+          const Point_3d d = mesh_.points[v] - mesh_.points[w];
+          const double len = norm(d);
+          if (!(len > 0)) continue;
+          const double floor = std::min(len, shortest);
+          const int cw = col[w];
+          // Only an edge that the box can shorten to its floor needs a row.
+          const double reach = std::sqrt(3.0) * (radius[i] + (cw >= 0 ? radius[static_cast<std::size_t>(cw)] : 0.0));
+          if (len - floor >= reach) continue;
+          // In units of the trust region of v, with a margin of 1e-6 of it
+          // against the simplex's feasibility tolerance (none where it would
+          // refuse u = 0).
+          for (int k = 0; k < 3; ++k) {
+            column.push_back(3 * static_cast<int>(i) + k);
+            value.push_back(d[k] / len);
+            if (cw >= 0) {
+              column.push_back(3 * cw + k);
+              value.push_back(-d[k] / len * radius[static_cast<std::size_t>(cw)] / radius[i]);
+            }
+          }
+          start.push_back(static_cast<int>(column.size()));
+          with_t.push_back(0);
+          rhs.push_back(std::min(0.0, (floor - len) / radius[i] + 1e-6));
+        }
+    }
+  }
   if (!usable) {
     forget();
     return false;

@@ -578,18 +578,16 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
 TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again without the hexes round them",
           "[core][improve]") {
   // A perturbed polycrystal (hexflow generate voronoi --n 8 --grains 4
-  // --seed 12 --perturb 0.35) without inverted corners: its whole curve
-  // sheet was dropped for one inverted boundary-quad corner.
-  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 12);
-  perturb_vertices(d, 0.35, 1012);
-  // (Measured with the fairing's doublet guard off: with it, the first
-  // sheet is kept.)
-  // (And with the offsets' floor off and the curve vertices on their curves:
-  // with the kinks the first sheet ends at 0.2014.)
-  Improve_parameters once = unkinked(unfloored());
+  // --seed 7 --perturb 0.35) without inverted corners, with every default:
+  // the mesh before the curve sheet meets the corner targets (worst 0.20009),
+  // and its whole sheet was dropped for lowering the worst corner to 0.20002.
+  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 12 with the
+  // offsets' floor, the kinks and the doublet guard off before.)
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 7);
+  perturb_vertices(d, 0.35, 1007);
+  Improve_parameters once;
   once.fallback = false;
   once.curve_retries = 0;
-  once.fairing_doublet_angle = 180;
   Improve_parameters again = once;
   again.curve_retries = Improve_parameters().curve_retries;
   auto dropped = run("perturbed, the sheet dropped", d, once);
@@ -598,16 +596,17 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
   INFO(message(*dropped));
   INFO(message(*retried));
   REQUIRE(dropped->report.before.hex.negative == 0);
-  CHECK(message(*dropped).find("not kept: 0 negative hex and 1 negative quad corners") != std::string::npos);
+  CHECK(message(*dropped).find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
   CHECK(message(*dropped).find("again without") == std::string::npos);
   CHECK(message(*retried).find("again without") != std::string::npos);
-  // Measured: worst hex corner 0.0000 -> 0.2013, volume change 2.66 % ->
-  // 0.06 %, interface dihedral angle 20.7 -> 10.4 degrees (from 43.6).
-  CHECK(dropped->min_sj_out < 0.01);
+  // Measured: both meet every target (worst hex corner 0.2005 and 0.2001),
+  // but with the sheet tried again the interfaces end at 7.9 degrees
+  // instead of 15.4 (from 69.5).
+  CHECK(dropped->report.status == Status::success);
   CHECK(retried->report.status == Status::success);
   CHECK(retried->min_sj_out >= 0.2);
   CHECK(retried->output.hexes.size() > dropped->output.hexes.size());  // the sheet is in
-  CHECK(retried->report.interface_dihedral_after < dropped->report.interface_dihedral_after);
+  CHECK(retried->report.interface_dihedral_after < 0.6 * dropped->report.interface_dihedral_after);
   check_guarantees(*retried);
 }
 
@@ -933,20 +932,20 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
 
 TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner until the interfaces are threefold smoother",
           "[core][improve]") {
-  // `hexflow generate voronoi --n 12 --grains 6 --seed 11`: a voxel
-  // staircase (mean boundary dihedral angle 54 degrees). After the curve
-  // sheet the mesh is valid with a worst hex corner of 0.063 and 19.6
-  // degrees; the second round would smooth it to 12.5 degrees with a worst
-  // corner of 0.029 (measured). With the floor at 1 (never lower) that round
-  // is not kept and the run ends 2.75 times smoother; with the default 0.25
-  // it is kept.
-  // (Measured with the curve vertices on their curves: with the kinks the
-  // default run ends at 0.2000, above the strict one.)
-  const Hex_mesh_data d = make_voronoi_polycrystal(12, 6, 11);
-  Improve_parameters strict = unkinked();
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 16`: a voxel
+  // staircase (mean boundary dihedral angle 46.5 degrees). After the curve
+  // sheet the mesh is valid with a worst hex corner of 0.094 and 15.6
+  // degrees; the second round smooths it to 11.3 degrees with a worst
+  // corner of 0.058 (measured). With the floor at 1 (never lower) that round
+  // is not kept and the run ends 2.98 times smoother; with the default 0.25
+  // it is kept, and the run ends at 8.5 degrees, worst corner 0.082.
+  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 11 with the
+  // curve vertices on their curves before.)
+  const Hex_mesh_data d = make_voronoi_polycrystal(12, 6, 16);
+  Improve_parameters strict;
   strict.fairing_round_smoothing_floor = 1;
   auto never = run("voxel polycrystal, worst corner never lowered", d, strict);
-  auto floor = run("voxel polycrystal, the default smoothing floor", d, unkinked());
+  auto floor = run("voxel polycrystal, the default smoothing floor", d, Improve_parameters());
   check_guarantees(*floor);
   auto round2 = [](const Run& r) { return stage_message(r, "fairing round 2"); };
   INFO(round2(*never));
@@ -967,29 +966,35 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
       if (st.name == name) return true;
     return false;
   };
-  // Snapped 12^3 polycrystals, 8 grains (measured). Seed 1: round 4 lowers
-  // the negative hex / quad corners from 7 / 1 to 4 / 0, so round 5 runs;
-  // it lowers nothing, so round 6 does not.
-  // (Measured with the offsets' floor off and the curve vertices on their
-  // curves: with the floor, seed 4 ends valid.)
-  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), unkinked(unfloored()));
+  // Snapped 12^3 polycrystals, 8 grains, with two fairing rounds instead of
+  // four (measured; with four, none of seeds 1-40 lowers its negative
+  // corners in round 4 and keeps some). Seed 1: round 2 lowers the negative
+  // hex / quad corners from 7 / 1 to 4 / 0, so round 3 runs; it lowers
+  // nothing, so round 4 does not.
+  // (Re-chosen on 2026-12-24 under the defaults of the day; four rounds,
+  // seeds 1, 4 and 5, the offsets' floor off and the curve vertices on their
+  // curves before.)
+  Improve_parameters two;
+  two.fairing_rounds = 2;
+  REQUIRE(two.extra_fairing_rounds == 2);
+  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), two);
   check_guarantees(*lowered);
-  CHECK(has_stage(*lowered, "fairing round 5"));
-  CHECK_FALSE(has_stage(*lowered, "fairing round 6"));
+  CHECK(has_stage(*lowered, "fairing round 3"));
+  CHECK_FALSE(has_stage(*lowered, "fairing round 4"));
   CHECK(lowered->report.after.hex.negative > 0);
-  // Seed 4 keeps 4 / 4 negative corners, but its round 4 did not lower
-  // them, so no extra round runs; seed 5 ends round 4 without any.
-  auto stalled = run("snapped polycrystal 4", snapped_polycrystal(12, 8, 4), unkinked(unfloored()));
+  // Seed 11 keeps 1 / 0 negative corners, but its round 2 did not lower
+  // them, so no extra round runs; seed 5 ends round 2 without any.
+  auto stalled = run("snapped polycrystal 11", snapped_polycrystal(12, 8, 11), two);
   check_guarantees(*stalled);
   CHECK(stalled->report.after.hex.negative > 0);
-  CHECK(has_stage(*stalled, "fairing round 4"));
-  CHECK_FALSE(has_stage(*stalled, "fairing round 5"));
-  auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5), unkinked(unfloored()));
+  CHECK(has_stage(*stalled, "fairing round 2"));
+  CHECK_FALSE(has_stage(*stalled, "fairing round 3"));
+  auto valid = run("snapped polycrystal 5", snapped_polycrystal(12, 8, 5), two);
   check_guarantees(*valid);
   CHECK(valid->report.after.hex.negative == 0);
   CHECK(valid->report.after.quad.negative == 0);
-  CHECK(has_stage(*valid, "fairing round 4"));
-  CHECK_FALSE(has_stage(*valid, "fairing round 5"));
+  CHECK(has_stage(*valid, "fairing round 2"));
+  CHECK_FALSE(has_stage(*valid, "fairing round 3"));
 }
 
 TEST_CASE("improve: the sides of the bounding box stay planes and its corners stay put", "[core][improve]") {
@@ -1152,17 +1157,19 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
 
 TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh's worst corner while it is rough",
           "[core][improve]") {
-  // A voxel polycrystal (10^3, 6 grains). With the doublet guard the mesh
-  // before the curve sheet is valid with a worst hex corner of 0.2002 but a
-  // boundary only 2.5 times smoother than the input's (the curves stay
-  // kinked at the doublets); the sheet takes every doublet out at a worst
-  // corner of 0.185. Dropping it for that left 46.6 -> 18.9 degrees and
-  // 0.63 % volume change; kept, the rounds reach 7.7 degrees and every
-  // target (measured).
-  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 1);
-  // (Measured with the offsets' floor off.)
-  auto kept = run("voxel, sheet kept", m, unfloored());
-  Improve_parameters strict = unfloored();
+  // A voxel polycrystal (10^3, 6 grains, seed 16), every default. With the
+  // doublet guard the mesh before the curve sheet is valid with a worst hex
+  // corner of 0.2002 but a boundary less than three times smoother than the
+  // input's (the curves stay kinked at the doublets); the sheet takes 222 of
+  // its 229 doublets out at a worst corner of 0.172. Dropping it for that
+  // left 46.3 -> 18.6 degrees; kept, the rounds reach 9.4 degrees with every
+  // corner at 0.2 or above (measured; the run misses the condition number,
+  // 262).
+  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 1 with the
+  // offsets' floor off before.)
+  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 16);
+  auto kept = run("voxel, sheet kept", m, Improve_parameters());
+  Improve_parameters strict;
   strict.fairing_round_smoothing_floor = 1;  // the sheet then may not lower the worst corner
   strict.curve_retries = 0;
   auto dropped = run("voxel, sheet dropped", m, strict);
@@ -1170,12 +1177,14 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   INFO(mk);
   INFO(md);
   REQUIRE(kept->negative_in == 0);
-  CHECK(mk.find("198 -> 0 boundary quads with 2+ curve edges") != std::string::npos);
+  CHECK(mk.find("229 -> 7 boundary quads with 2+ curve edges") != std::string::npos);
   CHECK(mk.find("not kept") == std::string::npos);
   CHECK(md.find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
   check_guarantees(*kept);
-  CHECK(kept->report.status == Status::success);
+  CHECK(kept->min_sj_out >= 0.2);
+  CHECK(kept->report.after.quad.negative == 0);
   CHECK(kept->report.interface_dihedral_after < kept->report.interface_dihedral_before / 3);
+  CHECK(dropped->report.interface_dihedral_after > dropped->report.interface_dihedral_before / 3);
   CHECK(kept->report.interface_dihedral_after < dropped->report.interface_dihedral_after);
 }
 

@@ -434,6 +434,125 @@ TEST_CASE("improve_jacobians: block moves raise the worst corner and keep the co
   }
 }
 
+TEST_CASE("improve_jacobians: block moves keep the short edges of thin hexes at their floor and still raise them",
+          "[optimize][threshold][cluster]") {
+  // The 15 hexes round the four interior vertices (12, 30, 34, 39) of the
+  // worst hex left by `hexflow improve` (eefae05) on `hexflow generate voronoi
+  // --n 12 --grains 6 --seed 5`: thin pillow hexes along the skin, worst corner
+  // 0.1353. The edge 34-22 is 1.005 times its floor min_edge_fraction l_v, and
+  // every block move the LP found without edge rows shortened it below the
+  // floor at each halving: the worst corner stayed at 0.1353.
+  const std::vector<Point_3d> points = {
+      {{11.28167720327527, 7.446538573309517, 0.0}},
+      {{11.004296758511822, 8.104437255775046, 0.0}},
+      {{12.0, 7.994292515106842, 0.0}},
+      {{10.939021996244762, 9.211282413430533, 0.0}},
+      {{10.973826197275988, 8.859985742044937, 0.7893320523524808}},
+      {{12.0, 8.979753592510022, 0.0}},
+      {{11.280390795489913, 7.362561114655045, 0.6427502755032709}},
+      {{11.733733706787996, 7.305278183229576, 0.6593897178435266}},
+      {{11.129688155123292, 8.040063767576312, 0.26022624354545837}},
+      {{11.229627861817951, 7.819440910055921, 1.2567973934678114}},
+      {{11.64728560944899, 8.010459226659098, 0.6044773751155634}},
+      {{11.537575243440843, 7.778800997333429, 1.360152810996218}},
+      {{10.978008045803321, 9.160232312333488, 0.028776746118320373}},
+      {{11.297972222578794, 8.61094666482813, 0.7536515840169669}},
+      {{11.730774067016409, 8.803576874695608, 0.20678406945900354}},
+      {{11.896813808539422, 8.745942770063067, 0.7810023273363665}},
+      {{11.36135185388103, 7.446847201361722, 0.0}},
+      {{11.73722716136446, 7.30416655680093, 0.0}},
+      {{10.969430799843797, 7.885351112759583, 0.20791640799251027}},
+      {{11.126714780070378, 8.035249895247663, 0.0}},
+      {{11.836996258929483, 8.013887513744084, 0.0}},
+      {{10.927583540609842, 9.05837564548913, 0.09836664473279089}},
+      {{11.021765984241627, 9.107465857317097, 0.0}},
+      {{11.061969937720146, 9.15537841777606, 0.10980847676180965}},
+      {{10.966818828969021, 8.790995577014781, 0.7741963493897971}},
+      {{11.323884227887657, 8.740573216602819, 0.8277446753889244}},
+      {{11.632098717918737, 8.765642171181753, 0.0}},
+      {{11.940387772237994, 8.990556089516163, 0.05334522645108031}},
+      {{11.325305510044258, 7.492466734774324, 0.45497118755192334}},
+      {{11.692162191207938, 7.356736079178126, 0.40663904807279155}},
+      {{11.139198813385011, 8.216377888926626, 0.10539726344120752}},
+      {{11.087245353407724, 7.975558419603584, 0.27209717928273425}},
+      {{11.077240689229653, 7.756021206339322, 1.0024643818335237}},
+      {{11.610476719062762, 8.100248849929008, 0.4852582410549116}},
+      {{10.994709075046526, 9.12602849811349, 0.027433542648880066}},
+      {{11.030622296421035, 9.144458147593122, 0.07062494861877068}},
+      {{10.973123608373077, 9.100579419549241, 0.06888993891801899}},
+      {{11.351043335496504, 8.594671191173399, 0.8325542247523979}},
+      {{11.231861784585943, 8.63747478073839, 0.7331842152303775}},
+      {{11.6036427054099, 8.815460318829054, 0.1658721921649271}},
+      {{11.788464913883585, 8.9616134718532, 0.12073581855001853}},
+      {{11.785135256010692, 8.749205444902382, 0.817030112437682}},
+  };
+  const std::vector<Hex> hexes = {
+      {{8, 10, 14, 12, 9, 11, 15, 13}},
+      {{28, 30, 33, 29, 16, 19, 20, 17}},
+      {{30, 34, 39, 33, 19, 22, 26, 20}},
+      {{28, 29, 33, 30, 6, 7, 10, 8}},
+      {{28, 30, 19, 16, 6, 8, 1, 0}},
+      {{30, 33, 39, 34, 8, 10, 14, 12}},
+      {{30, 34, 22, 19, 8, 12, 3, 1}},
+      {{34, 39, 26, 22, 12, 14, 5, 3}},
+      {{39, 33, 20, 26, 14, 10, 2, 5}},
+      {{40, 41, 37, 35, 14, 15, 13, 12}},
+      {{40, 35, 23, 27, 14, 12, 3, 5}},
+      {{35, 37, 25, 23, 12, 13, 4, 3}},
+      {{36, 38, 32, 31, 12, 13, 9, 8}},
+      {{36, 31, 18, 21, 12, 8, 1, 3}},
+      {{38, 36, 21, 24, 13, 12, 3, 4}},
+  };
+
+  Hex_mesh_data mesh;
+  mesh.points = points;
+  mesh.hexes = hexes;
+  mesh.materials.assign(hexes.size(), 0);
+  const Boundary_data boundary = boundary_of(mesh);
+  for (Index v : {12, 30, 34, 39}) REQUIRE(boundary.vertex_class[static_cast<std::size_t>(v)] == Vertex_class::interior);
+  REQUIRE(non_positive_corners(mesh) == 0);
+  const double before = min_scaled_jacobian(mesh);
+  REQUIRE(before == Approx(0.1353).margin(1e-4));
+  Threshold_parameters t;
+  t.motion.boundary = Boundary_motion::fixed;
+  t.gradient_sweeps = 0;  // the block moves alone
+  t.lp_sweeps = 0;
+  t.quad_sweeps = 0;
+  Hex_mesh_data m = mesh;
+  const Optimization_report r = improve_jacobians(m, boundary, t);
+  INFO("clusters " << r.clusters << ", LPs " << r.cluster_lps << ", moves " << r.cluster_moves << ", worst "
+                   << min_scaled_jacobian(m));
+  CHECK(r.cluster_moves > 0);
+  CHECK(non_positive_corners(m) == 0);
+  // Measured: 0.1353 -> 0.2002 in four block moves (none without the rows).
+  CHECK(r.status == Status::success);
+  CHECK(min_scaled_jacobian(m) >= 0.2);
+  // No edge at a moved vertex is shorter than min(its length before, the
+  // floor at the vertex before), and no corner at the target before is below
+  // it after.
+  const std::vector<double> l = corner_edge_means(mesh, mesh.points);
+  std::size_t moved = 0, too_short = 0, lost = 0;
+  for (std::size_t h = 0; h < m.hexes.size(); ++h) {
+    const Hex& hex = m.hexes[h];
+    const Hex_corners a = hex_corner_metrics(hex_points(mesh, static_cast<Index>(h)));
+    const Hex_corners b = hex_corner_metrics(hex_points(m, static_cast<Index>(h)));
+    for (int k = 0; k < 8; ++k) {
+      lost += a.scaled_jacobian[k] >= 0.2 && b.scaled_jacobian[k] < 0.2;
+      const Index v = hex[k];
+      if (m.points[v] == mesh.points[v]) continue;
+      ++moved;
+      for (int j = 0; j < 3; ++j) {
+        const Index w = hex[internal::corner_neighbors[k][j]];
+        const double floor = std::min(length(mesh.points[v], mesh.points[w]), t.motion.min_edge_fraction * l[v]);
+        too_short += length(m.points[v], m.points[w]) < floor;
+      }
+    }
+  }
+  CHECK(moved > 0);
+  CHECK(too_short == 0);
+  CHECK(lost == 0);
+}
+
 TEST_CASE("improve_jacobians: the negative boundary-quad corners of a valid polycrystal are raised to the target",
           "[optimize][threshold][quad]") {
   // `hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35`:
