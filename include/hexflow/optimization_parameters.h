@@ -90,6 +90,19 @@ struct Motion_parameters {
   /// inverted corners were there (doc/tutorials/05_interior_optimization.md).
   /// 0: curve vertices only slide. Must be in [0, 1]. Default: 0.3.
   double doublet_kink_radius = 0.3;
+  /// With `slide`, a surface vertex of an interface between two materials
+  /// (none of its boundary quads on the outer skin) one of whose dependent
+  /// hex corners is below `surface_release_below` at the start of the call
+  /// may leave its patch: it moves in 3D within this fraction of its mean
+  /// edge length of the nearest point of its reference patch. Such a move is
+  /// guarded like a junction's. Where a hex has two or three faces on a
+  /// smoothed patch (a doublet that pillowing left), or the patch runs flat
+  /// through a corner, sliding cannot open that corner: on the demo 1,732
+  /// corners stayed below 0.2 (doc/tutorials/05_interior_optimization.md).
+  /// 0: surface vertices only slide. Must be in [0, 1]. Default: 0.3.
+  double surface_release_radius = 0.3;
+  /// See `surface_release_radius`. Must be in [-1, 1]. Default: 0.2.
+  double surface_release_below = 0.2;
 };
 
 /// Local untangling, Eq. (19): each vertex v one of whose dependent corners

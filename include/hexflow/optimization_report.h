@@ -68,6 +68,7 @@ struct Optimization_report {
   std::size_t boundary_moves = 0;       ///< accepted moves of boundary vertices (surface, curve, junction)
   std::size_t junction_moves = 0;       ///< of those, moves of fixed vertices (Motion_parameters::junction_radius)
   std::size_t kink_moves = 0;           ///< of those, moves of curve vertices off their curve (Motion_parameters::doublet_kink_radius)
+  std::size_t release_moves = 0;        ///< of those, moves of surface vertices off their patch (Motion_parameters::surface_release_radius)
   double max_displacement = 0;          ///< largest distance of a vertex from where the stage started
 
   // optimize_interior()

@@ -83,7 +83,7 @@ void curve_pillowing_options(const Arguments& args, Pillow_curves_parameters& p)
 bool has_curve_pillowing_options(const Arguments& args);
 /// `--min-offset-fraction F` (both pillowings' floor of the halved offsets), in [0, 1]; `fallback` when absent.
 double min_offset_fraction_option(const Arguments& args, double fallback);
-/// Reads --junction-radius and --kink-radius into `m` (each in [0, 1]; throws Usage_error).
+/// Reads --junction-radius, --kink-radius and --release-radius into `m` (each in [0, 1]; throws Usage_error).
 void motion_options(const Arguments& args, Motion_parameters& m);
 /// Writes `text` to `file` under a temporary name, renamed into place when
 /// complete (never a half-written file); throws Bad_input naming the file.

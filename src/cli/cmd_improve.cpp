@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -436,7 +436,9 @@ const Register improve_registered({"improve", run_improve,
     "                                   (block moves of the threshold pass, 0: none) [--junction-radius 0.3]\n"
     "                                   (fixed vertices move within it, 0: never) [--kink-radius 0.3]\n"
     "                                   (curve vertices at flat quad doublets move that far off their curve,\n"
-    "                                   0: never) [--report r.json]\n"
+    "                                   0: never) [--release-radius 0.3] (interface vertices with a hex\n"
+    "                                   corner below 0.2 move that far off their patch, 0: never)\n"
+    "                                   [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});

@@ -28,7 +28,7 @@ std::string row(const char* name, const Mesh_statistics& s) {
 
 int run_optimize(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
-  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes", "--quad-threshold", "--block-lps", "--junction-radius", "--kink-radius", "--gmsh-version"}) valued.push_back(o);
+  for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes", "--quad-threshold", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
   for (const char* f : {"--no-untangle", "--no-optimize", "--no-threshold", "--fix-boundary", "--binary"}) flags.push_back(f);
   Arguments args(argc, argv, 2, valued, flags);
@@ -68,10 +68,10 @@ int run_optimize(int argc, char** argv) {
                "cond min  cond max  quad min  quad neg\n";
   std::cout << row("before", r.before) << row("after", r.after) << "\n";
   for (const auto& s : r.stages)
-    std::printf("%-18s %-19s %8.3f s  inverted %zu -> %zu, min SJ %.4f -> %.4f, moves %zu (LPs %zu, block moves %zu, junction moves %zu, kink moves %zu)\n",
+    std::printf("%-18s %-19s %8.3f s  inverted %zu -> %zu, min SJ %.4f -> %.4f, moves %zu (LPs %zu, block moves %zu, junction moves %zu, kink moves %zu, release moves %zu)\n",
                 s.stage.c_str(), to_string(s.status), s.seconds, s.before.non_positive, s.after.non_positive,
                 s.before.min_scaled_jacobian, s.after.min_scaled_jacobian, s.moves_accepted, s.lps_solved,
-                s.cluster_moves, s.junction_moves, s.kink_moves);
+                s.cluster_moves, s.junction_moves, s.kink_moves, s.release_moves);
   std::printf("largest material volume change: %.4f %%\n", 100 * r.max_relative_volume_change);
   std::printf("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
   std::fflush(stdout);
@@ -95,7 +95,9 @@ const Register registered({"optimize", run_optimize,
     "                                   [--block-lps 400] (block moves after the thresholds, 0: none)\n"
     "                                   [--junction-radius 0.3] (fixed vertices move that far, 0: never)\n"
     "                                   [--kink-radius 0.3] (curve vertices at flat quad doublets move that\n"
-    "                                   far off their curve, 0: never)\n"
+    "                                   far off their curve, 0: never) [--release-radius 0.3] (interface\n"
+    "                                   vertices with a hex corner below 0.2 move that far off their patch,\n"
+    "                                   0: never)\n"
     "                                   [--binary];\n"
     "                                   exit 3 when the target is missed (the best mesh is still written)\n",
     40});

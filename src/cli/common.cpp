@@ -145,6 +145,9 @@ void motion_options(const Arguments& args, Motion_parameters& m) {
   if (!(m.junction_radius >= 0 && m.junction_radius <= 1)) throw Usage_error("--junction-radius must be in [0, 1]");
   m.doublet_kink_radius = args.number("--kink-radius", m.doublet_kink_radius);
   if (!(m.doublet_kink_radius >= 0 && m.doublet_kink_radius <= 1)) throw Usage_error("--kink-radius must be in [0, 1]");
+  m.surface_release_radius = args.number("--release-radius", m.surface_release_radius);
+  if (!(m.surface_release_radius >= 0 && m.surface_release_radius <= 1))
+    throw Usage_error("--release-radius must be in [0, 1]");
 }
 
 bool has_curve_pillowing_options(const Arguments& args) {

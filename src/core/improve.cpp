@@ -493,6 +493,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       if (st.clusters > 0) m << st.cluster_moves << " block moves in " << st.clusters << " hexes, ";
       if (st.junction_moves > 0) m << st.junction_moves << " junction moves, ";
       if (st.kink_moves > 0) m << st.kink_moves << " kink moves, ";
+      if (st.release_moves > 0) m << st.release_moves << " release moves, ";
       m << st.after.negative << " inverted after)";
     }
     return m.str();

@@ -189,6 +189,10 @@ std::string check_optimization_input(const Hex_mesh_data& mesh, const Boundary_d
     return "junction_radius must be in [0, 1]";
   if (!(motion.doublet_kink_radius >= 0 && motion.doublet_kink_radius <= 1))
     return "doublet_kink_radius must be in [0, 1]";
+  if (!(motion.surface_release_radius >= 0 && motion.surface_release_radius <= 1))
+    return "surface_release_radius must be in [0, 1]";
+  if (!(motion.surface_release_below >= -1 && motion.surface_release_below <= 1))
+    return "surface_release_below must be in [-1, 1]";
   return std::string();
 }
 
@@ -282,9 +286,13 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
   // kept, and a vertex at a box corner or on a skin off the box sides stays.
   // Doublet kinks (Motion_parameters::doublet_kink_radius): curve vertices at
   // a flat quad doublet corner, within a tube around the reference curve.
+  // Released surface vertices (Motion_parameters::surface_release_radius):
+  // interface vertices with a bad hex corner, within a slab around the
+  // reference patch.
   const bool junctions = motion.boundary == Boundary_motion::slide && motion.junction_radius > 0;
   const bool kinks = motion.boundary == Boundary_motion::slide && motion.doublet_kink_radius > 0;
-  if (junctions || kinks) {
+  const bool surfaces = motion.boundary == Boundary_motion::slide && motion.surface_release_radius > 0;
+  if (junctions || kinks || surfaces) {
     junction_radius_.assign(n, 0.0);
     junction_kept_axes_.assign(n, 0);
     // the box sides v lies on (bit a: coordinate a), or 8 on a skin off them
@@ -349,6 +357,20 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
         mobility_[v] = off_curve;
         junction_radius_[v] = radius(v, motion.doublet_kink_radius);
         junction_kept_axes_[v] = static_cast<std::uint8_t>(axes);
+      } else if (cls == Vertex_class::surface && surfaces && mobility_[v] == on_surface) {
+        if (box_axes(v) != 0u) continue;  // on the outer skin
+        // its worst dependent hex corner at the start
+        double worst = infinity;
+        for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+          const Hex& hex = mesh.hexes[vh_[i] / 8];
+          const int c = static_cast<int>(vh_[i] % 8);
+          worst = std::min(worst, corner_sj(mesh.points, hex, c));
+          for (int j = 0; j < 3; ++j) worst = std::min(worst, corner_sj(mesh.points, hex, corner_neighbors[c][j]));
+        }
+        if (!(worst < motion.surface_release_below)) continue;
+        mobility_[v] = off_surface;
+        junction_radius_[v] = radius(v, motion.surface_release_radius);
+        junction_kept_axes_[v] = 0;
       }
     }
   }
@@ -501,7 +523,8 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
     for (std::size_t i = 0; i < quad_scratch_values_.size() && quads_ok; ++i) {
       const double a = quad_scratch_values_[i];
       if (!(a >= quad_floor)) quads_ok = false;
-      else if ((mobility_[v] == at_junction || mobility_[v] == off_curve) && quad_cache_values_[i] > 0 && !(a > 0))
+      else if ((mobility_[v] == at_junction || mobility_[v] == off_curve || mobility_[v] == off_surface) &&
+               quad_cache_values_[i] > 0 && !(a > 0))
         quads_ok = false;
     }
     if (!quads_ok) return false;
@@ -569,7 +592,8 @@ double Hex_optimizer::local_edge_length(Index v) const {
 int Hex_optimizer::basis(Index v, std::array<Point_3d, 3>& b) const {
   switch (mobility_[v]) {
     case at_junction:
-    case off_curve: {
+    case off_curve:
+    case off_surface: {
       int d = 0;
       for (int a = 0; a < 3; ++a)
         if (!(junction_kept_axes_[v] & (1u << a))) { b[d] = Point_3d{{0, 0, 0}}; b[d][a] = 1; ++d; }
@@ -603,11 +627,12 @@ Point_3d Hex_optimizer::constrain(Index v, const Point_3d& p, int& foot) const {
   foot = -1;
   if (mobility_[v] == on_surface) return projector_->project_surface(v, p, foot);
   if (mobility_[v] == on_curve) return projector_->project_curve(v, p, foot);
-  if (mobility_[v] != off_curve && mobility_[v] != at_junction) return p;
+  if (mobility_[v] != off_curve && mobility_[v] != at_junction && mobility_[v] != off_surface) return p;
   // The coordinates of the box sides v lies on are the reference position's,
   // bit-exactly (a reference curve may be off a side's plane by rounding);
-  // then the ball around the reference position (a junction) or the tube
-  // around the reference curve (a kink).
+  // then the ball around the reference position (a junction), the tube
+  // around the reference curve (a kink) or the slab along the reference patch
+  // (a released surface vertex).
   const Point_3d& o = projector_->reference(v);
   auto keep_sides = [&](Point_3d& q) {
     for (int a = 0; a < 3; ++a)
@@ -615,7 +640,9 @@ Point_3d Hex_optimizer::constrain(Index v, const Point_3d& p, int& foot) const {
   };
   Point_3d q = p;
   keep_sides(q);
-  const Point_3d c = mobility_[v] == off_curve ? projector_->project_curve(v, q, foot) : o;
+  const Point_3d c = mobility_[v] == off_curve     ? projector_->project_curve(v, q, foot)
+                     : mobility_[v] == off_surface ? projector_->project_surface(v, q, foot)
+                                                   : o;
   const Point_3d d = q - c;
   const double l = norm(d), r = junction_radius_[v];
   if (!(l > r)) return q;
@@ -777,6 +804,7 @@ bool Hex_optimizer::halving_move(Index v, Point_3d x0, const Point_3d& dir, doub
     if (mobility_[v] != free_3d) ++r.boundary_moves;
     if (mobility_[v] == at_junction) ++r.junction_moves;
     if (mobility_[v] == off_curve) ++r.kink_moves;
+    if (mobility_[v] == off_surface) ++r.release_moves;
     return true;
   }
   if (volume_refused) ++r.moves_refused_volume;

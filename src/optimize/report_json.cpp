@@ -55,6 +55,7 @@ void write(internal::Json_writer& w, const Optimization_report& r) {
       .member("boundary_moves", r.boundary_moves)
       .member("junction_moves", r.junction_moves)
       .member("kink_moves", r.kink_moves)
+      .member("release_moves", r.release_moves)
       .member("gradient_moves", r.gradient_moves)
       .member("quad_moves", r.quad_moves)
       .member("clusters", r.clusters)

@@ -282,7 +282,8 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
   // improve: the same options reach the pipeline's curve-pillowing stage
   // (snapped 10^3 polycrystal, 6 grains, one fairing round; 200 quad
   // doublets when the stage starts; measured with the pillow offsets' floor
-  // off and the curve vertices on their curves).
+  // off, the curve vertices on their curves and the surface vertices on
+  // their patches).
   std::vector<hexflow::Point_3d> seeds;
   hexflow::Hex_mesh_data snapped = hexflow::make_voronoi_polycrystal(10, 6, 2, &seeds);
   hexflow::snap_to_voronoi_interfaces(snapped, seeds, 0.05, 2, 0.75);
@@ -293,7 +294,7 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
                            const std::string& from) {
     fs::remove(rep);
     const Run r = run_cli("improve " + in.string() + " -o " + sout.string() +
-                          " --fairing-rounds 1 --min-offset-fraction 0 --kink-radius 0 --quiet --report " + rep.string() +
+                          " --fairing-rounds 1 --min-offset-fraction 0 --kink-radius 0 --release-radius 0 --quiet --report " + rep.string() +
                           " " + options);
     REQUIRE((r.code == 0 || r.code == 3));
     const std::string j = slurp(rep);

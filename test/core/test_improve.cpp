@@ -225,6 +225,14 @@ Improve_parameters unkinked(Improve_parameters p = Improve_parameters()) {
   return p;
 }
 
+/// Surface vertices kept on their patches, as before 2026-12-24's release
+/// (`Motion_parameters::surface_release_radius` = 0): for the tests measured
+/// on that behaviour.
+Improve_parameters unreleased(Improve_parameters p = Improve_parameters()) {
+  p.optimization.motion.surface_release_radius = 0;
+  return p;
+}
+
 /// The status of improve_segmented_hex_mesh() on `d` with `p` (for refused parameters).
 Status status_of(const Hex_mesh_data& d, const Improve_parameters& p) {
   Segmented_hex_mesh mesh;
@@ -354,9 +362,9 @@ TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner",
 TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to the target", "[core][improve]") {
   // hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35:
   // valid throughout; with the defaults of 2026-12-24 (the kinks, the
-  // offsets' floor, the doublet guard) the single-vertex moves of the
-  // threshold pass stop at a worst hex corner of 0.117 (measured), the
-  // block moves reach 0.2.
+  // offsets' floor, the doublet guard, the released surface vertices) the
+  // single-vertex moves of the threshold pass stop at a worst hex corner of
+  // 0.1977 (0.117 before the release; measured), the block moves reach 0.2.
   Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 2);
   perturb_vertices(d, 0.35, 1002);
   const Improve_parameters defaults;
@@ -365,7 +373,7 @@ TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to
   auto without = run("perturbed, single-vertex moves", d, single);
   auto with = run("perturbed, block moves", d, defaults);
   CHECK(without->report.status == Status::target_not_reached);
-  CHECK(without->min_sj_out < 0.19);
+  CHECK(without->min_sj_out < 0.2);
   CHECK(with->report.status == Status::success);
   CHECK(with->min_sj_out >= 0.2);
   bool blocks = false;
@@ -578,13 +586,12 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
 TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again without the hexes round them",
           "[core][improve]") {
   // A perturbed polycrystal (hexflow generate voronoi --n 8 --grains 4
-  // --seed 7 --perturb 0.35) without inverted corners, with every default:
-  // the mesh before the curve sheet meets the corner targets (worst 0.20009),
-  // and its whole sheet was dropped for lowering the worst corner to 0.20002.
+  // --seed 8 --perturb 0.35) without inverted corners, with every default:
+  // its whole curve sheet was dropped for one inverted boundary-quad corner.
   // (Re-chosen on 2026-12-24 under the defaults of the day; seed 12 with the
   // offsets' floor, the kinks and the doublet guard off before.)
-  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 7);
-  perturb_vertices(d, 0.35, 1007);
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 8);
+  perturb_vertices(d, 0.35, 1008);
   Improve_parameters once;
   once.fallback = false;
   once.curve_retries = 0;
@@ -596,17 +603,17 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
   INFO(message(*dropped));
   INFO(message(*retried));
   REQUIRE(dropped->report.before.hex.negative == 0);
-  CHECK(message(*dropped).find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
+  CHECK(message(*dropped).find("not kept: 0 negative hex and 1 negative quad corners") != std::string::npos);
   CHECK(message(*dropped).find("again without") == std::string::npos);
   CHECK(message(*retried).find("again without") != std::string::npos);
-  // Measured: both meet every target (worst hex corner 0.2005 and 0.2001),
-  // but with the sheet tried again the interfaces end at 7.9 degrees
-  // instead of 15.4 (from 69.5).
+  // Measured: both meet every target (worst hex corner 0.2001 and 0.2000),
+  // but with the sheet tried again the interfaces end at 12.6 degrees
+  // instead of 15.7 (from 58.5).
   CHECK(dropped->report.status == Status::success);
   CHECK(retried->report.status == Status::success);
   CHECK(retried->min_sj_out >= 0.2);
   CHECK(retried->output.hexes.size() > dropped->output.hexes.size());  // the sheet is in
-  CHECK(retried->report.interface_dihedral_after < 0.6 * dropped->report.interface_dihedral_after);
+  CHECK(retried->report.interface_dihedral_after < 0.9 * dropped->report.interface_dihedral_after);
   check_guarantees(*retried);
 }
 
@@ -830,8 +837,9 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
 }
 
 TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
-  // measured with the offsets' floor off and the curve vertices on their curves
-  Improve_parameters p = unkinked(unfloored(fewer_steps(100)));
+  // measured with the offsets' floor off, the curve vertices on their curves
+  // and the surface vertices on their patches
+  Improve_parameters p = unreleased(unkinked(unfloored(fewer_steps(100))));
   // Measured with the interior fixed during the fairing, as the pipeline
   // has it on this snapped input, which has inverted corners (set here so
   // that the measurements below stay the same if that rule changes).
@@ -932,16 +940,17 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
 
 TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner until the interfaces are threefold smoother",
           "[core][improve]") {
-  // `hexflow generate voronoi --n 12 --grains 6 --seed 16`: a voxel
-  // staircase (mean boundary dihedral angle 46.5 degrees). After the curve
-  // sheet the mesh is valid with a worst hex corner of 0.094 and 15.6
-  // degrees; the second round smooths it to 11.3 degrees with a worst
-  // corner of 0.058 (measured). With the floor at 1 (never lower) that round
-  // is not kept and the run ends 2.98 times smoother; with the default 0.25
-  // it is kept, and the run ends at 8.5 degrees, worst corner 0.082.
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 19`: a voxel
+  // staircase (mean boundary dihedral angle 49.3 degrees). After the curve
+  // sheet the mesh is valid with a worst hex corner of 0.180 and 17.2
+  // degrees; the second round smooths it to 12.0 degrees with a worst
+  // corner of 0.098 (measured). With the floor at 1 (never lower) the sheet
+  // is not kept either, that round is not kept, and the run ends 2.74 times
+  // smoother; with the default 0.25 it is kept, and the run ends at 10.0
+  // degrees, worst corner 0.122.
   // (Re-chosen on 2026-12-24 under the defaults of the day; seed 11 with the
   // curve vertices on their curves before.)
-  const Hex_mesh_data d = make_voronoi_polycrystal(12, 6, 16);
+  const Hex_mesh_data d = make_voronoi_polycrystal(12, 6, 19);
   Improve_parameters strict;
   strict.fairing_round_smoothing_floor = 1;
   auto never = run("voxel polycrystal, worst corner never lowered", d, strict);
@@ -968,23 +977,27 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   };
   // Snapped 12^3 polycrystals, 8 grains, with two fairing rounds instead of
   // four (measured; with four, none of seeds 1-40 lowers its negative
-  // corners in round 4 and keeps some). Seed 1: round 2 lowers the negative
-  // hex / quad corners from 7 / 1 to 4 / 0, so round 3 runs; it lowers
-  // nothing, so round 4 does not.
+  // corners in round 4 and keeps some). Seed 29: round 2 lowers the negative
+  // hex corners from 5 to 4, so round 3 runs; it lowers the negative quad
+  // corners from 4 to 3, so round 4 runs; it lowers nothing (3 -> 4), so
+  // round 5 does not, though three extra rounds are allowed.
   // (Re-chosen on 2026-12-24 under the defaults of the day; four rounds,
   // seeds 1, 4 and 5, the offsets' floor off and the curve vertices on their
   // curves before.)
   Improve_parameters two;
   two.fairing_rounds = 2;
   REQUIRE(two.extra_fairing_rounds == 2);
-  auto lowered = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), two);
+  Improve_parameters three_extra = two;
+  three_extra.extra_fairing_rounds = 3;
+  auto lowered = run("snapped polycrystal 29", snapped_polycrystal(12, 8, 29), three_extra);
   check_guarantees(*lowered);
   CHECK(has_stage(*lowered, "fairing round 3"));
-  CHECK_FALSE(has_stage(*lowered, "fairing round 4"));
+  CHECK(has_stage(*lowered, "fairing round 4"));
+  CHECK_FALSE(has_stage(*lowered, "fairing round 5"));
   CHECK(lowered->report.after.hex.negative > 0);
-  // Seed 11 keeps 1 / 0 negative corners, but its round 2 did not lower
+  // Seed 1 keeps 7 / 1 negative corners, but its round 2 did not lower
   // them, so no extra round runs; seed 5 ends round 2 without any.
-  auto stalled = run("snapped polycrystal 11", snapped_polycrystal(12, 8, 11), two);
+  auto stalled = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), two);
   check_guarantees(*stalled);
   CHECK(stalled->report.after.hex.negative > 0);
   CHECK(has_stage(*stalled, "fairing round 2"));
@@ -1079,7 +1092,9 @@ TEST_CASE("improve: curve pillowing slides off the quad diagonal only off stairc
   CHECK(voxel.first->report.fallback.find("without fairing") == std::string::npos);
   CHECK(voxel.first->output.points == voxel.second->output.points);
   CHECK(voxel.first->output.hexes == voxel.second->output.hexes);
-  const auto snapped = both(snapped_polycrystal(10, 6, 2));
+  // (Seed 2 before 2026-12-24's released surface vertices: its two runs now
+  // end the same.)
+  const auto snapped = both(snapped_polycrystal(10, 6, 3));
   CHECK(snapped.first->output.points != snapped.second->output.points);
 }
 
@@ -1157,17 +1172,16 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
 
 TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh's worst corner while it is rough",
           "[core][improve]") {
-  // A voxel polycrystal (10^3, 6 grains, seed 16), every default. With the
+  // A voxel polycrystal (10^3, 6 grains, seed 2), every default. With the
   // doublet guard the mesh before the curve sheet is valid with a worst hex
-  // corner of 0.2002 but a boundary less than three times smoother than the
-  // input's (the curves stay kinked at the doublets); the sheet takes 222 of
-  // its 229 doublets out at a worst corner of 0.172. Dropping it for that
-  // left 46.3 -> 18.6 degrees; kept, the rounds reach 9.4 degrees with every
-  // corner at 0.2 or above (measured; the run misses the condition number,
-  // 262).
+  // corner of 0.190 and a boundary less than three times smoother than the
+  // input's (the curves stay kinked at the doublets); the sheet takes all 200
+  // doublets out at a worst corner of 0.176. Dropping it for that left 44.2
+  // -> 15.9 degrees; kept, the rounds reach 7.7 degrees and every target
+  // (measured).
   // (Re-chosen on 2026-12-24 under the defaults of the day; seed 1 with the
   // offsets' floor off before.)
-  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 16);
+  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 2);
   auto kept = run("voxel, sheet kept", m, Improve_parameters());
   Improve_parameters strict;
   strict.fairing_round_smoothing_floor = 1;  // the sheet then may not lower the worst corner
@@ -1177,25 +1191,24 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   INFO(mk);
   INFO(md);
   REQUIRE(kept->negative_in == 0);
-  CHECK(mk.find("229 -> 7 boundary quads with 2+ curve edges") != std::string::npos);
+  CHECK(mk.find("200 -> 0 boundary quads with 2+ curve edges") != std::string::npos);
   CHECK(mk.find("not kept") == std::string::npos);
   CHECK(md.find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
   check_guarantees(*kept);
-  CHECK(kept->min_sj_out >= 0.2);
-  CHECK(kept->report.after.quad.negative == 0);
+  CHECK(kept->report.status == Status::success);
   CHECK(kept->report.interface_dihedral_after < kept->report.interface_dihedral_before / 3);
   CHECK(dropped->report.interface_dihedral_after > dropped->report.interface_dihedral_before / 3);
   CHECK(kept->report.interface_dihedral_after < dropped->report.interface_dihedral_after);
 }
 
 TEST_CASE("improve: the condition number is a target: a collapsed edge misses it", "[core][improve]") {
-  // `hexflow generate voronoi --n 12 --grains 6 --seed 5`: the pipeline ends
-  // with every corner's scaled Jacobian at 0.2 or above, but a pillow copy
-  // 3.6e-5 from its original (an edge 1e-4 of the mean): condition number
-  // 18,696, which the scaled Jacobian does not see (measured).
-  // With the offsets' floor off (as before 2026-12-24): the edge is a
-  // pillow copy halved 13 times.
-  const Hex_mesh_data m = make_voronoi_polycrystal(12, 6, 5);
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 14`: the pipeline ends
+  // with every corner's scaled Jacobian at 0.2 or above, but an edge of
+  // 3.0e-5 (5e-5 of the mean): condition number 61,891, which the scaled
+  // Jacobian does not see (measured).
+  // With the offsets' floor off (as before 2026-12-24).
+  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 5 before.)
+  const Hex_mesh_data m = make_voronoi_polycrystal(12, 6, 14);
   Improve_parameters p = unfloored();
   REQUIRE(p.target_condition_number == 100);
   const auto strict = run("voxel, condition target 100", m, p);
@@ -1209,7 +1222,7 @@ TEST_CASE("improve: the condition number is a target: a collapsed edge misses it
   CHECK(loose->report.status == Status::success);
   CHECK(loose->output.points == strict->output.points);  // the target only judges
   // With the default floor (1/8 of the offset) no copy comes that close:
-  // the largest condition number is 60.5 (measured).
+  // the largest condition number is 45.2 (measured).
   const auto floored = run("voxel, default offsets' floor", m);
   check_guarantees(*floored);
   CHECK(max_condition(floored->output) <= 100);
@@ -1220,11 +1233,13 @@ TEST_CASE("improve: the condition number is a target: a collapsed edge misses it
 
 TEST_CASE("improve: the distance to the input interface and a staircase's threefold smoothing are targets",
           "[core][improve]") {
-  // `hexflow generate voronoi --n 12 --grains 6 --seed 1`: a voxel staircase
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 2`: a voxel staircase
   // that meets every target with the defaults (measured: boundary dihedral
-  // angle 46.5 -> 14.2 degrees, 3.27 times smoother; boundary within 0.50 h
-  // of the input interface, 0.051 h on average).
-  const Hex_mesh_data vox = make_voronoi_polycrystal(12, 6, 1);
+  // angle 44.3 -> 6.7 degrees, 6.6 times smoother; boundary within 0.59 h
+  // of the input interface, 0.057 h on average).
+  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 1 before,
+  // which now misses the condition number.)
+  const Hex_mesh_data vox = make_voronoi_polycrystal(12, 6, 2);
   const auto met = run("voxel, defaults", vox);
   check_guarantees(*met);
   REQUIRE(met->report.status == Status::success);
@@ -1241,8 +1256,8 @@ TEST_CASE("improve: the distance to the input interface and a staircase's threef
     CHECK(r->output.points == met->output.points);
   };
   Improve_parameters p;
-  p.target_smoothing = 4;
-  judged("voxel, four times smoother", p, "times smoother, a voxel staircase");
+  p.target_smoothing = 8;
+  judged("voxel, eight times smoother", p, "times smoother, a voxel staircase");
   p = Improve_parameters();
   p.target_boundary_distance = 0.1;
   judged("voxel, within 0.1 h", p, "boundary to the input interface max");

@@ -160,8 +160,9 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   CHECK(without.code == 3);
   // (The rest measured with the fairing's doublet guard off,
   // `--doublet-angle 180`, the pillow offsets' floor off,
-  // `--min-offset-fraction 0`, and the curve vertices on their curves,
-  // `--kink-radius 0`: the exact counts below are of that pipeline.)
+  // `--min-offset-fraction 0`, the curve vertices on their curves,
+  // `--kink-radius 0`, and the surface vertices on their patches,
+  // `--release-radius 0`: the exact counts below are of that pipeline.)
   // hexflow optimize on the pipeline's result for seed 13 without block
   // moves (worst 0.184): 9 block moves take it to 0.1956, the single moves
   // alone to 0.1742 (measured).
@@ -169,8 +170,8 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   perturb_vertices(m13, 0.35, 1013);
   const fs::path in13 = scratch() / "blocks13.vtk";
   REQUIRE(write_hex_mesh(in13.string(), m13).ok());
-  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0").code == 3);
-  const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string() + " --kink-radius 0");
+  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0 --release-radius 0").code == 3);
+  const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string() + " --kink-radius 0 --release-radius 0");
   CAPTURE(blocks.out);
   CHECK(blocks.code == 3);
   CHECK_THAT(blocks.out, Catch::Contains("block moves 9, junction moves"));  // the improve_jacobians line (measured)
@@ -180,7 +181,7 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
     moves += std::stoul(json.substr(at + key.size()));
   CHECK(moves == 9);
-  const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0 --kink-radius 0");
+  const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0 --kink-radius 0 --release-radius 0");
   CAPTURE(none.out);
   CHECK(none.code == 3);
   CHECK_THAT(none.out, Catch::Contains("min SJ 0.1000 -> 0.1742, moves 665 (LPs 0, block moves 0, junction moves"));
@@ -282,5 +283,52 @@ TEST_CASE("cli optimize: --kink-radius lets curve vertices at flat quad doublets
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains("--kink-radius"));
     CHECK_FALSE(fs::exists("x.vtk"));
+  }
+}
+
+TEST_CASE("cli optimize: --release-radius lets interface vertices with a bad hex corner leave their patch, 0 keeps them",
+          "[optimize][cli][release]") {
+  // The snapped polycrystal of the kink test (measured with the optimiser
+  // alone: no negative corner with the release, 13 / 0 negative hex / quad
+  // corners without; test_optimize_stages.cpp).
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
+  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  const fs::path in = scratch() / "release.vtk", out = scratch() / "release_out.vtk",
+                 still = scratch() / "release_still.vtk", rep = scratch() / "release.json";
+  REQUIRE(write_hex_mesh(in.string(), m).ok());
+  const Run released = run_cli("optimize " + in.string() + " -o " + out.string() + " --report " + rep.string());
+  CAPTURE(released.out);
+  CHECK(released.code == 3);
+  const std::string json = slurp(rep), key = "\"release_moves\": ";
+  unsigned long moves = 0;
+  for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
+    moves += std::stoul(json.substr(at + key.size()));
+  // the release moves of the stage lines, summed
+  auto release_moves = [](const std::string& text) {
+    const std::string k = "release moves ";
+    unsigned long n = 0;
+    for (std::size_t at = text.find(k); at != std::string::npos; at = text.find(k, at + 1))
+      n += std::stoul(text.substr(at + k.size()));
+    return n;
+  };
+  CHECK(moves > 0);
+  CHECK(release_moves(released.out) == moves);
+  const Run sliding = run_cli("optimize " + in.string() + " -o " + still.string() + " --release-radius 0");
+  CAPTURE(sliding.out);
+  CHECK(sliding.code == 3);
+  CHECK(release_moves(sliding.out) == 0);
+  Hex_mesh_data a, b;
+  REQUIRE(read_hex_mesh(out.string(), a).ok());
+  REQUIRE(read_hex_mesh(still.string(), b).ok());
+  CHECK(negative_corners(a) == 0);
+  CHECK(negative_corners(b) > 0);
+  for (const char* bad : {"--release-radius -0.1", "--release-radius 1.5", "--release-radius x"}) {
+    for (const char* command : {"optimize ", "improve "}) {
+      const Run r = run_cli(command + in.string() + " -o x.vtk " + bad);
+      CHECK(r.code == 2);
+      CHECK_THAT(r.err, Catch::Contains("--release-radius"));
+      CHECK_FALSE(fs::exists("x.vtk"));
+    }
   }
 }

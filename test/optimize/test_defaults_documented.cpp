@@ -37,6 +37,8 @@ TEST_CASE("optimization parameters: the documented defaults are the code's", "[o
       {"Motion_parameters::min_quad_scaled_jacobian", number(m.min_quad_scaled_jacobian)},
       {"Motion_parameters::junction_radius", number(m.junction_radius)},
       {"Motion_parameters::doublet_kink_radius", number(m.doublet_kink_radius)},
+      {"Motion_parameters::surface_release_radius", number(m.surface_release_radius)},
+      {"Motion_parameters::surface_release_below", number(m.surface_release_below)},
       {"Untangle_parameters::threshold", number(u.threshold)},
       {"Untangle_parameters::trust_region", number(u.trust_region)},
       {"Untangle_parameters::max_sweeps", number(u.max_sweeps)},

@@ -294,6 +294,67 @@ TEST_CASE("optimize_hex_mesh: curve vertices at flat quad doublets leave their c
   CHECK(bad < bad0);
 }
 
+TEST_CASE("optimize_hex_mesh: interface vertices with a bad hex corner leave their patch, within their slab",
+          "[optimize][slide][release]") {
+  // The snapped polycrystal of the kink test. Where a hex has two or three
+  // faces on one patch, or the patch runs flat through a hex corner, sliding
+  // on the patch cannot open that corner.
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
+  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  const Boundary_data b = boundary_of(m);
+  const std::vector<Point_3d> before = m.points;
+
+  Hex_mesh_data sliding;
+  Hex_optimization_parameters p0;
+  REQUIRE(p0.motion.surface_release_radius == 0.3);
+  REQUIRE(p0.motion.surface_release_below == 0.2);
+  p0.motion.surface_release_radius = 0;
+  const auto [r, r0] = with_and_without(m, sliding, b, p0);
+  CHECK(stage_sum(r0, &Optimization_report::release_moves) == 0);
+  CHECK(stage_sum(r, &Optimization_report::release_moves) > 0);
+
+  // The slab: 0.3 times the mean length of the edges at the vertex's hex
+  // corners, along its reference patch. Vertices of the outer skin stay on
+  // it, and without the release every surface vertex is on its patch.
+  internal::Boundary_projector proj(b, before);
+  const std::vector<double> mean_edge = corner_edge_means(m, before);
+  auto off_patch = [&](const Point_3d& x, std::size_t v) {
+    int foot = -1;
+    return length(proj.project_surface(static_cast<Index>(v), x, foot), x);
+  };
+  std::vector<char> skin(m.points.size(), 0);
+  for (const Boundary_quad& q : b.quads)
+    if (q.other_hex == -1)
+      for (Index v : q.vertices) skin[static_cast<std::size_t>(v)] = 1;
+  std::size_t off = 0, skin_off = 0;
+  double farthest = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    if (b.vertex_class[v] != Vertex_class::surface) continue;
+    const double l = mean_edge[v];
+    CHECK(off_patch(sliding.points[v], v) <= 1e-9 * l);
+    const double d = off_patch(m.points[v], v);
+    CHECK(d <= 0.3 * l * (1 + 1e-9));
+    farthest = std::max(farthest, d / l);
+    off += d > 1e-9 * l;
+    skin_off += skin[v] && d > 1e-9 * l;
+  }
+  INFO("surface vertices off their patch: " << off << ", farthest " << farthest << " l");
+  CHECK(off > 0);
+  CHECK(skin_off == 0);
+  CHECK(r.max_relative_volume_change <= p0.motion.volume_tolerance);
+  // Measured: 13 / 0 negative hex / quad corners and 380 corners in [0, 0.2)
+  // without the release (worst -0.027), none and 2 with it (worst 0.190);
+  // 186 surface vertices off their patch, up to the slab's 0.3 l.
+  INFO("negative hex / quad corners " << r.after.hex.negative << " / " << r.after.quad.negative << " against "
+       << r0.after.hex.negative << " / " << r0.after.quad.negative << "; worst " << r.after.hex.min << " against "
+       << r0.after.hex.min << "; below 0.2: " << r.after.hex.bins.counts[0] << " against " << r0.after.hex.bins.counts[0]);
+  CHECK(r0.after.hex.negative > 0);
+  CHECK(r.after.hex.negative + r.after.quad.negative == 0);
+  CHECK(r.after.hex.min > r0.after.hex.min);
+  CHECK(10 * r.after.hex.bins.counts[0] < r0.after.hex.bins.counts[0]);
+}
+
 TEST_CASE("optimize_interior: never makes a valid corner invalid, moves interior vertices only", "[optimize][global]") {
   for (std::uint64_t seed : {1, 2, 3}) {
     Perturbed_grid g(6, 0.6, seed);
@@ -640,23 +701,47 @@ TEST_CASE("optimize_hex_mesh: per-material volumes of a perturbed Voronoi polycr
   for (const auto& e : v0) CHECK(std::fabs(v1.at(e.first) - e.second) <= 0.005 * e.second);
   CHECK(r.max_relative_volume_change <= 0.005);
   REQUIRE(r.volumes.size() == 6);
-  // every sliding vertex is on the input interface, every junction within
-  // its ball (Motion_parameters::junction_radius)
+  // Every curve vertex is on the input interface, every junction within its
+  // ball (Motion_parameters::junction_radius), every surface vertex within
+  // Motion_parameters::surface_release_radius of its patch; without the
+  // release every surface vertex is on it.
   internal::Boundary_projector proj(b, input);
   const std::vector<double> mean_edge = corner_edge_means(m, input);
-  double worst = 0;
+  const Motion_parameters motion;
+  REQUIRE(motion.surface_release_radius == 0.3);
+  auto off_interface = [&](const Hex_mesh_data& mesh, std::size_t v) {
+    int foot = -1;
+    const Point_3d f = b.vertex_class[v] == Vertex_class::surface
+                           ? proj.project_surface(static_cast<Index>(v), mesh.points[v], foot)
+                           : proj.project_curve(static_cast<Index>(v), mesh.points[v], foot);
+    return std::hypot(f[0] - mesh.points[v][0], f[1] - mesh.points[v][1], f[2] - mesh.points[v][2]);
+  };
+  double worst_curve = 0;
+  std::size_t released = 0;
   for (std::size_t v = 0; v < m.points.size(); ++v) {
     const Vertex_class c = b.vertex_class[v];
     if (c == Vertex_class::fixed) CHECK(length(m.points[v], input[v]) <= 0.3 * mean_edge[v] * (1 + 1e-12));
     if (c != Vertex_class::surface && c != Vertex_class::curve) continue;
     boundary_moved += m.points[v] != input[v];
-    int foot = -1;
-    const Point_3d f = c == Vertex_class::surface ? proj.project_surface(static_cast<Index>(v), m.points[v], foot)
-                                                  : proj.project_curve(static_cast<Index>(v), m.points[v], foot);
-    worst = std::max(worst, std::hypot(f[0] - m.points[v][0], f[1] - m.points[v][1], f[2] - m.points[v][2]));
+    const double off = off_interface(m, v);
+    if (c == Vertex_class::curve) worst_curve = std::max(worst_curve, off);
+    if (c == Vertex_class::surface) {
+      CHECK(off <= motion.surface_release_radius * mean_edge[v] * (1 + 1e-12));
+      released += off > 1e-9;
+    }
   }
   CHECK(boundary_moved > 0);
-  CHECK(worst < 1e-9);
+  CHECK(worst_curve < 1e-9);
+  CHECK(released > 0);
+  Hex_optimization_parameters sliding;
+  sliding.motion.surface_release_radius = 0;
+  Hex_mesh_data s(m);
+  s.points = input;
+  REQUIRE(optimize_hex_mesh(s, b, sliding).corners_after.negative == 0);
+  double worst_surface = 0;
+  for (std::size_t v = 0; v < s.points.size(); ++v)
+    if (b.vertex_class[v] == Vertex_class::surface) worst_surface = std::max(worst_surface, off_interface(s, v));
+  CHECK(worst_surface < 1e-9);
 }
 
 TEST_CASE("optimize_hex_mesh: reference_volumes replace the volumes at the reference points", "[optimize][slide][volume]") {
@@ -774,6 +859,14 @@ TEST_CASE("optimization: bad input gives invalid_input and leaves the mesh untou
     p = Hex_optimization_parameters();
     p.motion.volume_tolerance = -1;
     expect_refused(g.mesh, g.boundary, p);
+    for (double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+      p = Hex_optimization_parameters();
+      p.motion.surface_release_radius = bad;
+      expect_refused(g.mesh, g.boundary, p);
+      p = Hex_optimization_parameters();
+      p.motion.surface_release_below = bad == 1.5 ? -1.5 : bad == -0.1 ? 1.1 : bad;
+      expect_refused(g.mesh, g.boundary, p);
+    }
     // Reference volumes: every material needs one, finite.
     p = Hex_optimization_parameters();
     p.motion.reference_volumes[-12345] = 1.0;  // not empty, but none for the mesh's materials

@@ -82,8 +82,9 @@ public:
 
 private:
   /// at_junction: a vertex of class fixed within Motion_parameters::junction_radius;
-  /// off_curve: a curve vertex within Motion_parameters::doublet_kink_radius of its curve
-  enum Mobility : std::uint8_t { immobile = 0, on_curve = 1, on_surface = 2, free_3d = 3, at_junction = 4, off_curve = 5 };
+  /// off_curve: a curve vertex within Motion_parameters::doublet_kink_radius of its curve;
+  /// off_surface: a surface vertex within Motion_parameters::surface_release_radius of its patch
+  enum Mobility : std::uint8_t { immobile = 0, on_curve = 1, on_surface = 2, free_3d = 3, at_junction = 4, off_curve = 5, off_surface = 6 };
   /// A boundary vertex that moves (its quads and the volumes are guarded).
   bool boundary_mobile(Index v) const { return mobility_[v] != immobile && mobility_[v] != free_3d; }
   struct Star_state {
