@@ -563,11 +563,14 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
   // non-manifold vertices (perfect cubes, worst hex corner 1). Results with
   // a worst hex corner near 0, the same negative corners and no smoother
   // boundary were handed back: for salt 0 the run without fairing (the run
-  // as asked refused). For salt 91 the run as asked is worse in that way
-  // (worst 1 -> 0, 54.4 -> 53.3 degrees), and its fallback reason says so.
-  // The last fallback, the optimiser alone, keeps the cubes.
-  for (unsigned salt : {91u, 0u}) {
-    auto r = run("scattered cells with negative quad corners", scattered_cells(salt), unfloored());  // measured so
+  // as asked refused). For salt 46 the run as asked is worse in that way
+  // (worst 1 -> 0.017, 8 -> 8 negative corners, 57.0 -> 51.5 degrees
+  // area-weighted, not smoother by the rule's 10 %), and its fallback reason
+  // says so. The last fallback, the optimiser alone, keeps the cubes.
+  // (Re-chosen on 2026-12-24 under the defaults of the day; salt 91 with the
+  // offsets' floor off before.)
+  for (unsigned salt : {46u, 0u}) {
+    auto r = run("scattered cells with negative quad corners", scattered_cells(salt));
     INFO("salt " << salt << ": " << r->report.message);
     REQUIRE(r->report.before.hex.negative == 0);
     REQUIRE(r->report.before.hex.min == 1.0);
@@ -578,7 +581,7 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
     CHECK(r->output.hexes.size() == r->input.hexes.size());
     CHECK(r->report.after.quad.negative == r->report.before.quad.negative);
     // Why the run as asked was not used (for salt 0: a guarantee failed).
-    if (salt == 91) CHECK(r->report.fallback_reason.find("no fewer negative hex and quad corners") != std::string::npos);
+    if (salt == 46) CHECK(r->report.fallback_reason.find("no fewer negative hex and quad corners") != std::string::npos);
     check_guarantees(*r);
   }
 }
