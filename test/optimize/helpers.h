@@ -17,6 +17,11 @@ hexflow::Boundary_data boundary_of(const hexflow::Hex_mesh_data& mesh);
 void perturb_interior(hexflow::Hex_mesh_data& mesh, const hexflow::Boundary_data& boundary, double a,
                       std::uint64_t seed);
 
+/// The snapped 10^3 polycrystal of the junction, kink and release tests (6
+/// grains, seed 3, its interface vertices snapped onto the grain boundaries
+/// with noise 0.05).
+hexflow::Hex_mesh_data snapped_polycrystal_10();
+
 /// Number of corners with a Jacobian <= 0 (exact sign).
 std::size_t non_positive_corners(const hexflow::Hex_mesh_data& mesh);
 /// Smallest corner scaled Jacobian.

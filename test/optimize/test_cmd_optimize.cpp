@@ -7,6 +7,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "helpers.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +20,7 @@
 
 namespace fs = std::filesystem;
 using namespace hexflow;
+using hexflow_test::snapped_polycrystal_10;
 
 namespace {
 
@@ -47,6 +50,15 @@ Run run_cli(const std::string& args) {
   const std::string cmd = std::string(HEXFLOW_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+// The numbers after every `key` in `text`, summed (a report's counters, a
+// stage line's counts).
+unsigned long summed(const std::string& text, const std::string& key) {
+  unsigned long n = 0;
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1))
+    n += std::stoul(text.substr(at + key.size()));
+  return n;
 }
 
 std::size_t negative_corners(const Hex_mesh_data& m) {
@@ -176,11 +188,7 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   CHECK(blocks.code == 3);
   CHECK_THAT(blocks.out, Catch::Contains("block moves 9, junction moves"));  // the improve_jacobians line (measured)
   // the stages' block moves, summed from the report
-  const std::string json = slurp(rep), key = "\"cluster_moves\": ";
-  unsigned long moves = 0;
-  for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
-    moves += std::stoul(json.substr(at + key.size()));
-  CHECK(moves == 9);
+  CHECK(summed(slurp(rep), "\"cluster_moves\": ") == 9);
   const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0 --kink-radius 0 --release-radius 0");
   CAPTURE(none.out);
   CHECK(none.code == 3);
@@ -198,9 +206,7 @@ TEST_CASE("cli improve and optimize: --junction-radius lets the fixed vertices m
           "[optimize][cli][junction]") {
   // A snapped voxel polycrystal (10^3, 6 grains): inverted corners where its
   // curves meet flat at the junctions.
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
-  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  Hex_mesh_data m = snapped_polycrystal_10();
   const fs::path in = scratch() / "junctions.vtk", out = scratch() / "junctions_out.vtk",
                  still = scratch() / "junctions_still.vtk";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
@@ -247,27 +253,15 @@ TEST_CASE("cli optimize: --kink-radius lets curve vertices at flat quad doublets
   // The snapped polycrystal of the junction test (measured with the
   // optimiser alone: 13 / 0 negative hex / quad corners with the kinks, 27 / 2
   // without; test_optimize_stages.cpp).
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
-  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  Hex_mesh_data m = snapped_polycrystal_10();
   const fs::path in = scratch() / "kinks.vtk", out = scratch() / "kinks_out.vtk", still = scratch() / "kinks_still.vtk",
                  rep = scratch() / "kinks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
   const Run kinked = run_cli("optimize " + in.string() + " -o " + out.string() + " --report " + rep.string());
   CAPTURE(kinked.out);
   CHECK(kinked.code == 3);
-  const std::string json = slurp(rep), key = "\"kink_moves\": ";
-  unsigned long moves = 0;
-  for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
-    moves += std::stoul(json.substr(at + key.size()));
-  // the kink moves of the stage lines, summed
-  auto kink_moves = [](const std::string& text) {
-    const std::string k = "kink moves ";
-    unsigned long n = 0;
-    for (std::size_t at = text.find(k); at != std::string::npos; at = text.find(k, at + 1))
-      n += std::stoul(text.substr(at + k.size()));
-    return n;
-  };
+  const unsigned long moves = summed(slurp(rep), "\"kink_moves\": ");
+  auto kink_moves = [](const std::string& text) { return summed(text, "kink moves "); };  // of the stage lines
   CHECK(moves > 0);
   CHECK(kink_moves(kinked.out) == moves);
   const Run sliding = run_cli("optimize " + in.string() + " -o " + still.string() + " --kink-radius 0");
@@ -291,27 +285,15 @@ TEST_CASE("cli optimize: --release-radius lets interface vertices with a bad hex
   // The snapped polycrystal of the kink test (measured with the optimiser
   // alone: no negative corner with the release, 13 / 0 negative hex / quad
   // corners without; test_optimize_stages.cpp).
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
-  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  Hex_mesh_data m = snapped_polycrystal_10();
   const fs::path in = scratch() / "release.vtk", out = scratch() / "release_out.vtk",
                  still = scratch() / "release_still.vtk", rep = scratch() / "release.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
   const Run released = run_cli("optimize " + in.string() + " -o " + out.string() + " --report " + rep.string());
   CAPTURE(released.out);
   CHECK(released.code == 3);
-  const std::string json = slurp(rep), key = "\"release_moves\": ";
-  unsigned long moves = 0;
-  for (std::size_t at = json.find(key); at != std::string::npos; at = json.find(key, at + 1))
-    moves += std::stoul(json.substr(at + key.size()));
-  // the release moves of the stage lines, summed
-  auto release_moves = [](const std::string& text) {
-    const std::string k = "release moves ";
-    unsigned long n = 0;
-    for (std::size_t at = text.find(k); at != std::string::npos; at = text.find(k, at + 1))
-      n += std::stoul(text.substr(at + k.size()));
-    return n;
-  };
+  const unsigned long moves = summed(slurp(rep), "\"release_moves\": ");
+  auto release_moves = [](const std::string& text) { return summed(text, "release moves "); };  // of the stage lines
   CHECK(moves > 0);
   CHECK(release_moves(released.out) == moves);
   const Run sliding = run_cli("optimize " + in.string() + " -o " + still.string() + " --release-radius 0");

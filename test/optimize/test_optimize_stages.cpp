@@ -172,9 +172,7 @@ TEST_CASE("optimize_hex_mesh: junction vertices move within their ball, on the b
   // A voxel polycrystal with its interface vertices snapped onto the true
   // grain boundaries (the demo's input, smaller): inverted corners at the
   // junctions, where the curves meet flat.
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
-  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  Hex_mesh_data m = snapped_polycrystal_10();
   const Boundary_data b = boundary_of(m);
   const std::vector<Point_3d> before = m.points;
   REQUIRE(b.count(Vertex_class::fixed) > 0);
@@ -249,9 +247,7 @@ TEST_CASE("optimize_hex_mesh: curve vertices at flat quad doublets leave their c
   // The snapped polycrystal of the junction test: where a curve runs
   // straight through two edges of one boundary quad, its corner there is
   // flat, and sliding along the curve cannot open it.
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
-  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  Hex_mesh_data m = snapped_polycrystal_10();
   const Boundary_data b = boundary_of(m);
   const std::vector<Point_3d> before = m.points;
 
@@ -299,9 +295,7 @@ TEST_CASE("optimize_hex_mesh: interface vertices with a bad hex corner leave the
   // The snapped polycrystal of the kink test. Where a hex has two or three
   // faces on one patch, or the patch runs flat through a hex corner, sliding
   // on the patch cannot open that corner.
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
-  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  Hex_mesh_data m = snapped_polycrystal_10();
   const Boundary_data b = boundary_of(m);
   const std::vector<Point_3d> before = m.points;
 
