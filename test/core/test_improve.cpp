@@ -209,27 +209,18 @@ std::string stage_message(const Run& r, const std::string& name) {
 }
 
 /// The pillowings' halved offsets without a floor, as before 2026-12-24
-/// (`Pillow_parameters::min_offset_fraction` = 0): the tests measured on
-/// that behaviour keep measuring what they were written for.
+/// (`Pillow_parameters::min_offset_fraction` = 0): for the test of the
+/// condition-number target, which needs a collapsed pillow copy.
 Improve_parameters unfloored(Improve_parameters p = Improve_parameters()) {
   p.pillowing.min_offset_fraction = p.curve_pillowing.min_offset_fraction = 0;
   return p;
 }
 
 /// Curve vertices kept on their curves, as before 2026-12-24's kinks
-/// (`Motion_parameters::doublet_kink_radius` = 0): the tests whose inputs
-/// were chosen for what the optimiser left at those flat quad doublets keep
-/// measuring what they were written for.
+/// (`Motion_parameters::doublet_kink_radius` = 0): for the doublet-guard
+/// test, which compares the guard with and without them.
 Improve_parameters unkinked(Improve_parameters p = Improve_parameters()) {
   p.optimization.motion.doublet_kink_radius = 0;
-  return p;
-}
-
-/// Surface vertices kept on their patches, as before 2026-12-24's release
-/// (`Motion_parameters::surface_release_radius` = 0): for the tests measured
-/// on that behaviour.
-Improve_parameters unreleased(Improve_parameters p = Improve_parameters()) {
-  p.optimization.motion.surface_release_radius = 0;
   return p;
 }
 
@@ -798,16 +789,18 @@ TEST_CASE("improve: curve pillowing first (the paper's order) runs once, right a
 }
 
 TEST_CASE("improve: more optimisation rounds continue from the first and never end worse", "[core][improve]") {
-  Improve_parameters p = unkinked(fewer_steps(100));
+  Improve_parameters p = fewer_steps(100);
   CHECK(p.optimization_rounds == 1);
   p.pillow_curves = false;
-  // With the junctions fixed and the curve vertices on their curves: moving,
-  // they let the first round end without an inverted corner here, and the
-  // rounds after it are what is tested.
+  // With the junctions fixed: moving, they let the first round end without
+  // an inverted corner on most small snapped inputs, and the rounds after it
+  // are what is tested. Seed 20 keeps 9 after the first (measured).
+  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 1 with the
+  // curve vertices on their curves before.)
   p.optimization.motion.junction_radius = 0;
-  auto one = run("snapped polycrystal, one round", snapped_polycrystal(8, 6, 1), p);
+  auto one = run("snapped polycrystal, one round", snapped_polycrystal(8, 6, 20), p);
   p.optimization_rounds = 3;
-  auto three = run("snapped polycrystal, three rounds", snapped_polycrystal(8, 6, 1), p);
+  auto three = run("snapped polycrystal, three rounds", snapped_polycrystal(8, 6, 20), p);
   check_guarantees(*three);
   const auto optimise = [](const Run& r) {
     for (const Stage_report& s : r.report.stages)
@@ -840,9 +833,11 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
 }
 
 TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
-  // measured with the offsets' floor off, the curve vertices on their curves
-  // and the surface vertices on their patches
-  Improve_parameters p = unreleased(unkinked(unfloored(fewer_steps(100))));
+  // (Re-chosen on 2026-12-24 under the defaults of the day: seed 5 instead
+  // of 3, without the pins of the offsets' floor, the kinks and the release;
+  // with them all, one round ended at 7 inverted hex corners and three at 2.
+  // No small snapped input keeps an inverted corner after one round now.)
+  Improve_parameters p = fewer_steps(100);
   // Measured with the interior fixed during the fairing, as the pipeline
   // has it on this snapped input, which has inverted corners (set here so
   // that the measurements below stay the same if that rule changes).
@@ -857,9 +852,9 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   CHECK(p.fairing_round_max_distance == 1.0);
   p.pillow_curves = false;
   p.fairing_rounds = 1;
-  auto one = run("snapped polycrystal, one fairing round", snapped_polycrystal(8, 4, 3), p);
+  auto one = run("snapped polycrystal, one fairing round", snapped_polycrystal(8, 4, 5), p);
   p.fairing_rounds = 3;
-  auto three = run("snapped polycrystal, three fairing rounds", snapped_polycrystal(8, 4, 3), p);
+  auto three = run("snapped polycrystal, three fairing rounds", snapped_polycrystal(8, 4, 5), p);
   check_guarantees(*three);
   for (const Stage_report& s : one->report.stages) CHECK(s.name.find("fairing round") == std::string::npos);
   // The stages of the rounds follow the first round's, each starting where
@@ -878,12 +873,12 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   CHECK(last_first->negative_corners_after == one_last.negative_corners_after);
   CHECK(last_first->min_scaled_jacobian_after == one_last.min_scaled_jacobian_after);
   // On this input the second round is kept: it fairs what the guard refused
-  // the first time (7 -> 2 negative hex corners, measured), and the
-  // interfaces end smoother.
+  // the first time, and the interfaces end smoother (20.6 -> 10.8 degrees,
+  // measured).
   INFO(rounds[0]->message);
   REQUIRE(rounds[0]->message.find("not kept") == std::string::npos);
   CHECK(rounds[0]->message.find("fair: 25 flow steps") == 0);
-  CHECK(three->report.interface_dihedral_after < one->report.interface_dihedral_after);
+  CHECK(three->report.interface_dihedral_after < 0.6 * one->report.interface_dihedral_after);
   std::size_t kept = 0;
   for (const Stage_report* s : rounds) {
     INFO(s->name << ": " << s->message);
@@ -902,18 +897,18 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   CHECK(three->report.fairing_material_volume_change_history.size() == three->report.fairing_area_history.size());
   for (std::size_t i = 0; i < first; ++i) REQUIRE(three->report.fairing_area_history[i] == one->report.fairing_area_history[i]);
   CHECK(one->report.fairing_round_starts.empty());
-  // No more negative corners than one round, hex alone and with the quads,
-  // and the boundary within the distance limit.
-  CHECK(three->report.after.hex.negative < one->report.after.hex.negative);
-  CHECK(three->report.after.hex.negative + three->report.after.quad.negative <
+  // No more negative corners than one round, hex alone and with the quads
+  // (none either way here), and the boundary within the distance limit.
+  CHECK(three->report.after.hex.negative <= one->report.after.hex.negative);
+  CHECK(three->report.after.hex.negative + three->report.after.quad.negative <=
         one->report.after.hex.negative + one->report.after.quad.negative);
   CHECK(three->report.max_boundary_distance <= std::max(1.0, one->report.max_boundary_distance));
   // A round that breaks the keep rule is dropped: with a distance limit of
   // 0, a round may not take the boundary farther from the input interface
-  // than it was, and the second round does (measured: 0.172 -> 0.181 h).
+  // than it was, and the second round does (measured).
   // The result is then exactly the one-round result.
   p.fairing_round_max_distance = 0;
-  auto strict = run("snapped polycrystal, rounds with no distance to spare", snapped_polycrystal(8, 4, 3), p);
+  auto strict = run("snapped polycrystal, rounds with no distance to spare", snapped_polycrystal(8, 4, 5), p);
   std::vector<std::string> strict_rounds;
   for (const Stage_report& s : strict->report.stages)
     if (s.name.rfind("fairing round ", 0) == 0) strict_rounds.push_back(s.message);
@@ -1107,8 +1102,7 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
   // input has no inverted hex corner (tutorial 4: on snapped polycrystals it
   // left more inverted corners at the end).
   auto both = [](const Hex_mesh_data& d, double doublet_angle = 150) {
-    // measured with the offsets' floor off and the curve vertices on their curves
-    Improve_parameters p = unkinked(unfloored());
+    Improve_parameters p;
     REQUIRE(p.fairing.interior_follow_every == 10);
     p.fairing_doublet_angle = doublet_angle;
     auto on = run("interior follows", d, p);
@@ -1122,17 +1116,19 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
   REQUIRE(snapped.first->negative_in > 0);
   CHECK(snapped.first->output.points == snapped.second->output.points);
   CHECK(snapped.first->output.hexes == snapped.second->output.hexes);
-  // A voxel polycrystal (10^3, 6 grains), with the fairing's doublet guard
-  // off: measured 46.6 -> 8.3 deg with the interior following, 46.6 -> 37.8
-  // deg without (the hex guard stopped the boundary at the pillow layer), no
-  // inverted corner either way.
-  const auto voxel = both(make_voronoi_polycrystal(10, 6, 1), 180);
+  // A voxel polycrystal (10^3, 6 grains, seed 7), with the fairing's
+  // doublet guard off: measured 55.2 -> 6.8 deg with the interior following,
+  // 55.2 -> 44.2 deg without (the hex guard stopped the boundary at the
+  // pillow layer), no inverted corner either way.
+  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 1 with the
+  // offsets' floor off and the curve vertices on their curves before.)
+  const auto voxel = both(make_voronoi_polycrystal(10, 6, 7), 180);
   REQUIRE(voxel.first->negative_in == 0);
   CHECK(voxel.first->report.fallback.empty());
   CHECK(voxel.first->negative_out == 0);
   CHECK(voxel.first->report.interface_dihedral_after < voxel.second->report.interface_dihedral_after / 3);
-  // With the defaults (doublet guard at 150 degrees): 7.7 deg against 9.7.
-  const auto guarded = both(make_voronoi_polycrystal(10, 6, 1));
+  // With the defaults (doublet guard at 150 degrees): 7.3 deg against 10.5.
+  const auto guarded = both(make_voronoi_polycrystal(10, 6, 7));
   CHECK(guarded.first->negative_out == 0);
   CHECK(guarded.first->report.interface_dihedral_after < guarded.second->report.interface_dihedral_after);
 }
@@ -1291,3 +1287,6 @@ TEST_CASE("improve: the distance to the input interface and a staircase's threef
   q.target_smoothing = 0.5;
   CHECK(status_of(vox, q) == Status::invalid_input);
 }
+
+
+
