@@ -270,6 +270,14 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
       for (int c = 0; c < 8; ++c) vh_[fill[static_cast<std::size_t>(mesh.hexes[h][c])]++] = static_cast<Index>(8 * h + c);
   }
 
+  // The corners' scaled Jacobians at the start (the released surface
+  // vertices below are chosen by them).
+  sj_.resize(8 * nh);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nh, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t h = r.begin(); h != r.end(); ++h)
+      for (int k = 0; k < 8; ++k) sj_[8 * h + k] = corner_sj(mesh.points, mesh.hexes[h], k);
+  });
+
   mobility_.assign(n, immobile);
   for (std::size_t v = 0; v < n; ++v) {
     if (vh_offset_[v] == vh_offset_[v + 1]) continue;  // on no hex
@@ -359,27 +367,13 @@ Hex_optimizer::Hex_optimizer(Hex_mesh_data& mesh, const Boundary_data& boundary,
         junction_kept_axes_[v] = static_cast<std::uint8_t>(axes);
       } else if (cls == Vertex_class::surface && surfaces && mobility_[v] == on_surface) {
         if (box_axes(v) != 0u) continue;  // on the outer skin
-        // its worst dependent hex corner at the start
-        double worst = infinity;
-        for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-          const Hex& hex = mesh.hexes[vh_[i] / 8];
-          const int c = static_cast<int>(vh_[i] % 8);
-          worst = std::min(worst, corner_sj(mesh.points, hex, c));
-          for (int j = 0; j < 3; ++j) worst = std::min(worst, corner_sj(mesh.points, hex, corner_neighbors[c][j]));
-        }
-        if (!(worst < motion.surface_release_below)) continue;
+        if (!(star_min(static_cast<Index>(v)) < motion.surface_release_below)) continue;  // its worst dependent hex corner
         mobility_[v] = off_surface;
         junction_radius_[v] = radius(v, motion.surface_release_radius);
         junction_kept_axes_[v] = 0;
       }
     }
   }
-
-  sj_.resize(8 * nh);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nh, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t h = r.begin(); h != r.end(); ++h)
-      for (int k = 0; k < 8; ++k) sj_[8 * h + k] = corner_sj(mesh.points, mesh.hexes[h], k);
-  });
 
   // Materials, their reference and current volumes, h = cbrt(mean |hex volume|).
   std::map<int, int> index;
