@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   p.motion.junction_radius = 0.3;  // fixed vertices move within 0.3 l_v (0: never)
   p.motion.doublet_kink_radius = 0.3;  // curve vertices at flat quad doublets: 0.3 l_v off the curve
   p.motion.surface_release_radius = 0.3;  // interface vertices with a corner below 0.2: 0.3 l_v off the patch
+  p.threshold_pass.condition_target = 100;  // corners above it get condition moves (0: none)
   const Hex_optimization_report r = optimize_hex_mesh(data, boundary, p);
   if (r.status == Status::invalid_input) { std::cerr << r.message << "\n"; return EXIT_FAILURE; }
 

@@ -179,7 +179,10 @@ struct Improve_parameters {
   /// Quality target: every hex corner's condition number (|A|_F |A^-1|_F / 3)
   /// at most this. The scaled Jacobian does not see a corner with a
   /// collapsed edge (a pillow copy left next to its original): its
-  /// condition number does. Default: 100 (the target).
+  /// condition number does. The optimiser's threshold pass lowers the
+  /// corners above it (`Threshold_parameters::condition_target`, set to this
+  /// value; `optimization.threshold_pass.condition_sweeps` = 0 turns those
+  /// moves off). Default: 100 (the target).
   double target_condition_number = 100;
   /// Distance targets: every boundary vertex of the result within
   /// `target_boundary_distance`, and their mean within

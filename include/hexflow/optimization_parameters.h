@@ -235,6 +235,21 @@ struct Threshold_parameters {
   int cluster_rings = 0;
   /// LPs per cluster at most (each from where the last one left it). Default: 20.
   int cluster_iterations = 20;
+  /// Last, every corner whose condition number (|A|_F |A^-1|_F / 3, the
+  /// paper's) is above this is lowered by moves of its four vertices along
+  /// the gradient of that number (sliding vertices in their tangent plane or
+  /// along their curve, projected back). A move is kept when the summed
+  /// excess over this of the moved vertex's star falls, no corner of the
+  /// star rises above max(its largest, this), no hex corner of it falls
+  /// below min(where it was, `target`), and the rules of every move hold. The
+  /// scaled Jacobian does not see a corner with a nearly collapsed edge (a
+  /// pillow copy next to its original, 1-2 % of an edge): its condition
+  /// number does. 0: none; else at least 1. Default: 100 (the issue's
+  /// target; `improve_segmented_hex_mesh()` sets it to its
+  /// `target_condition_number`).
+  double condition_target = 100;
+  /// Sweeps of those moves (0: none). Default: 10.
+  int condition_sweeps = 10;
   /// Smallest gain (of the deficit for gradient moves, of the star minimum
   /// for LP moves) for a move to be kept. Default: 1e-4.
   double min_improvement = 1e-4;

@@ -61,7 +61,7 @@ const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
     for (const char* x : {"--no-pillow", "--no-pillow-curves", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
-                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--quiet", "--binary"})
+                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--no-condition-moves", "--quiet", "--binary"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_flag_options()) o.push_back(x);
     return o;
@@ -94,6 +94,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   const long block_lps = args.integer("--block-lps", p.optimization.threshold_pass.cluster_lps);
   if (block_lps < 0 || block_lps > 1000000) throw Usage_error("--block-lps must be in [0, 1000000]");
   p.optimization.threshold_pass.cluster_lps = static_cast<int>(block_lps);
+  if (args.has("--no-condition-moves")) p.optimization.threshold_pass.condition_sweeps = 0;
   motion_options(args, p.optimization.motion);
   p.pillowing.min_offset_fraction = min_offset_fraction_option(args, p.pillowing.min_offset_fraction);
   p.curve_pillowing.min_offset_fraction = p.pillowing.min_offset_fraction;
@@ -438,7 +439,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   (curve vertices at flat quad doublets move that far off their curve,\n"
     "                                   0: never) [--release-radius 0.3] (interface vertices with a hex\n"
     "                                   corner below 0.2 move that far off their patch, 0: never)\n"
-    "                                   [--report r.json]\n"
+    "                                   [--no-condition-moves] (no moves lowering the condition numbers\n"
+    "                                   above --target-cond) [--report r.json]\n"
     "                                   [--plot DIR] [--quiet]; exit 3 when the target is not reached.\n"
     "                                   MESH may be a segmentation (options of `mesh`)\n",
     40});

@@ -444,6 +444,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     o.optimize = par.optimize;
     o.threshold = par.threshold;
     o.target = par.target_scaled_jacobian;
+    o.threshold_pass.condition_target = par.target_condition_number;
     o.statistics = false;  // the pipeline measures each stage itself (measure(), compute_statistics)
     // The volume guard measures from the input, the sliding from the faired interface.
     if (o.motion.reference_volumes.empty()) o.motion.reference_volumes = input_volumes;
@@ -494,6 +495,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       if (st.junction_moves > 0) m << st.junction_moves << " junction moves, ";
       if (st.kink_moves > 0) m << st.kink_moves << " kink moves, ";
       if (st.release_moves > 0) m << st.release_moves << " release moves, ";
+      if (st.condition_moves > 0) m << st.condition_moves << " condition moves, ";
       m << st.after.negative << " inverted after)";
     }
     return m.str();
@@ -582,7 +584,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         if (cr.new_hexes > 0 && (par.untangle || par.optimize || par.threshold)) {
           std::string rounds;
           const Hex_optimization_report orp = optimize_rounds(data, rounds);
-          m << "; optimised again: " << orp.message << rounds;
+          m << "; optimised again: " << optimiser_message(orp) << rounds;
           if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
             s.seconds = since(ts);
             s.message = m.str();

@@ -86,6 +86,20 @@ inline double corner_sj(const std::vector<Point_3d>& x, const Hex& hex, int k) {
   return hex_corner_metric(xi, x[hex[n[0]]], x[hex[n[1]]], x[hex[n[2]]]).scaled_jacobian;
 }
 
+// The condition number of corner k, |A|_F |adj A|_F / (3 det A) with the
+// columns of A its three edges (quality.h's formula); infinity when the
+// corner is flat or inverted (the scaled Jacobian's business).
+inline double corner_condition(const std::vector<Point_3d>& x, const Hex& hex, int k) {
+  const auto& n = corner_neighbors[k];
+  const Point_3d& xi = x[hex[k]];
+  const Point_3d e1 = x[hex[n[0]]] - xi, e2 = x[hex[n[1]]] - xi, e3 = x[hex[n[2]]] - xi;
+  const Point_3d c23 = cross(e2, e3), c31 = cross(e3, e1), c12 = cross(e1, e2);
+  const double det = dot(e1, c23);
+  if (!(det > 0)) return infinity;
+  return std::sqrt(dot(e1, e1) + dot(e2, e2) + dot(e3, e3)) * std::sqrt(dot(c23, c23) + dot(c31, c31) + dot(c12, c12)) /
+         (3.0 * det);
+}
+
 // Gradient of the Jacobian of corner k with respect to the point of corner
 // `at` of the same hex (`at` is k or one of its edge neighbours).
 inline Point_3d jacobian_gradient(const Frame& f, int k, int at) {
@@ -1235,6 +1249,7 @@ void Hex_optimizer::threshold_pass(const Threshold_parameters& p, Optimization_r
       lp_sweeps(std::min(tau, p.lp_threshold), p.trust_region, p.lp_sweeps, p.halvings, p.min_improvement, r);
   }
   cluster_pass(p, r);
+  condition_pass(p, r);
 }
 
 // ---------------------------------------------------------------------------
@@ -1496,6 +1511,148 @@ void Hex_optimizer::finish_report(Optimization_report& r) const {
   double d = 0;
   for (std::size_t v = 0; v < start_.size(); ++v) d = std::max(d, distance(start_[v], mesh_.points[v]));
   r.max_displacement = d;
+}
+
+// ---------------------------------------------------------------------------
+// Condition numbers: corners with a nearly collapsed edge
+
+bool Hex_optimizer::condition_move(Index m, Index hk, double kappa_target, double sj_floor, double step, int halvings,
+                                   double min_improvement, Optimization_report& r) {
+  std::array<Point_3d, 3> b;
+  const int d = basis(m, b);
+  const double l = local_edge_length(m);
+  if (d == 0 || !(l > 0)) return false;
+  const Hex& hex = mesh_.hexes[hk / 8];
+  const int k = static_cast<int>(hk % 8);
+  const Point_3d x0 = mesh_.points[m];
+  auto in_basis = [&](const Point_3d& v) {
+    Point_3d t{{0, 0, 0}};
+    for (int i = 0; i < d; ++i) t += dot(v, b[i]) * b[i];
+    return normalized(t);
+  };
+  // The directions tried, in order. At an end of the corner's shortest
+  // edge: away from its other end (a large condition number is nearly
+  // always a nearly collapsed edge, and along the gradient the neighbouring
+  // corners of that edge invert within a fraction of its length; measured
+  // on a voxel polycrystal, tutorial 5). Then down the gradient of the
+  // corner's condition number (central differences along the basis).
+  std::array<Point_3d, 2> dirs;
+  int n_dirs = 0;
+  {
+    int shortest = 0;
+    double best = infinity;
+    for (int j = 0; j < 3; ++j) {
+      const double len = distance(mesh_.points[hex[k]], mesh_.points[hex[corner_neighbors[k][j]]]);
+      if (len < best) best = len, shortest = j;
+    }
+    const Index w = hex[corner_neighbors[k][shortest]];
+    const Index other = m == hex[k] ? w : m == w ? hex[k] : -1;
+    if (other >= 0) {
+      const Point_3d away = in_basis(x0 - mesh_.points[other]);
+      if (norm(away) > 0 && finite(away)) dirs[n_dirs++] = away;
+    }
+  }
+  {
+    const double eps = 1e-6 * l;
+    Point_3d g{{0, 0, 0}};
+    for (int i = 0; i < d; ++i) {
+      mesh_.points[m] = x0 + eps * b[i];
+      const double up = corner_condition(mesh_.points, hex, k);
+      mesh_.points[m] = x0 - eps * b[i];
+      const double down = corner_condition(mesh_.points, hex, k);
+      g += ((up - down) / (2 * eps)) * b[i];
+    }
+    mesh_.points[m] = x0;
+    const Point_3d down_hill = normalized(-1.0 * g);
+    if (norm(down_hill) > 0 && finite(down_hill)) dirs[n_dirs++] = down_hill;
+  }
+  thread_local std::vector<Index> corners;
+  star(m, corners);
+  // The star's excess over the target and its largest condition number
+  // (at the current positions).
+  auto excess = [&](double& largest) {
+    double e = 0;
+    largest = 0;
+    for (Index c : corners) {
+      const double kappa = corner_condition(mesh_.points, mesh_.hexes[c / 8], static_cast<int>(c % 8));
+      largest = std::max(largest, kappa);
+      if (kappa > kappa_target) e += kappa - kappa_target;
+    }
+    return e;
+  };
+  double old_largest = 0;
+  const double old_excess = excess(old_largest);
+  double old_min = infinity;
+  for (Index c : corners) old_min = std::min(old_min, sj_[c]);
+  const double floor = std::min(old_min, sj_floor);
+  const double ceiling = std::max(old_largest, kappa_target);
+  auto accept = [&](const Point_3d& p) {
+    Star_state after;
+    if (!evaluate_at(m, p, 0.0, after, floor)) return false;
+    // No corner at sj_floor or above falls below it, none below it falls.
+    for (std::size_t i = 0; i < scratch_corners_.size(); ++i)
+      if (scratch_sj_[i] < std::min(sj_[scratch_corners_[i]], sj_floor)) return false;
+    mesh_.points[m] = p;
+    double largest = 0;
+    const double e = excess(largest);
+    mesh_.points[m] = x0;
+    return e < old_excess - min_improvement && largest <= ceiling;
+  };
+  for (int i = 0; i < n_dirs; ++i)
+    if (halving_move(m, x0, dirs[static_cast<std::size_t>(i)], step * l, halvings, accept,
+                     &Optimization_report::condition_moves, r))
+      return true;
+  return false;
+}
+
+void Hex_optimizer::condition_pass(const Threshold_parameters& p, Optimization_report& r) {
+  if (!(p.condition_target > 0) || p.condition_sweeps == 0) return;
+  const double target = p.condition_target;
+  auto above = [&](Index hk) {
+    const double kappa = corner_condition(mesh_.points, mesh_.hexes[hk / 8], static_cast<int>(hk % 8));
+    return kappa > target && std::isfinite(kappa);
+  };
+  // The corners above the target, in index order; a kept move may push a
+  // corner of the moved vertex's star above it (while the star's excess
+  // falls): those join the list.
+  std::vector<Index> list;
+  std::vector<char> listed(sj_.size(), 0);
+  for (std::size_t hk = 0; hk < sj_.size(); ++hk)
+    if (above(static_cast<Index>(hk))) {
+      list.push_back(static_cast<Index>(hk));
+      listed[hk] = 1;
+    }
+  thread_local std::vector<Index> corners;
+  for (int sweep = 0; sweep < p.condition_sweeps && !list.empty(); ++sweep) {
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const Index hk = list[i];
+      const Hex& hex = mesh_.hexes[hk / 8];
+      const int k = static_cast<int>(hk % 8);
+      const Index verts[4] = {hex[k], hex[corner_neighbors[k][0]], hex[corner_neighbors[k][1]],
+                              hex[corner_neighbors[k][2]]};
+      for (Index m : verts) {
+        if (!above(hk)) break;
+        if (mobility_[m] == immobile) continue;
+        if (!condition_move(m, hk, target, p.target, p.step, p.halvings, p.min_improvement, r)) continue;
+        ++moved;
+        star(m, corners);
+        for (Index c : corners)
+          if (!listed[static_cast<std::size_t>(c)] && above(c)) {
+            list.push_back(c);
+            listed[static_cast<std::size_t>(c)] = 1;
+          }
+      }
+    }
+    // The corners now at or below the target leave the list.
+    std::size_t kept = 0;
+    for (Index hk : list) {
+      if (above(hk)) list[kept++] = hk;
+      else listed[static_cast<std::size_t>(hk)] = 0;
+    }
+    list.resize(kept);
+    if (moved == 0) break;
+  }
 }
 
 } // namespace internal

@@ -52,6 +52,9 @@ std::string check(const Threshold_parameters& p) {
   if (p.cluster_lps < 0) return "improve_jacobians: cluster_lps must be >= 0";
   if (p.cluster_rings < 0 || p.cluster_rings > 3) return "improve_jacobians: cluster_rings must be in [0, 3]";
   if (p.cluster_iterations < 1 || p.cluster_iterations > 1000) return "improve_jacobians: cluster_iterations must be in [1, 1000]";
+  if (!(p.condition_target == 0 || finite_in(p.condition_target, 1, 1e300)))
+    return "improve_jacobians: condition_target must be 0 (off) or >= 1";
+  if (p.condition_sweeps < 0) return "improve_jacobians: condition_sweeps must be >= 0";
   if (!finite_in(p.step, 0, 10)) return "improve_jacobians: step must be in [0, 10]";
   if (p.halvings < 0 || p.halvings > 60) return "improve_jacobians: halvings must be in [0, 60]";
   if (!finite_in(p.trust_region, 1e-12, 1e6)) return "improve_jacobians: trust_region must be > 0";

@@ -190,16 +190,17 @@ TEST_CASE("cli: pillow splits saddles at fixed vertices unless --no-split-saddle
 }
 
 TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
-  // A perturbed polycrystal whose curve sheet is dropped for one inverted
-  // boundary-quad corner, and kept when tried again without the hexes round
-  // it (tutorial 7; measured with the fairing's doublet guard off: with it,
-  // the first sheet is kept).
+  // A perturbed polycrystal whose curve sheet is dropped for its bad corners,
+  // and tried again without the hexes round them (tutorial 7; measured).
+  // (Re-chosen on 2026-12-24 under the defaults of the day, by a scan of
+  // seeds 1-40; seed 12 with the doublet guard and the offsets' floor off
+  // before.)
   const fs::path in = scratch() / "cr_in.vtk", out = scratch() / "cr_out.vtk", rep = scratch() / "cr.json";
-  REQUIRE(run_cli("generate voronoi --n 8 --grains 4 --seed 12 --perturb 0.35 -o " + in.string()).code == 0);
+  REQUIRE(run_cli("generate voronoi --n 8 --grains 4 --seed 9 --perturb 0.35 -o " + in.string()).code == 0);
   auto report = [&](const std::string& options) {
     fs::remove(rep);
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " --no-fallback --quiet --report " +
-                          rep.string() + " --doublet-angle 180 --min-offset-fraction 0 " + options);
+                          rep.string() + " " + options);
     INFO(r.out << r.err);
     REQUIRE((r.code == 0 || r.code == 3));
     return slurp(rep);
@@ -213,8 +214,8 @@ TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
 
 TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values (and bad targets) are refused", "[cli]") {
   // A valid perturbed polycrystal whose worst hex corner, at a doublet the
-  // curve sheet leaves, ends at 0.108 with the guard, 0.087 without it and
-  // 0.0001 without it when the curve vertices stay on their curves
+  // curve sheet leaves, ends above 0.1 with the guard, above 0.05 without it
+  // and at 0.0037 without it when the curve vertices stay on their curves
   // (measured; test_improve.cpp).
   const fs::path in = scratch() / "da_in.vtk", out = scratch() / "da_out.vtk", rep = scratch() / "da.json";
   REQUIRE(run_cli("generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3 -o " + in.string()).code == 0);
@@ -232,7 +233,7 @@ TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values
   CHECK(worst("") > 0.1);
   CHECK(worst("--doublet-angle 150") == worst(""));
   CHECK(worst("--doublet-angle 180") > 0.05);
-  CHECK(worst("--doublet-angle 180 --kink-radius 0") < 0.001);
+  CHECK(worst("--doublet-angle 180 --kink-radius 0") < 0.01);
   fs::remove(out);
   for (const char* bad : {"--doublet-angle 80", "--doublet-angle 181", "--doublet-angle x", "--target-cond 0.5",
                           "--target-cond x", "--kink-radius 1.5", "--kink-radius -0.1", "--kink-radius x",
@@ -280,12 +281,15 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
   CHECK_FALSE(fs::exists(out));
 
   // improve: the same options reach the pipeline's curve-pillowing stage
-  // (snapped 10^3 polycrystal, 6 grains, one fairing round; 200 quad
-  // doublets when the stage starts; measured with the pillow offsets' floor
-  // off, the curve vertices on their curves and the surface vertices on
-  // their patches).
+  // (snapped 10^3 polycrystal, 6 grains, one fairing round): each leaves
+  // more quad doublets than the defaults, as pillow --curves does above
+  // (measured: 225 -> 7 with the defaults, 10 without the off-diagonal
+  // slides). (Re-chosen on 2026-12-24 under the defaults of the day, by a
+  // scan of seeds 1-12, 7 of which show the off-diagonal slides; seed 2 with
+  // exact counts, the offsets' floor off and the boundary vertices on their
+  // curves and patches before.)
   std::vector<hexflow::Point_3d> seeds;
-  hexflow::Hex_mesh_data snapped = hexflow::make_voronoi_polycrystal(10, 6, 2, &seeds);
+  hexflow::Hex_mesh_data snapped = hexflow::make_voronoi_polycrystal(10, 6, 8, &seeds);
   hexflow::snap_to_voronoi_interfaces(snapped, seeds, 0.05, 2, 0.75);
   const fs::path sin = scratch() / "cp_snapped.vtk", sout = scratch() / "cp_snapped_out.vtk";
   REQUIRE(hexflow::write_hex_mesh(sin.string(), snapped).ok());
@@ -294,7 +298,7 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
                            const std::string& from) {
     fs::remove(rep);
     const Run r = run_cli("improve " + in.string() + " -o " + sout.string() +
-                          " --fairing-rounds 1 --min-offset-fraction 0 --kink-radius 0 --release-radius 0 --quiet --report " + rep.string() +
+                          " --fairing-rounds 1 --quiet --report " + rep.string() +
                           " " + options);
     REQUIRE((r.code == 0 || r.code == 3));
     const std::string j = slurp(rep);
@@ -304,14 +308,22 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
     REQUIRE(m != std::string::npos);
     return j.substr(m + from.size());
   };
+  // "N -> M boundary quads with 2+ curve edges": N, M
   auto stage = [&](const std::string& options) {
     const std::string m = stage_message(sin, options, "pillow curves", "\"message\": \"");
-    return m.substr(0, m.find(" boundary quads"));
+    INFO(options << ": " << m.substr(0, m.find(" boundary quads")));
+    return std::make_pair(std::stol(m), std::stol(m.substr(m.find(" -> ") + 4)));
   };
-  CHECK(stage("") == "200 -> 2");
-  CHECK(stage("--min-slide-entry 0.5") == "200 -> 150");
-  CHECK(stage("--no-off-diagonal-slides") == "200 -> 14");
-  CHECK(stage("--small-angle 120") == "200 -> 112");
+  const auto defaults = stage(""), entry = stage("--min-slide-entry 0.5"), diagonal = stage("--no-off-diagonal-slides"),
+             angle = stage("--small-angle 120");
+  CHECK(defaults.first > 100);
+  CHECK(defaults.second * 10 < defaults.first);
+  CHECK(entry.first == defaults.first);  // the same mesh up to the stage
+  CHECK(diagonal.first == defaults.first);
+  CHECK(angle.first == defaults.first);
+  CHECK(entry.second > 5 * defaults.second + 50);      // more clusters refused
+  CHECK(diagonal.second > defaults.second);            // copies on the quad diagonal only
+  CHECK(angle.second > 5 * defaults.second + 50);      // more quads taken for patch corners
   // --interior-follow-every reaches the fairing (0: the interior stays while
   // the boundary is faired). The pipeline uses it on inputs without inverted
   // hex corners, such as this voxel polycrystal: the guard refused 70,850

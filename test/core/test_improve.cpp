@@ -976,12 +976,14 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   // Snapped 12^3 polycrystals, 8 grains, with two fairing rounds instead of
   // four (measured; with four, none of seeds 1-40 lowers its negative
   // corners in round 4 and keeps some). Seed 29: round 2 lowers the negative
-  // hex corners from 5 to 4, so round 3 runs; it lowers the negative quad
-  // corners from 4 to 3, so round 4 runs; it lowers nothing (3 -> 4), so
-  // round 5 does not, though three extra rounds are allowed.
-  // (Re-chosen on 2026-12-24 under the defaults of the day; four rounds,
-  // seeds 1, 4 and 5, the offsets' floor off and the curve vertices on their
-  // curves before.)
+  // hex corners from 5 to 4, so round 3 runs; it lowers nothing (4 / 3
+  // negative hex / quad corners are left), so round 4 does not, though three
+  // extra rounds are allowed.
+  // (Re-chosen on 2026-12-24 under the defaults of the day, by a scan of
+  // seeds 1-40, none of which now runs rounds 3 and 4 and stops there; seed
+  // 29 ran round 4 before the condition moves; four rounds, seeds 1, 4 and
+  // 5, the offsets' floor off and the curve vertices on their curves before
+  // that.)
   Improve_parameters two;
   two.fairing_rounds = 2;
   REQUIRE(two.extra_fairing_rounds == 2);
@@ -990,9 +992,8 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   auto lowered = run("snapped polycrystal 29", snapped_polycrystal(12, 8, 29), three_extra);
   check_guarantees(*lowered);
   CHECK(has_stage(*lowered, "fairing round 3"));
-  CHECK(has_stage(*lowered, "fairing round 4"));
-  CHECK_FALSE(has_stage(*lowered, "fairing round 5"));
-  CHECK(lowered->report.after.hex.negative > 0);
+  CHECK_FALSE(has_stage(*lowered, "fairing round 4"));
+  CHECK(lowered->report.after.hex.negative + lowered->report.after.quad.negative > 0);
   // Seed 1 keeps 7 / 1 negative corners, but its round 2 did not lower
   // them, so no extra round runs; seed 5 ends round 2 without any.
   auto stalled = run("snapped polycrystal 1", snapped_polycrystal(12, 8, 1), two);
@@ -1137,10 +1138,11 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
   // `hexflow generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3`:
   // valid; its curve sheet leaves 18 quads with two edges on curves. With
   // the doublet guard off the curve flow straightens the curves through
-  // them and the worst hex corner ends at 0.0001 when the optimiser keeps
-  // the curve vertices on their curves, at 0.087 when it lets them leave
-  // them at those flat corners (Motion_parameters::doublet_kink_radius),
-  // with the default 150 degrees at 0.108 (measured).
+  // them and the worst hex corner ends at 0.0037 when the optimiser keeps
+  // the curve vertices on their curves (0.0001 before the condition moves of
+  // the threshold pass), above 0.05 when it lets them leave them at those
+  // flat corners (Motion_parameters::doublet_kink_radius), with the default
+  // 150 degrees above 0.1 (measured).
   Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 6);
   perturb_vertices(m, 0.3, 1006);
   Improve_parameters p;
@@ -1155,7 +1157,7 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
   REQUIRE(guarded->negative_in == 0);
   CHECK(guarded->negative_out == 0);
   CHECK(kinked->negative_out == 0);
-  CHECK(flat->min_sj_out < 0.001);
+  CHECK(flat->min_sj_out < 0.01);
   CHECK(kinked->min_sj_out > 0.05);
   CHECK(guarded->min_sj_out > 0.1);
   // On a tangled input the guard is not used (it left a worse worst corner
@@ -1200,26 +1202,38 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   CHECK(kept->report.interface_dihedral_after < dropped->report.interface_dihedral_after);
 }
 
-TEST_CASE("improve: the condition number is a target: a collapsed edge misses it", "[core][improve]") {
-  // `hexflow generate voronoi --n 12 --grains 6 --seed 14`: the pipeline ends
-  // with every corner's scaled Jacobian at 0.2 or above, but an edge of
-  // 3.0e-5 (5e-5 of the mean): condition number 61,891, which the scaled
-  // Jacobian does not see (measured).
+TEST_CASE("improve: the condition number is a target, and the threshold pass lowers it: a collapsed edge",
+          "[core][improve][condition]") {
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 14`: without the
+  // condition moves the pipeline ends with every corner's scaled Jacobian at
+  // 0.2 or above, but an edge of 3.0e-5 (5e-5 of the mean): condition number
+  // 61,891, which the scaled Jacobian does not see (measured).
   // With the offsets' floor off (as before 2026-12-24).
   // (Re-chosen on 2026-12-24 under the defaults of the day; seed 5 before.)
   const Hex_mesh_data m = make_voronoi_polycrystal(12, 6, 14);
   Improve_parameters p = unfloored();
   REQUIRE(p.target_condition_number == 100);
-  const auto strict = run("voxel, condition target 100", m, p);
+  p.optimization.threshold_pass.condition_sweeps = 0;
+  const auto strict = run("voxel, condition target 100, no condition moves", m, p);
   check_guarantees(*strict);
   CHECK(strict->min_sj_out >= p.target_scaled_jacobian);
   CHECK(max_condition(strict->output) > 1000);
   CHECK(strict->report.status == Status::target_not_reached);
   CHECK(strict->report.message.find("largest condition number") != std::string::npos);
   p.target_condition_number = 1e6;
-  const auto loose = run("voxel, condition target 1e6", m, p);
+  const auto loose = run("voxel, condition target 1e6, no condition moves", m, p);
   CHECK(loose->report.status == Status::success);
-  CHECK(loose->output.points == strict->output.points);  // the target only judges
+  CHECK(loose->output.points == strict->output.points);  // without the moves the target only judges
+  // The condition moves of the threshold pass (Threshold_parameters::
+  // condition_target, set to the target) lengthen the edge: 43.5 (measured),
+  // and every target is met.
+  Improve_parameters moved = unfloored();
+  const auto lowered = run("voxel, condition moves", m, moved);
+  check_guarantees(*lowered);
+  INFO(lowered->report.message);
+  CHECK(max_condition(lowered->output) <= 100);
+  CHECK(lowered->min_sj_out >= moved.target_scaled_jacobian);
+  CHECK(lowered->report.status == Status::success);
   // With the default floor (1/8 of the offset) no copy comes that close:
   // the largest condition number is 45.2 (measured).
   const auto floored = run("voxel, default offsets' floor", m);
@@ -1287,6 +1301,3 @@ TEST_CASE("improve: the distance to the input interface and a staircase's threef
   q.target_smoothing = 0.5;
   CHECK(status_of(vox, q) == Status::invalid_input);
 }
-
-
-

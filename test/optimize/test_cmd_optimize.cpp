@@ -170,30 +170,39 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0");
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
-  // (The rest measured with the fairing's doublet guard off,
-  // `--doublet-angle 180`, the pillow offsets' floor off,
-  // `--min-offset-fraction 0`, the curve vertices on their curves,
-  // `--kink-radius 0`, and the surface vertices on their patches,
-  // `--release-radius 0`: the exact counts below are of that pipeline.)
   // hexflow optimize on the pipeline's result for seed 13 without block
-  // moves (worst 0.184): 9 block moves take it to 0.1956, the single moves
-  // alone to 0.1742 (measured).
+  // moves: the block moves take its worst corner higher than the single
+  // moves alone (measured: 0.1902 -> 0.1979 with 7 block moves).
   Hex_mesh_data m13 = make_voronoi_polycrystal(8, 4, 13);
   perturb_vertices(m13, 0.35, 1013);
   const fs::path in13 = scratch() / "blocks13.vtk";
   REQUIRE(write_hex_mesh(in13.string(), m13).ok());
-  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0 --doublet-angle 180 --min-offset-fraction 0 --kink-radius 0 --release-radius 0").code == 3);
-  const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string() + " --kink-radius 0 --release-radius 0");
+  REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0").code == 3);
+  const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string());
   CAPTURE(blocks.out);
   CHECK(blocks.code == 3);
-  CHECK_THAT(blocks.out, Catch::Contains("block moves 9, junction moves"));  // the improve_jacobians line (measured)
-  // the stages' block moves, summed from the report
-  CHECK(summed(slurp(rep), "\"cluster_moves\": ") == 9);
-  const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0 --kink-radius 0 --release-radius 0");
+  // the improve_jacobians line: its block moves and its worst corner after
+  auto threshold_line = [](const std::string& text, const char* key) {
+    const std::size_t line = text.find("improve_jacobians");
+    const std::size_t at = line == std::string::npos ? line : text.find(key, line);
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + std::string(key).size()));
+  };
+  const double block_moves = threshold_line(blocks.out, "block moves ");
+  CHECK(block_moves > 0);
+  // the stages' block moves, summed from the report (only improve_jacobians has any)
+  CHECK(static_cast<double>(summed(slurp(rep), "\"cluster_moves\": ")) == block_moves);
+  const Run none = run_cli("optimize " + single.string() + " -o " + out.string() + " --block-lps 0");
   CAPTURE(none.out);
   CHECK(none.code == 3);
-  CHECK_THAT(none.out, Catch::Contains("min SJ 0.1000 -> 0.1742, moves 665 (LPs 0, block moves 0, junction moves"));
-  CHECK_THAT(blocks.out, Catch::Contains("min SJ 0.1000 -> 0.1956"));
+  CHECK(threshold_line(none.out, "block moves ") == 0);
+  auto worst_after = [](const std::string& text) {  // "min SJ a -> b" of the improve_jacobians line
+    const std::size_t line = text.find("improve_jacobians");
+    const std::size_t at = line == std::string::npos ? line : text.find(" -> ", text.find("min SJ ", line));
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + 4));
+  };
+  const double worst_with = worst_after(blocks.out), worst_without = worst_after(none.out);
+  CHECK(worst_without > 0.1);
+  CHECK(worst_with > worst_without + 1e-3);
   for (const char* bad : {"--block-lps -1", "--block-lps 1000001", "--block-lps x"}) {
     CHECK(run_cli("optimize " + single.string() + " -o x.vtk " + bad).code == 2);
     const Run r = run_cli("improve " + in.string() + " -o x.vtk " + bad);
@@ -312,5 +321,56 @@ TEST_CASE("cli optimize: --release-radius lets interface vertices with a bad hex
       CHECK_THAT(r.err, Catch::Contains("--release-radius"));
       CHECK_FALSE(fs::exists("x.vtk"));
     }
+  }
+}
+
+TEST_CASE("cli optimize and improve: --target-cond and --no-condition-moves reach the condition moves, bad values are refused",
+          "[optimize][cli][condition]") {
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 4` through `improve`
+  // without the condition moves: every scaled Jacobian at the target, an
+  // edge of 0.0094 with a condition number of 142.9 (measured; the fixture of
+  // test_optimize_stages.cpp).
+  Hex_mesh_data m = make_voronoi_polycrystal(12, 6, 4);
+  const fs::path in = scratch() / "cond.vtk", mid = scratch() / "cond_mid.vtk", out = scratch() / "cond_out.vtk",
+                 rep = scratch() / "cond.json";
+  REQUIRE(write_hex_mesh(in.string(), m).ok());
+  auto largest_condition = [](const fs::path& p) {
+    Hex_mesh_data d;
+    REQUIRE(read_hex_mesh(p.string(), d).ok());
+    double c = 0;
+    for (std::size_t h = 0; h < d.hexes.size(); ++h)
+      for (double x : hex_corner_metrics(hex_points(d, static_cast<Index>(h))).condition) c = std::max(c, x);
+    return c;
+  };
+  const Run without = run_cli("improve " + in.string() + " -o " + mid.string() + " --quiet --no-condition-moves --report " +
+                              rep.string());
+  CAPTURE(without.out);
+  CHECK(without.code == 3);
+  const std::string without_report = slurp(rep);
+  CHECK_THAT(without_report, Catch::Contains("largest condition number"));
+  CHECK_THAT(without_report, !Catch::Contains("condition moves"));
+  CHECK(largest_condition(mid) > 100);
+  // optimize on that result: the condition moves lower it to the target,
+  // counted on the stage lines and in the report; --target-cond 0: none.
+  const Run lowered = run_cli("optimize " + mid.string() + " -o " + out.string() + " --report " + rep.string());
+  CAPTURE(lowered.out);
+  const unsigned long moves = summed(slurp(rep), "\"condition_moves\": ");
+  CHECK(moves > 0);
+  CHECK(summed(lowered.out, "condition moves ") == moves);
+  CHECK(largest_condition(out) <= 100);
+  const Run off = run_cli("optimize " + mid.string() + " -o " + out.string() + " --target-cond 0");
+  CAPTURE(off.out);
+  CHECK(summed(off.out, "condition moves ") == 0);
+  CHECK(largest_condition(out) > 100);
+  // improve with them (the default): they run in its optimiser stages.
+  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --report " + rep.string());
+  CAPTURE(with.out);
+  CHECK_THAT(slurp(rep), Catch::Contains("condition moves"));
+  CHECK(largest_condition(out) <= 100);
+  for (const char* bad : {"--target-cond 0.5", "--target-cond -1", "--target-cond x"}) {
+    const Run r = run_cli("optimize " + mid.string() + " -o x.vtk " + bad);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains("--target-cond"));
+    CHECK_FALSE(fs::exists("x.vtk"));
   }
 }

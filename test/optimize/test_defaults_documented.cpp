@@ -66,6 +66,8 @@ TEST_CASE("optimization parameters: the documented defaults are the code's", "[o
       {"Threshold_parameters::cluster_rings", number(t.cluster_rings)},
       {"Threshold_parameters::cluster_iterations", number(t.cluster_iterations)},
       {"Threshold_parameters::quad_sweeps", number(t.quad_sweeps)},
+      {"Threshold_parameters::condition_target", number(t.condition_target)},
+      {"Threshold_parameters::condition_sweeps", number(t.condition_sweeps)},
       {"Threshold_parameters::min_improvement", number(t.min_improvement)},
       {"Hex_optimization_parameters::target", number(h.target)},
       {"Hex_optimization_parameters::statistics", h.statistics ? "true" : "false"},

@@ -608,6 +608,130 @@ TEST_CASE("improve_jacobians: block moves keep the short edges of thin hexes at 
   CHECK(lost == 0);
 }
 
+TEST_CASE("improve_jacobians: corners with a nearly collapsed edge get their condition number lowered",
+          "[optimize][threshold][condition]") {
+  // The 14 hexes round the interior vertices 20 and 36 of the corner with the
+  // largest condition number (142.9) left by `hexflow improve` (e6de853) on
+  // `hexflow generate voronoi --n 12 --grains 6 --seed 4`: their edge is
+  // 0.0094 long (1.2 % of the mean edge there), every scaled Jacobian is at
+  // 0.2 or above. Moved down the gradient of that corner's condition number,
+  // either vertex inverts a neighbouring corner of the edge within 0.004;
+  // moved away from the other end, it lengthens the edge.
+  const std::vector<Point_3d> points = {
+      {{8.517034209333804, 8.553042474820693, 5.545794829513861}},
+      {{9.786807798088232, 8.160783543914603, 4.564727167382729}},
+      {{8.67913584838196, 9.197402247235045, 5.346053930929208}},
+      {{9.85611613027155, 8.881890212623208, 4.501852518877674}},
+      {{9.262872794687025, 7.063786731170261, 5.977212378059498}},
+      {{9.931123668262478, 7.212120664098315, 6.0919029969072875}},
+      {{9.478427032121486, 7.613840494906054, 6.0598674070526135}},
+      {{10.138264343574516, 7.795959588665054, 6.151161007260317}},
+      {{9.25312680171594, 8.85244392827911, 5.68240893162422}},
+      {{9.997532457202173, 9.04610404911059, 5.8396625528419515}},
+      {{8.366628873377255, 7.2476673020850315, 4.353286618099365}},
+      {{9.029775365585213, 7.250910423998163, 4.556385909723424}},
+      {{9.703978568972246, 7.468173658628516, 4.574069816505562}},
+      {{8.310008014992816, 7.9826878723708665, 4.481020206435467}},
+      {{9.07664258180136, 8.00643761903701, 4.630521490257816}},
+      {{9.101984543929248, 8.803888444722487, 4.4161468851894785}},
+      {{8.48167118315324, 7.279457635919367, 5.315983220701111}},
+      {{9.27130818598501, 7.289823036642517, 5.416200156270457}},
+      {{9.896155073565522, 7.430281857090567, 5.4218224181659185}},
+      {{8.314885331167671, 7.736878690862681, 5.325187411421003}},
+      {{9.12503587951545, 7.905759783655801, 5.776123646578186}},
+      {{9.955591756161011, 8.106376508999457, 5.411173404346939}},
+      {{9.496987689594427, 8.744081017602797, 5.0438950667252636}},
+      {{10.077858734169999, 8.837820049486453, 5.116735990358767}},
+      {{7.945535764994115, 8.474734865112193, 5.219823480599728}},
+      {{8.558233024746785, 7.378255701937797, 5.857451857317834}},
+      {{8.939804386053455, 7.485357300987782, 5.937096981525525}},
+      {{8.07956850204068, 7.76299539521578, 5.604872848237957}},
+      {{8.961828661719139, 8.101533343637815, 5.994928053442094}},
+      {{9.877193603735996, 8.33538911967974, 5.935689496255682}},
+      {{8.257615436535724, 8.389854515447595, 4.866421318776016}},
+      {{8.785283201587642, 8.364951977261102, 5.075400935729676}},
+      {{8.842431570404383, 8.959352141136483, 4.913556665256637}},
+      {{8.522417640506792, 7.4382424637267945, 5.551642769132941}},
+      {{9.11223547871769, 7.380999320763198, 5.5138531439709215}},
+      {{8.334591483206099, 7.853461288476654, 5.476883485247806}},
+      {{9.117328405282752, 7.90990564714181, 5.779419848288065}},
+      {{9.922589918787896, 8.368248886605064, 5.621434638612174}},
+      {{9.35602684935557, 8.847517490411184, 5.333759112207983}},
+      {{10.039367361012763, 8.961445037015036, 5.546951720911067}},
+  };
+  const std::vector<Hex> hexes = {
+      {{10, 11, 14, 13, 16, 17, 20, 19}},
+      {{11, 12, 1, 14, 17, 18, 21, 20}},
+      {{14, 1, 3, 15, 20, 21, 23, 22}},
+      {{33, 34, 36, 35, 25, 26, 28, 27}},
+      {{31, 30, 35, 36, 0, 24, 27, 28}},
+      {{17, 18, 21, 20, 4, 5, 7, 6}},
+      {{36, 37, 39, 38, 28, 29, 9, 8}},
+      {{32, 31, 36, 38, 2, 0, 28, 8}},
+      {{33, 35, 36, 34, 16, 19, 20, 17}},
+      {{34, 36, 28, 26, 17, 20, 6, 4}},
+      {{31, 36, 35, 30, 14, 20, 19, 13}},
+      {{36, 38, 39, 37, 20, 22, 23, 21}},
+      {{36, 37, 29, 28, 20, 21, 7, 6}},
+      {{32, 38, 36, 31, 15, 22, 20, 14}},
+  };
+
+  Hex_mesh_data mesh;
+  mesh.points = points;
+  mesh.hexes = hexes;
+  mesh.materials.assign(hexes.size(), 0);
+  const Boundary_data boundary = boundary_of(mesh);
+  for (Index v : {20, 36}) REQUIRE(boundary.vertex_class[static_cast<std::size_t>(v)] == Vertex_class::interior);
+  auto largest_condition = [](const Hex_mesh_data& d) {
+    double c = 0;
+    for (std::size_t h = 0; h < d.hexes.size(); ++h)
+      for (double x : hex_corner_metrics(hex_points(d, static_cast<Index>(h))).condition) c = std::max(c, x);
+    return c;
+  };
+  REQUIRE(non_positive_corners(mesh) == 0);
+  const double sj_before = min_scaled_jacobian(mesh);
+  REQUIRE(sj_before >= 0.2);
+  REQUIRE(largest_condition(mesh) == Approx(142.9).margin(0.1));
+  Threshold_parameters t;
+  t.motion.boundary = Boundary_motion::fixed;
+  t.gradient_sweeps = 0;  // the condition moves alone
+  t.lp_sweeps = 0;
+  t.quad_sweeps = 0;
+  t.cluster_lps = 0;
+  REQUIRE(t.condition_target == 100);
+  Hex_mesh_data m = mesh;
+  const Optimization_report r = improve_jacobians(m, boundary, t);
+  INFO("condition moves " << r.condition_moves << ", largest condition number " << largest_condition(m));
+  CHECK(r.condition_moves > 0);
+  CHECK(r.moves_accepted == r.condition_moves);
+  CHECK(largest_condition(m) <= 100);
+  CHECK(non_positive_corners(m) == 0);
+  CHECK(min_scaled_jacobian(m) >= 0.2);  // the scaled Jacobians stay at the target
+  CHECK(length(m.points[20], m.points[36]) > 5 * length(mesh.points[20], mesh.points[36]));
+
+  // Off (condition_target 0, or no sweeps): nothing moves.
+  for (int which = 0; which < 2; ++which) {
+    Threshold_parameters off = t;
+    if (which == 0) off.condition_target = 0;
+    else off.condition_sweeps = 0;
+    Hex_mesh_data n = mesh;
+    const Optimization_report ro = improve_jacobians(n, boundary, off);
+    CHECK(ro.condition_moves == 0);
+    CHECK(n.points == mesh.points);
+  }
+  // Refused: a target in (0, 1) (no corner is below 1), negative sweeps.
+  for (int which = 0; which < 2; ++which) {
+    Threshold_parameters bad = t;
+    if (which == 0) bad.condition_target = 0.5;
+    else bad.condition_sweeps = -1;
+    Hex_mesh_data untouched = mesh;
+    const Optimization_report rb = improve_jacobians(untouched, boundary, bad);
+    CHECK(rb.status == Status::invalid_input);
+    CHECK(rb.message.find("condition_") != std::string::npos);
+    CHECK(untouched.points == mesh.points);
+  }
+}
+
 TEST_CASE("improve_jacobians: the negative boundary-quad corners of a valid polycrystal are raised to the target",
           "[optimize][threshold][quad]") {
   // `hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35`:

@@ -139,6 +139,17 @@ private:
   /// first, each with the interior vertices of the hexes within
   /// `cluster_rings` vertex rings moved together by cluster_move().
   void cluster_pass(const Threshold_parameters& p, Optimization_report& r);
+  /// Moves m along the negative gradient of the condition number of corner
+  /// hk (in its basis, projected back): kept when the excess of m's star
+  /// over `kappa_target` falls by `min_improvement`, no corner of the star
+  /// rises above max(its largest, kappa_target), no scaled Jacobian of it
+  /// falls below min(where it was, sj_floor), and evaluate_at() and the
+  /// volume guard allow it.
+  bool condition_move(Index m, Index hk, double kappa_target, double sj_floor, double step, int halvings,
+                      double min_improvement, Optimization_report& r);
+  /// After the block moves: condition_move() for the four vertices of every
+  /// corner whose condition number exceeds `condition_target`.
+  void condition_pass(const Threshold_parameters& p, Optimization_report& r);
   double material_h(Index v) const;
   /// Gradient of (20) with respect to x_v as the paper's variation, with
   /// `weight` the trace of its Gauss-Newton Hessian and `energy` the terms
