@@ -96,8 +96,12 @@ struct Improve_parameters {
   /// without inverted hex corners, a corner below the worst one before the
   /// stage (by more than 1e-6), or with a boundary quad with an inverted
   /// corner (`Pillow_curves_parameters::excluded_hexes`). Each try costs a
-  /// curve pillowing and an optimisation. Default: 3 (0: keep or drop the
-  /// whole sheet, as before 2026-12-23).
+  /// curve pillowing and an optimisation. Before that (and whatever this
+  /// number), a sheet left with more negative hex corners, or hex and
+  /// boundary-quad corners together, than the mesh without it is optimised
+  /// once more and kept if it then passes (doc/tutorials/07_pipeline.md,
+  /// "A curve sheet tried again"). Default: 3 (0: keep or drop the whole
+  /// sheet, as before 2026-12-23).
   int curve_retries = 3;
   /// Curve pillowing right after Algorithm 1 instead (stage 1b), as the
   /// paper pillows the quad doublets before any fairing (Sec. 4.1); no keep

@@ -452,13 +452,13 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   };
   // optimize_hex_mesh() up to `optimization_rounds` times, while a round
   // lowers the number of inverted or flat corners or raises the worst one.
-  // Every round slides on the interface the first one started from. Returns
-  // the first round's report with the last round's result; `extra` tells
-  // what the later rounds did.
-  auto optimize_rounds = [&](Hex_mesh_data& d, std::string& extra) {
+  // Every round slides on the interface the first one started from (or on
+  // `reference`, when given). Returns the first round's report with the last
+  // round's result; `extra` tells what the later rounds did.
+  auto optimize_rounds = [&](Hex_mesh_data& d, std::string& extra, const std::vector<Point_3d>* reference = nullptr) {
     const std::vector<Point_3d> start = d.points;
     Hex_optimization_parameters o = optimization();
-    if (!o.motion.reference_points) o.motion.reference_points = &start;
+    if (!o.motion.reference_points) o.motion.reference_points = reference ? reference : &start;
     Hex_optimization_report first = optimize_hex_mesh(d, bw, o);
     std::ostringstream m;
     Corner_summary last = first.corners_after;
@@ -581,20 +581,27 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
           report.message = "pillow curves: " + cr.message;
           return finish();
         }
-        if (cr.new_hexes > 0 && (par.untangle || par.optimize || par.threshold)) {
+        const bool optimises = cr.new_hexes > 0 && (par.untangle || par.optimize || par.threshold);
+        const std::vector<Point_3d> sheet_start = optimises ? data.points : std::vector<Point_3d>();
+        // Optimises the mesh with the sheet (sliding on the interface the
+        // sheet started from); false when the optimiser failed (the stage
+        // then ends the run).
+        auto optimise_sheet = [&](const char* what) {
           std::string rounds;
-          const Hex_optimization_report orp = optimize_rounds(data, rounds);
-          m << "; optimised again: " << optimiser_message(orp) << rounds;
+          const Hex_optimization_report orp = optimize_rounds(data, rounds, &sheet_start);
+          m << "; " << what << ": " << optimiser_message(orp) << rounds;
           if (orp.status == Status::invalid_input || orp.status == Status::solver_failed) {
             s.seconds = since(ts);
             s.message = m.str();
             s.status = report.status = Status::solver_failed;
-            report.message = "pillow curves: optimising again: " + orp.message;
-            return finish();
+            report.message = std::string("pillow curves: ") + what + ": " + orp.message;
+            return false;
           }
-        }
+          return true;
+        };
+        if (optimises && !optimise_sheet("optimised again")) return finish();
         if (cr.new_hexes == 0) break;
-        const Mesh_statistics after_curves = compute_statistics(data, bw);
+        Mesh_statistics after_curves = compute_statistics(data, bw);
         const bool valid_before = before_curves.hex.negative == 0;
         // With the doublet guard (`fairing_doublet_angle`), a valid mesh
         // without the sheet keeps its curves kinked at the doublets. While
@@ -602,19 +609,39 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         // that removes doublets may then lower the worst hex corner to
         // `fairing_round_smoothing_floor` times where it was (or the target,
         // if lower): the fairing rounds after it straighten those curves.
-        bool smoothing_sheet = false;
-        if (valid_before && doublet_guard && fairs && par.fairing_rounds > 1 &&
-            cr.quad_doublets_after < cr.quad_doublets_before) {
-          const double d_before = mean_over(patch_dihedral_angles(kept, kept_boundary), kept_boundary, true);
-          smoothing_sheet = d_before > input_dihedral_angle() / 3 &&
-                            after_curves.hex.min >= par.fairing_round_smoothing_floor *
-                                                        std::min(before_curves.hex.min, par.target_scaled_jacobian);
+        const bool smoothing_room = valid_before && doublet_guard && fairs && par.fairing_rounds > 1 &&
+                                    cr.quad_doublets_after < cr.quad_doublets_before &&
+                                    mean_over(patch_dihedral_angles(kept, kept_boundary), kept_boundary, true) >
+                                        input_dihedral_angle() / 3;
+        auto keeps = [&](const Mesh_statistics& after) {
+          const bool smoothing_sheet =
+              smoothing_room && after.hex.min >= par.fairing_round_smoothing_floor *
+                                                     std::min(before_curves.hex.min, par.target_scaled_jacobian);
+          return !(after.hex.negative > before_curves.hex.negative ||
+                   after.hex.negative + after.quad.negative > before_curves.hex.negative + before_curves.quad.negative ||
+                   (valid_before && after.hex.min < before_curves.hex.min - 1e-6 && !smoothing_sheet));
+        };
+        if (keeps(after_curves)) break;  // kept
+        // Not kept for more negative corners: optimised once more first. The
+        // first optimisation moved the vertices round the bad corners, and a
+        // second one may open them (on the demo, the first sheet's one
+        // negative quad corner, -0.308; tried again without the hexes round
+        // it, a new sheet and its optimisation cost more, and left two).
+        // Sheets refused for their worst corner were not rescued so (measured
+        // on 36 + 12 generated inputs and ../shared/data, tutorial 7).
+        if (optimises && (after_curves.hex.negative > before_curves.hex.negative ||
+                          after_curves.hex.negative + after_curves.quad.negative >
+                              before_curves.hex.negative + before_curves.quad.negative)) {
+          m << std::setprecision(17) << "; " << after_curves.hex.negative << " negative hex and "
+            << after_curves.quad.negative << " negative quad corners, worst hex corner " << after_curves.hex.min
+            << std::setprecision(6);
+          const Hex_mesh_data once = data;
+          if (!optimise_sheet("optimised once more")) return finish();
+          const Mesh_statistics twice = compute_statistics(data, bw);
+          if (keeps(twice)) break;  // kept
+          data = once;  // the bad corners below are those of the first optimisation
+          m << "; no better";
         }
-        if (!(after_curves.hex.negative > before_curves.hex.negative ||
-              after_curves.hex.negative + after_curves.quad.negative >
-                  before_curves.hex.negative + before_curves.quad.negative ||
-              (valid_before && after_curves.hex.min < before_curves.hex.min - 1e-6 && !smoothing_sheet)))
-          break;  // kept
         m << std::setprecision(17) << "; not kept: " << after_curves.hex.negative << " negative hex and "
           << after_curves.quad.negative << " negative quad corners, worst hex corner " << after_curves.hex.min
           << ", against " << before_curves.hex.negative << ", " << before_curves.quad.negative << " and "
