@@ -100,6 +100,25 @@ inline double corner_condition(const std::vector<Point_3d>& x, const Hex& hex, i
          (3.0 * det);
 }
 
+// The gradient of value() with respect to x[v] within the span of the d
+// orthonormal vectors b, by central differences of step eps; x[v] is put
+// back.
+template <class Value>
+Point_3d central_gradient(std::vector<Point_3d>& x, Index v, const std::array<Point_3d, 3>& b, int d, double eps,
+                          Value value) {
+  const Point_3d x0 = x[v];
+  Point_3d g{{0, 0, 0}};
+  for (int i = 0; i < d; ++i) {
+    x[v] = x0 + eps * b[i];
+    const double up = value();
+    x[v] = x0 - eps * b[i];
+    const double down = value();
+    g += ((up - down) / (2 * eps)) * b[i];
+  }
+  x[v] = x0;
+  return g;
+}
+
 // Gradient of the Jacobian of corner k with respect to the point of corner
 // `at` of the same hex (`at` is k or one of its edge neighbours).
 inline Point_3d jacobian_gradient(const Frame& f, int k, int at) {
@@ -1139,16 +1158,8 @@ bool Hex_optimizer::quad_move(Index v, int q, int j, double hex_floor, double st
   // (the normal at the corner depends on every quad of the patch there).
   const Point_3d x0 = mesh_.points[v];
   const double before = projector_->quad_corner(q, j, mesh_.points);
-  const double eps = 1e-6 * l;
-  Point_3d g{{0, 0, 0}};
-  for (int i = 0; i < d; ++i) {
-    mesh_.points[v] = x0 + eps * b[i];
-    const double up = projector_->quad_corner(q, j, mesh_.points);
-    mesh_.points[v] = x0 - eps * b[i];
-    const double down = projector_->quad_corner(q, j, mesh_.points);
-    g += ((up - down) / (2 * eps)) * b[i];
-  }
-  mesh_.points[v] = x0;
+  const Point_3d g = central_gradient(mesh_.points, v, b, d, 1e-6 * l,
+                                      [&]() { return projector_->quad_corner(q, j, mesh_.points); });
   const Point_3d dir = normalized(g);
   if (norm(dir) == 0 || !finite(dir)) return false;
   const double star_floor = std::min(star_min(v), hex_floor);
@@ -1553,16 +1564,8 @@ bool Hex_optimizer::condition_move(Index m, Index hk, double kappa_target, doubl
     }
   }
   {
-    const double eps = 1e-6 * l;
-    Point_3d g{{0, 0, 0}};
-    for (int i = 0; i < d; ++i) {
-      mesh_.points[m] = x0 + eps * b[i];
-      const double up = corner_condition(mesh_.points, hex, k);
-      mesh_.points[m] = x0 - eps * b[i];
-      const double down = corner_condition(mesh_.points, hex, k);
-      g += ((up - down) / (2 * eps)) * b[i];
-    }
-    mesh_.points[m] = x0;
+    const Point_3d g =
+        central_gradient(mesh_.points, m, b, d, 1e-6 * l, [&]() { return corner_condition(mesh_.points, hex, k); });
     const Point_3d down_hill = normalized(-1.0 * g);
     if (norm(down_hill) > 0 && finite(down_hill)) dirs[n_dirs++] = down_hill;
   }
