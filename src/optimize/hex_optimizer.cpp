@@ -14,6 +14,7 @@
 #include <map>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 namespace hexflow {
@@ -1062,12 +1063,98 @@ double Hex_optimizer::energy(double lambda0) const {
   return e;
 }
 
+// One global-flow move of interior vertex v: x_v + s step, s = 1, 1/2, ...
+// (`halvings` times), kept at the first trial that evaluate_at() would pass
+// with the floor min(p.floor, the star's minimum) and whose minimum reaches
+// it; the same arithmetic as evaluate_at() and keep() for an interior
+// vertex, with the scratch of the calling thread. Returns 1 (kept at s = 1),
+// 2 (kept after halving) or 3 (refused).
+unsigned char Hex_optimizer::flow_move(std::size_t v, const Point_3d& dx, const Global_optimization_parameters& p,
+                                       Flow_scratch& f) {
+  const Index vi = static_cast<Index>(v);
+  const double old_min = star_min(vi);
+  const double floor = std::min(p.floor, old_min);
+  const Point_3d x0 = mesh_.points[v];
+  star(vi, f.corners);
+  f.length.clear();
+  double sum = 0;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Hex& hex = mesh_.hexes[vh_[i] / 8];
+    for (int j = 0; j < 3; ++j) {
+      f.length.push_back(distance(x0, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]));
+      sum += f.length.back();
+    }
+  }
+  const double mean_length = f.length.empty() ? 0 : sum / static_cast<double>(f.length.size());
+  const double shortest = motion_.min_edge_fraction * mean_length;
+  f.sj.resize(f.corners.size());
+  double s = 1;
+  for (int t = 0; t <= p.halvings; ++t, s *= 0.5) {
+    const Point_3d x = x0 + s * dx;
+    if (!finite(x)) continue;
+    bool ok = true;
+    std::size_t e = 0;
+    for (std::size_t i = vh_offset_[v]; ok && i < vh_offset_[v + 1]; ++i) {
+      const Hex& hex = mesh_.hexes[vh_[i] / 8];
+      for (int j = 0; j < 3 && ok; ++j, ++e) {
+        const Point_3d d = x - mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]];
+        const double d2 = dot(d, d);
+        const double c = std::min(f.length[e], shortest), c2 = c * c;
+        if (d2 < c2 * (1 - 1e-14)) ok = false;
+        else if (!(d2 > c2 * (1 + 1e-14)) && std::sqrt(d2) < c) ok = false;
+      }
+    }
+    if (!ok) continue;
+    mesh_.points[v] = x;
+    double after_min = infinity;
+    for (std::size_t i = 0; ok && i < f.corners.size(); ++i) {
+      const Index hk = f.corners[i];
+      const double sj = corner_sj(mesh_.points, mesh_.hexes[hk / 8], static_cast<int>(hk % 8));
+      f.sj[i] = sj;
+      if ((sj_[hk] > 0 && !(sj > 0)) || sj < floor) ok = false;
+      else after_min = std::min(after_min, sj);
+    }
+    if (!ok || !(after_min >= floor)) {
+      mesh_.points[v] = x0;
+      continue;
+    }
+    for (std::size_t i = 0; i < f.corners.size(); ++i) sj_[f.corners[i]] = f.sj[i];
+    return t == 0 ? 1 : 2;
+  }
+  return 3;
+}
+
 void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimization_report& r) {
   const std::size_t n = mesh_.points.size();
   std::vector<Point_3d> step(n, Point_3d{{0, 0, 0}});
   double previous = infinity;
   build_neighbourhoods();
   std::vector<double> ev(n, 0.0);
+  // The levels of the interior vertices (see the moves below): 1 + the
+  // highest level of a lower-numbered interior vertex sharing a hex.
+  std::vector<std::uint32_t> level(n, 0);
+  std::uint32_t levels = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (mobility_[v] != free_3d) continue;
+    std::uint32_t l = 0;
+    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
+      for (Index u : mesh_.hexes[vh_[i] / 8])
+        if (static_cast<std::size_t>(u) < v && mobility_[u] == free_3d) l = std::max(l, level[u]);
+    level[v] = l + 1;
+    levels = std::max(levels, l + 1);
+  }
+  std::vector<std::size_t> level_start(levels + 1, 0), by_level;
+  for (std::size_t v = 0; v < n; ++v)
+    if (level[v] > 0) ++level_start[level[v]];
+  for (std::uint32_t l = 1; l <= levels; ++l) level_start[l] += level_start[l - 1];
+  by_level.resize(level_start[levels]);
+  {
+    std::vector<std::size_t> at(level_start.begin(), level_start.end() - 1);
+    for (std::size_t v = 0; v < n; ++v)
+      if (level[v] > 0) by_level[at[level[v] - 1]++] = v;
+  }
+  std::vector<unsigned char> outcome(n, 0);
+  tbb::enumerable_thread_specific<Flow_scratch> scratch;
   for (int it = 0; it < p.iterations; ++it) {
     // Explicit Euler: every gradient at the same positions, so they are
     // formed in parallel; the energy is summed in vertex order afterwards
@@ -1086,29 +1173,36 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
     if (it == 0) r.energy_before = e;
     if (it > 0 && !(previous - e > p.relative_tolerance * previous)) break;  // converged
     previous = e;
+    // The moves, in vertex order (Gauss-Seidel), by levels: the vertices of
+    // one level share no hex, and each comes after every lower-numbered
+    // vertex it shares a hex with, so a level runs in parallel with exactly
+    // the results of the sequential order.
+    for (std::size_t l = 0; l + 1 < level_start.size(); ++l) {
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(level_start[l], level_start[l + 1], 64),
+          [&](const tbb::blocked_range<std::size_t>& range) {
+            Flow_scratch& f = scratch.local();
+            for (std::size_t i = range.begin(); i != range.end(); ++i) {
+              const std::size_t v = by_level[i];
+              outcome[v] = step[v][0] == 0 && step[v][1] == 0 && step[v][2] == 0 ? 0 : flow_move(v, step[v], p, f);
+            }
+          });
+    }
     for (std::size_t v = 0; v < n; ++v) {
-      if (mobility_[v] != free_3d || (step[v][0] == 0 && step[v][1] == 0 && step[v][2] == 0)) continue;
-      const Index vi = static_cast<Index>(v);
-      const double old_min = star_min(vi);
-      const double floor = std::min(p.floor, old_min);
-      const Point_3d x0 = mesh_.points[v];
+      if (outcome[v] == 0) continue;
       ++r.vertices_visited;
-      double s = 1;
-      bool done = false;
-      for (int i = 0; i <= p.halvings && !done; ++i, s *= 0.5) {
-        const Point_3d x = x0 + s * step[v];
-        if (!finite(x)) continue;
-        Star_state after;
-        if (!evaluate_at(vi, x, 0.0, after, floor) || !(after.min >= floor)) continue;
-        keep(vi, x, -1);
+      if (outcome[v] == 3) ++r.moves_refused;
+      else {
         ++r.moves_accepted;
-        if (i > 0) ++r.moves_shortened;
-        done = true;
+        if (outcome[v] == 2) ++r.moves_shortened;
+        if (!lp_stuck_.empty())  // as keep(): every star that depends on v may have changed
+          for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
+            for (Index u : mesh_.hexes[vh_[i] / 8]) lp_stuck_[u] = 0;
       }
-      if (!done) ++r.moves_refused;
     }
     ++r.sweeps;
   }
+  quad_cache_vertex_ = volume_cache_vertex_ = star_cache_vertex_ = -1;
   r.energy_after = energy(p.lambda);
   if (p.iterations == 0) r.energy_before = r.energy_after;
 }

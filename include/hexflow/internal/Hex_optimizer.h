@@ -14,8 +14,11 @@
 /// corner) index order. What runs in parallel (TBB) is only what reads one
 /// state and writes separate slots: the corner values at construction, the
 /// global flow's gradients, the corner summaries and volumes; their sums are
-/// taken in index order afterwards. So two runs give bit-identical results,
-/// whatever the number of threads.
+/// taken in index order afterwards. The global flow's moves run by levels
+/// of vertices that share no hex, each level after every lower-numbered
+/// vertex its vertices share a hex with: the results of the sequential
+/// order. So two runs give bit-identical results, whatever the number of
+/// threads.
 
 #include <hexflow/Boundary_data.h>
 #include <hexflow/Hex_mesh_data.h>
@@ -102,6 +105,12 @@ private:
   /// (`after` is then unspecified).
   bool evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after,
                    double reject_below = -std::numeric_limits<double>::infinity(), bool reject_equal = false);
+  /// The scratch of one thread's flow_move().
+  struct Flow_scratch {
+    std::vector<Index> corners;
+    std::vector<double> sj, length;
+  };
+  unsigned char flow_move(std::size_t v, const Point_3d& dx, const Global_optimization_parameters& p, Flow_scratch& f);
   /// Keeps v at the last evaluated position (commits the scratch values).
   void keep(Index v, const Point_3d& p, int foot);
   bool volume_allows(Index v, const Point_3d& p, std::vector<double>& delta) const;
