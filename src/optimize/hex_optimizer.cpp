@@ -476,6 +476,39 @@ double Hex_optimizer::star_min(Index v) const {
   return m;
 }
 
+double Hex_optimizer::edge_lengths(Index v, std::vector<double>& lengths) const {
+  const Point_3d& x = mesh_.points[v];
+  lengths.clear();
+  double sum = 0;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Hex& hex = mesh_.hexes[vh_[i] / 8];
+    for (int j = 0; j < 3; ++j) {
+      lengths.push_back(distance(x, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]));
+      sum += lengths.back();
+    }
+  }
+  return lengths.empty() ? 0 : sum / static_cast<double>(lengths.size());
+}
+
+bool Hex_optimizer::edges_allow(Index v, const Point_3d& p, const std::vector<double>& before, double shortest) const {
+  std::size_t e = 0;
+  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
+    const Hex& hex = mesh_.hexes[vh_[i] / 8];
+    for (int j = 0; j < 3; ++j, ++e) {
+      // len < c, decided on the squares when they are clearly apart (a
+      // relative band of 1e-14, far above the rounding of the squares), by
+      // the rounded square root itself otherwise: the same answer as
+      // comparing the rounded length, without its square root.
+      const Point_3d d = p - mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]];
+      const double d2 = dot(d, d);
+      const double c = std::min(before[e], shortest), c2 = c * c;
+      if (d2 < c2 * (1 - 1e-14)) return false;
+      if (!(d2 > c2 * (1 + 1e-14)) && std::sqrt(d2) < c) return false;
+    }
+  }
+  return true;
+}
+
 bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_state& after, double reject_below,
                                bool reject_equal) {
   const Point_3d old = mesh_.points[v];
@@ -483,38 +516,13 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
   // v until a vertex moves (keep() and the pre-smoothing forget them).
   if (star_cache_vertex_ != v) {
     star(v, scratch_corners_);
-    scratch_length_.clear();
-    double sum = 0;
-    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-      const Hex& hex = mesh_.hexes[vh_[i] / 8];
-      for (int j = 0; j < 3; ++j) {
-        scratch_length_.push_back(distance(old, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]));
-        sum += scratch_length_.back();
-      }
-    }
-    star_cache_mean_length_ = scratch_length_.empty() ? 0 : sum / static_cast<double>(scratch_length_.size());
+    star_cache_mean_length_ = edge_lengths(v, scratch_length_);
     star_cache_vertex_ = v;
   }
   scratch_sj_.resize(scratch_corners_.size());
   const double l_old = star_cache_mean_length_;
   const double shortest = motion_.min_edge_fraction * l_old;
-  {
-    std::size_t e = 0;
-    for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-      const Hex& hex = mesh_.hexes[vh_[i] / 8];
-      for (int j = 0; j < 3; ++j, ++e) {
-        // len < c, decided on the squares when they are clearly apart (a
-        // relative band of 1e-14, far above the rounding of the squares), by
-        // the rounded square root itself otherwise: the same answer as
-        // comparing the rounded length, without its square root.
-        const Point_3d d = p - mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]];
-        const double d2 = dot(d, d);
-        const double c = std::min(scratch_length_[e], shortest), c2 = c * c;
-        if (d2 < c2 * (1 - 1e-14)) return false;
-        if (!(d2 > c2 * (1 + 1e-14)) && std::sqrt(d2) < c) return false;
-      }
-    }
-  }
+  if (!edges_allow(v, p, scratch_length_, shortest)) return false;
   // The corners first (they refuse most trials, and a refusal stops at the
   // first corner that decides it), the boundary quads of a sliding vertex
   // last; every test must pass, so the order does not change the answer.
@@ -1076,35 +1084,13 @@ unsigned char Hex_optimizer::flow_move(std::size_t v, const Point_3d& dx, const 
   const double floor = std::min(p.floor, old_min);
   const Point_3d x0 = mesh_.points[v];
   star(vi, f.corners);
-  f.length.clear();
-  double sum = 0;
-  for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) {
-    const Hex& hex = mesh_.hexes[vh_[i] / 8];
-    for (int j = 0; j < 3; ++j) {
-      f.length.push_back(distance(x0, mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]]));
-      sum += f.length.back();
-    }
-  }
-  const double mean_length = f.length.empty() ? 0 : sum / static_cast<double>(f.length.size());
-  const double shortest = motion_.min_edge_fraction * mean_length;
+  const double shortest = motion_.min_edge_fraction * edge_lengths(vi, f.length);
   f.sj.resize(f.corners.size());
   double s = 1;
   for (int t = 0; t <= p.halvings; ++t, s *= 0.5) {
     const Point_3d x = x0 + s * dx;
-    if (!finite(x)) continue;
+    if (!finite(x) || !edges_allow(vi, x, f.length, shortest)) continue;
     bool ok = true;
-    std::size_t e = 0;
-    for (std::size_t i = vh_offset_[v]; ok && i < vh_offset_[v + 1]; ++i) {
-      const Hex& hex = mesh_.hexes[vh_[i] / 8];
-      for (int j = 0; j < 3 && ok; ++j, ++e) {
-        const Point_3d d = x - mesh_.points[hex[corner_neighbors[vh_[i] % 8][j]]];
-        const double d2 = dot(d, d);
-        const double c = std::min(f.length[e], shortest), c2 = c * c;
-        if (d2 < c2 * (1 - 1e-14)) ok = false;
-        else if (!(d2 > c2 * (1 + 1e-14)) && std::sqrt(d2) < c) ok = false;
-      }
-    }
-    if (!ok) continue;
     mesh_.points[v] = x;
     double after_min = infinity;
     for (std::size_t i = 0; ok && i < f.corners.size(); ++i) {

@@ -111,6 +111,12 @@ private:
     std::vector<double> sj, length;
   };
   unsigned char flow_move(std::size_t v, const Point_3d& dx, const Global_optimization_parameters& p, Flow_scratch& f);
+  /// The lengths of the edges at v, one per (hex at v, edge of its corner
+  /// there), in vh_ order; returns their mean (0 when none).
+  double edge_lengths(Index v, std::vector<double>& lengths) const;
+  /// The edge rule of every move: with v at p, no edge at v shorter than
+  /// min(its length before, `shortest`) (`before` from edge_lengths()).
+  bool edges_allow(Index v, const Point_3d& p, const std::vector<double>& before, double shortest) const;
   /// Keeps v at the last evaluated position (commits the scratch values).
   void keep(Index v, const Point_3d& p, int foot);
   bool volume_allows(Index v, const Point_3d& p, std::vector<double>& delta) const;
