@@ -601,7 +601,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         };
         if (optimises && !optimise_sheet("optimised again")) return finish();
         if (cr.new_hexes == 0) break;
-        Mesh_statistics after_curves = compute_statistics(data, bw);
+        const Mesh_statistics after_curves = compute_statistics(data, bw);
         const bool valid_before = before_curves.hex.negative == 0;
         // With the doublet guard (`fairing_doublet_angle`), a valid mesh
         // without the sheet keeps its curves kinked at the doublets. While
@@ -613,12 +613,16 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
                                     cr.quad_doublets_after < cr.quad_doublets_before &&
                                     mean_over(patch_dihedral_angles(kept, kept_boundary), kept_boundary, true) >
                                         input_dihedral_angle() / 3;
+        // More negative hex corners, or hex and quad corners together, than without the sheet.
+        auto more_negative = [&](const Mesh_statistics& after) {
+          return after.hex.negative > before_curves.hex.negative ||
+                 after.hex.negative + after.quad.negative > before_curves.hex.negative + before_curves.quad.negative;
+        };
         auto keeps = [&](const Mesh_statistics& after) {
           const bool smoothing_sheet =
               smoothing_room && after.hex.min >= par.fairing_round_smoothing_floor *
                                                      std::min(before_curves.hex.min, par.target_scaled_jacobian);
-          return !(after.hex.negative > before_curves.hex.negative ||
-                   after.hex.negative + after.quad.negative > before_curves.hex.negative + before_curves.quad.negative ||
+          return !(more_negative(after) ||
                    (valid_before && after.hex.min < before_curves.hex.min - 1e-6 && !smoothing_sheet));
         };
         if (keeps(after_curves)) break;  // kept
@@ -629,9 +633,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         // it, a new sheet and its optimisation cost more, and left two).
         // Sheets refused for their worst corner were not rescued so (measured
         // on 36 + 12 generated inputs and ../shared/data, tutorial 7).
-        if (optimises && (after_curves.hex.negative > before_curves.hex.negative ||
-                          after_curves.hex.negative + after_curves.quad.negative >
-                              before_curves.hex.negative + before_curves.quad.negative)) {
+        if (optimises && more_negative(after_curves)) {
           m << std::setprecision(17) << "; " << after_curves.hex.negative << " negative hex and "
             << after_curves.quad.negative << " negative quad corners, worst hex corner " << after_curves.hex.min
             << std::setprecision(6);
