@@ -205,6 +205,7 @@ void Surface_fairer::build_topology() {
       for (Index x : doublets_[i]) vd_[fill[static_cast<std::size_t>(x)]++] = i;
   }
   quad_rho_.assign(nv, -1.0);
+  watch_first_.clear();  // built from these rings when first needed
   quad_ref_self_.assign(nv, 0.0);
   quad_ref_.assign(ring_.size(), 0.0);
   if (hex_) {
@@ -373,7 +374,7 @@ void Surface_fairer::quad_corner_signs(Index v, std::vector<double>& out) {
       // A vertex certified safe for this step (certify_quad_corners()): no
       // configuration of the step can fold its corners, skip them (before
       // and after alike, so that the lists stay aligned).
-      if (!cert_safe_.empty() && cert_safe_[static_cast<std::size_t>(w)]) continue;
+      if (cert_quad_on_ && cert_safe_[static_cast<std::size_t>(w)]) continue;
       const P& xw = x[static_cast<std::size_t>(w)];
       P n{};
       std::size_t m = 0;
@@ -420,8 +421,37 @@ bool Surface_fairer::quad_move_ok(Index v, const Point_3d& target, bool& have_be
 
 void Surface_fairer::certify_moves(const std::vector<std::pair<Index, double>>& lengths, bool quad) {
   const std::size_t nv = s_.points.size();
-  cert_delta_.assign(nv, 0.0);
+  if (cert_delta_.size() != nv) {
+    cert_delta_.assign(nv, 0.0);
+    cert_.assign(nv, 0);
+    cert_safe_.assign(nv, 1);
+    cert_hex_.assign(nv, 0);
+    cert_stamp_.assign(nv, 0);
+    cert_stamp_value_ = 0;
+    cert_moving_.clear();
+    cert_bounded_.clear();
+  }
+  // The entries the last certified step wrote, back to their defaults (its
+  // hex-certified vertices are among its moving ones).
+  for (const std::size_t v : cert_moving_) {
+    cert_delta_[v] = 0;
+    cert_[v] = 0;
+    cert_hex_[v] = 0;
+  }
+  for (const std::size_t w : cert_bounded_) cert_safe_[w] = 1;
+  cert_moving_.clear();
+  cert_bounded_.clear();
   for (const auto& l : lengths) cert_delta_[static_cast<std::size_t>(l.first)] += l.second;  // (a vertex listed twice moves by at most the sum)
+  // The bounds are lengths (>= 0, or not finite): a vertex's sum is 0 only
+  // when it does not move.
+  next_cert_stamp();
+  for (const auto& l : lengths) {
+    const std::size_t v = static_cast<std::size_t>(l.first);
+    if (cert_delta_[v] != 0 && cert_stamp_[v] != cert_stamp_value_) {
+      cert_stamp_[v] = cert_stamp_value_;
+      cert_moving_.push_back(v);
+    }
+  }
   if (quad) certify_quad_corners();
   if (hex_) certify_hex_corners(lengths);
 }
@@ -558,7 +588,7 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
   // Then the vertices in order, each hex's stale bound evaluated at this
   // step only when a vertex still being certified needs it (a vertex stops
   // at its first hex that fails: most stale bounds are never needed).
-  cert_hex_.assign(nv, 0);
+  // (cert_hex_ is 0 off this step's moving vertices: certify_moves())
   for (const std::size_t v : cert_vertices_) {
     bool ok = true;
     for (std::size_t k = vh_first_[v]; ok && k < vh_first_[v + 1]; ++k) {
@@ -573,6 +603,7 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
     }
     cert_hex_[v] = ok;
   }
+  cert_hex_on_ = true;
 }
 
 double Surface_fairer::quad_corners_radius(std::size_t w, double dl) const {
@@ -650,11 +681,22 @@ void Surface_fairer::certify_quad_corners() {
   // times this step's delta (the largest passing is kept: it lasts for a
   // few steps).
   // Each w writes only its own bound (and the ring entries of its own
-  // slots), so the vertices are bounded in parallel.
-  const std::size_t nv = s_.points.size();
-  cert_safe_.assign(nv, 1);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t w = range.begin(); w != range.end(); ++w) {
+  // slots), so the vertices are bounded in parallel. Only a w with a moving
+  // vertex among itself and its rings can need it (dl > 0 below): those are
+  // found from the moving vertices (watch_), and every other w keeps
+  // cert_safe_ = 1 (certify_moves()).
+  if (watch_first_.empty()) build_watch();
+  next_cert_stamp();
+  for (const std::size_t u : cert_moving_)
+    for (std::size_t k = watch_first_[u]; k < watch_first_[u + 1]; ++k) {
+      const std::size_t w = watch_[k];
+      if (cert_stamp_[w] == cert_stamp_value_) continue;
+      cert_stamp_[w] = cert_stamp_value_;
+      cert_bounded_.push_back(w);
+    }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cert_bounded_.size(), 512), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t w = cert_bounded_[i];
       // dl: this step's largest move near w; reach: how far a point near w
       // can be from where the kept bound was computed.
       double dl = cert_delta_[w], reach = move_sum_[w] - quad_ref_self_[w] + cert_delta_[w];
@@ -675,10 +717,9 @@ void Surface_fairer::certify_quad_corners() {
       cert_safe_[w] = rho >= dl;
     }
   });
-  cert_.assign(nv, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      if (cert_delta_[v] == 0) continue;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cert_moving_.size(), 2048), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t v = cert_moving_[i];
       bool ok = cert_safe_[v];
       for (std::size_t t = vs_first_[v]; ok && t < vs_first_[v + 1]; ++t)
         for (std::size_t k = ring_first_[t]; ok && k < ring_first_[t + 1]; ++k)
@@ -686,12 +727,39 @@ void Surface_fairer::certify_quad_corners() {
       cert_[v] = ok;
     }
   });
+  cert_quad_on_ = true;
+}
+
+void Surface_fairer::next_cert_stamp() {
+  if (++cert_stamp_value_ == 0) {  // wrapped: no stale entry may equal the new value
+    std::fill(cert_stamp_.begin(), cert_stamp_.end(), 0u);
+    cert_stamp_value_ = 1;
+  }
+}
+
+void Surface_fairer::build_watch() {
+  // u -> u itself and every w that has u in the ring of one of its slots (a
+  // w listed more than once is found once by the stamps).
+  const std::size_t nv = s_.points.size();
+  watch_first_.assign(nv + 2, 0);
+  auto each = [&](auto&& f) {
+    for (std::size_t w = 0; w < nv; ++w) {
+      f(w, w);
+      for (std::size_t t = vs_first_[w]; t < vs_first_[w + 1]; ++t)
+        for (std::size_t k = ring_first_[t]; k < ring_first_[t + 1]; ++k)
+          f(static_cast<std::size_t>(slot_vertex_[ring_[k]]), w);
+    }
+  };
+  each([&](std::size_t u, std::size_t) { ++watch_first_[u + 2]; });
+  for (std::size_t u = 0; u < nv; ++u) watch_first_[u + 2] += watch_first_[u + 1];
+  watch_.assign(watch_first_[nv + 1], 0);
+  each([&](std::size_t u, std::size_t w) { watch_[watch_first_[u + 1]++] = w; });
+  watch_first_.pop_back();
 }
 
 void Surface_fairer::begin_step() {
-  cert_.clear();
-  cert_safe_.clear();
-  cert_hex_.clear();
+  cert_quad_on_ = false;
+  cert_hex_on_ = false;
   step_attempts_ = 0;
   step_outliers_ = 0;
   step_first_outlier_ = -1;
@@ -736,12 +804,12 @@ bool Surface_fairer::move(Index v, Point_3d d, double ell, const Move_parameters
     ++report_.clamped_moves;
   }
   P& x = s_.points[static_cast<std::size_t>(v)];
-  if (quad_guard && !cert_.empty() && cert_[static_cast<std::size_t>(v)]) {
+  if (quad_guard && cert_quad_on_ && cert_[static_cast<std::size_t>(v)]) {
     quad_guard = false;  // certified for this step: no corner near v can fold
     ++report_.quad_certified_moves;
   }
   bool hex_guard = hex_ != nullptr;
-  if (hex_guard && !cert_hex_.empty() && cert_hex_[static_cast<std::size_t>(v)]) {
+  if (hex_guard && cert_hex_on_ && cert_hex_[static_cast<std::size_t>(v)]) {
     hex_guard = false;  // certified for this step: no hex corner at v can turn non-positive
     ++report_.hex_certified_moves;
   }

@@ -103,6 +103,10 @@ private:
   /// hex_certified_moves). Results are the same as with every check done.
   void certify_moves(const std::vector<std::pair<Index, double>>& lengths, bool quad);
   void certify_quad_corners();
+  /// A fresh cert_stamp_value_ (the stamps reset when it wraps).
+  void next_cert_stamp();
+  /// watch_first_ / watch_ from the slots' rings.
+  void build_watch();
   /// The largest r of 8, 4, 2, 1 times dl such that every quad corner at w
   /// stays positive when each point of its rings moves by at most r; -1: none.
   double quad_corners_radius(std::size_t w, double dl) const;
@@ -161,11 +165,23 @@ private:
   std::vector<char> step_need_, step_bad_;
   std::vector<std::size_t> step_w_first_;
   std::vector<double> quad_before_, quad_after_;
-  std::vector<char> cert_;  // empty: no certificate for this step
-  std::vector<double> cert_delta_;
-  std::vector<char> cert_safe_;
+  // The step's certificates, one entry per vertex. They are kept sized and
+  // reset entry by entry (the entries the last step wrote), so a step costs
+  // what its moving vertices and their rings cost, not the whole surface:
+  // a curve step moves a few thousand of the demo's 110,000 vertices.
+  bool cert_quad_on_ = false, cert_hex_on_ = false;  // the certificates below hold for this step
+  std::vector<char> cert_;                   // certified for the quad corners (0 off the moving vertices)
+  std::vector<double> cert_delta_;           // the step's move bound of each vertex (0 when it does not move)
+  std::vector<char> cert_safe_;              // the corners at w safe (1 unless bounded this step)
+  std::vector<char> cert_hex_;               // certified for the hex corners (0 off the moving vertices)
+  std::vector<std::size_t> cert_moving_;     // this step: the vertices with cert_delta_ != 0, once each
+  std::vector<std::size_t> cert_bounded_;    // this step: the vertices whose quad bound was looked at
+  std::vector<unsigned> cert_stamp_;         // == cert_stamp_value_: in cert_moving_ / cert_bounded_
+  unsigned cert_stamp_value_ = 0;
+  // vertex u -> the vertices whose quad bound reads u's move bound: u and
+  // every vertex with u in the ring of one of its slots (built once)
+  std::vector<std::size_t> watch_first_, watch_;
   std::vector<std::pair<Index, double>> cert_lengths_;
-  std::vector<char> cert_hex_;              // empty: no hex certificate for this step
   std::vector<unsigned> hex_stamp_, vertex_stamp_;  // == stamp_: listed in cert_hexes_ / cert_vertices_ this step
   unsigned stamp_ = 0;
   std::vector<std::size_t> cert_hexes_, cert_vertices_;  // this step: the hexes at a moving vertex, the moving vertices
