@@ -585,23 +585,63 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
       hex_safe_[h] = hex_mask_for(h);
     }
   });
-  // Then the vertices in order, each hex's stale bound evaluated at this
-  // step only when a vertex still being certified needs it (a vertex stops
-  // at its first hex that fails: most stale bounds are never needed).
-  // (cert_hex_ is 0 off this step's moving vertices: certify_moves())
-  for (const std::size_t v : cert_vertices_) {
-    bool ok = true;
-    for (std::size_t k = vh_first_[v]; ok && k < vh_first_[v + 1]; ++k) {
-      const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
-      const auto& nb = corner_neighbors[c];
-      const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
-      if ((hex_safe_[h] & need) != need && !hex_fresh_[h]) {  // a stale bound: evaluate it at this step
-        refresh_hex(h);
-        hex_safe_[h] = hex_mask_for(h);
+  // Then the vertices, each hex's stale bound evaluated at this step only
+  // when a vertex still being certified needs it (a vertex stops at its
+  // first hex that fails: most stale bounds are never needed). In rounds,
+  // each in parallel: every vertex still pending walks its hexes from where
+  // it stopped to the first whose mask does not cover it; a fresh one
+  // decides "not certified", a stale one is evaluated at this step before
+  // the next round (each hex once, in parallel), its mask then the union of
+  // the kept and the fresh one (each covers every configuration of the step,
+  // so the union does). A round reads only the masks at its start: the same
+  // certificates for any number of threads. (cert_hex_ is 0 off this step's
+  // moving vertices: certify_moves().)
+  constexpr std::size_t none = static_cast<std::size_t>(-1);
+  cert_pending_.assign(cert_vertices_.begin(), cert_vertices_.end());
+  cert_cursor_.resize(cert_pending_.size());
+  for (std::size_t i = 0; i < cert_pending_.size(); ++i) cert_cursor_[i] = vh_first_[cert_pending_[i]];
+  while (!cert_pending_.empty()) {
+    cert_request_.assign(cert_pending_.size(), none);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cert_pending_.size(), 256),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const std::size_t v = cert_pending_[i];
+        std::size_t k = cert_cursor_[i];
+        for (; k < vh_first_[v + 1]; ++k) {
+          const std::size_t h = vh_[k] >> 3, c = vh_[k] & 7;
+          const auto& nb = corner_neighbors[c];
+          const unsigned need = (1u << c) | (1u << nb[0]) | (1u << nb[1]) | (1u << nb[2]);
+          if ((hex_safe_[h] & need) == need) continue;
+          if (!hex_fresh_[h]) cert_request_[i] = h;  // a stale bound: evaluate it, then look again
+          break;                                     // (a fresh one: not certified)
+        }
+        if (k == vh_first_[v + 1]) cert_hex_[v] = 1;
+        cert_cursor_[i] = k;
       }
-      ok = (hex_safe_[h] & need) == need;
+    });
+    ++stamp_;
+    cert_refresh_.clear();
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < cert_pending_.size(); ++i) {
+      const std::size_t h = cert_request_[i];
+      if (h == none) continue;
+      cert_pending_[kept] = cert_pending_[i];
+      cert_cursor_[kept++] = cert_cursor_[i];
+      if (hex_stamp_[h] == stamp_) continue;
+      hex_stamp_[h] = stamp_;
+      cert_refresh_.push_back(h);
     }
-    cert_hex_[v] = ok;
+    cert_pending_.resize(kept);
+    cert_cursor_.resize(kept);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cert_refresh_.size(), 64),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const std::size_t h = cert_refresh_[i];
+        const unsigned char kept_mask = hex_safe_[h];
+        refresh_hex(h);
+        hex_safe_[h] = static_cast<unsigned char>(kept_mask | hex_mask_for(h));
+      }
+    });
   }
   cert_hex_on_ = true;
 }

@@ -185,6 +185,9 @@ private:
   std::vector<unsigned> hex_stamp_, vertex_stamp_;  // == stamp_: listed in cert_hexes_ / cert_vertices_ this step
   unsigned stamp_ = 0;
   std::vector<std::size_t> cert_hexes_, cert_vertices_;  // this step: the hexes at a moving vertex, the moving vertices
+  // certify_hex_corners()' rounds: the vertices still pending, where each
+  // stopped (index into vh_), the stale hex each asks for, the hexes to evaluate
+  std::vector<std::size_t> cert_pending_, cert_cursor_, cert_request_, cert_refresh_;
   std::vector<unsigned char> hex_safe_;       // this step: the certified corners of each hex in cert_hexes_
   std::vector<double> hex_rho_, hex_dl_;      // kept hex certificate: base radius; this step's largest move at h
   std::vector<double> hex_ref_;               // 8 per hex: move_sum_ of its points when the masks were computed
