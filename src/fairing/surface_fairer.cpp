@@ -1378,62 +1378,72 @@ void Surface_fairer::curve_regularization(const Regularization_parameters& p) {
 
 void Surface_fairer::patch_regularization(const Regularization_parameters& p) {
   // h per patch: sqrt of the mean quad area (Eq. 16), or local (Remark 1).
+  // The areas in parallel, then summed in quad order; the moves' directions
+  // in parallel too (each slot writes its own), then the moves in order.
   std::vector<double> qarea(s_.quads.size());
   std::vector<double> parea(s_.patches.size(), 0);
   std::vector<std::size_t> pcount(s_.patches.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s_.quads.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const auto& q = s_.quads[i].vertices;
+      qarea[i] = quad_area(s_.points[q[0]], s_.points[q[1]], s_.points[q[2]], s_.points[q[3]]);
+    }
+  });
   for (std::size_t i = 0; i < s_.quads.size(); ++i) {
-    const auto& q = s_.quads[i].vertices;
-    qarea[i] = quad_area(s_.points[q[0]], s_.points[q[1]], s_.points[q[2]], s_.points[q[3]]);
     parea[static_cast<std::size_t>(s_.quads[i].patch)] += qarea[i];
     ++pcount[static_cast<std::size_t>(s_.quads[i].patch)];
   }
   const double sqrt2 = std::sqrt(2.0);
   std::vector<P> d(surface_slots_.size(), P{});
   std::vector<double> ells(surface_slots_.size(), 0);
-  for (std::size_t i = 0; i < surface_slots_.size(); ++i) {
-    const std::size_t s = surface_slots_[i];
-    if (!ordered_[s]) continue;
-    const Index v = slot_vertex_[s];
-    const int patch = slot_patch_[s];
-    const P x = s_.points[static_cast<std::size_t>(v)];
-    const P n = area_normal(v, patch);
-    if (dot(n, n) == 0) continue;
-    const std::size_t r0 = ring_first_[s], nn = (ring_first_[s + 1] - r0) / 2;
-    double h;
-    if (p.local_h) {
-      double a = 0;
-      int k = 0;
-      for (std::size_t j = vq_first_[static_cast<std::size_t>(v)]; j < vq_first_[static_cast<std::size_t>(v) + 1]; ++j)
-        if (s_.quads[vq_[j]].patch == patch) { a += qarea[vq_[j]]; ++k; }
-      h = std::sqrt(a / k);
-    } else {
-      h = std::sqrt(parea[static_cast<std::size_t>(patch)] / static_cast<double>(pcount[static_cast<std::size_t>(patch)]));
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, surface_slots_.size(), 512),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<double> dets;
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t s = surface_slots_[i];
+      if (!ordered_[s]) continue;
+      const Index v = slot_vertex_[s];
+      const int patch = slot_patch_[s];
+      const P x = s_.points[static_cast<std::size_t>(v)];
+      const P n = area_normal(v, patch);
+      if (dot(n, n) == 0) continue;
+      const std::size_t r0 = ring_first_[s], nn = (ring_first_[s + 1] - r0) / 2;
+      double h;
+      if (p.local_h) {
+        double a = 0;
+        int k = 0;
+        for (std::size_t j = vq_first_[static_cast<std::size_t>(v)]; j < vq_first_[static_cast<std::size_t>(v) + 1]; ++j)
+          if (s_.quads[vq_[j]].patch == patch) { a += qarea[vq_[j]]; ++k; }
+        h = std::sqrt(a / k);
+      } else {
+        h = std::sqrt(parea[static_cast<std::size_t>(patch)] / static_cast<double>(pcount[static_cast<std::size_t>(patch)]));
+      }
+      if (!(h > 0)) continue;
+      auto nb = [&](std::size_t j) -> const P& { return s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + j]])]; };
+      auto opp = [&](std::size_t j) -> const P& { return s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + nn + j]])]; };
+      P grad{};
+      double J = 0;
+      dets.resize(nn);
+      for (std::size_t j = 0; j < nn; ++j) {
+        dets[j] = dot(cross(nb(j) - x, nb((j + 1) % nn) - x), n);
+        J += dets[j];
+      }
+      J /= static_cast<double>(nn);
+      const double lambda2 = p.lambda2 / (h * h);
+      double ell = 0;
+      for (std::size_t j = 0; j < nn; ++j) {
+        const P e = x - nb(j), g = x - opp(j);
+        const double le = norm(e), lg = norm(g);
+        ell += le;
+        if (le > 0) grad = grad + ((le - h) / le) * e;
+        if (lg > 0) grad = grad + (p.lambda1 * (lg - sqrt2 * h) / lg) * g;
+        grad = grad + (lambda2 * (dets[j] - J)) * cross(nb(j) - nb((j + 1) % nn), n);
+      }
+      ells[i] = ell / static_cast<double>(nn);
+      const P tangential = grad - dot(grad, n) * n;  // Eq. (18): both tangent directions
+      d[i] = (-p.time_step) * tangential;
     }
-    if (!(h > 0)) continue;
-    auto nb = [&](std::size_t j) -> const P& { return s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + j]])]; };
-    auto opp = [&](std::size_t j) -> const P& { return s_.points[static_cast<std::size_t>(slot_vertex_[ring_[r0 + nn + j]])]; };
-    P grad{};
-    double J = 0;
-    std::vector<double> dets(nn);
-    for (std::size_t j = 0; j < nn; ++j) {
-      dets[j] = dot(cross(nb(j) - x, nb((j + 1) % nn) - x), n);
-      J += dets[j];
-    }
-    J /= static_cast<double>(nn);
-    const double lambda2 = p.lambda2 / (h * h);
-    double ell = 0;
-    for (std::size_t j = 0; j < nn; ++j) {
-      const P e = x - nb(j), g = x - opp(j);
-      const double le = norm(e), lg = norm(g);
-      ell += le;
-      if (le > 0) grad = grad + ((le - h) / le) * e;
-      if (lg > 0) grad = grad + (p.lambda1 * (lg - sqrt2 * h) / lg) * g;
-      grad = grad + (lambda2 * (dets[j] - J)) * cross(nb(j) - nb((j + 1) % nn), n);
-    }
-    ells[i] = ell / static_cast<double>(nn);
-    const P tangential = grad - dot(grad, n) * n;  // Eq. (18): both tangent directions
-    d[i] = (-p.time_step) * tangential;
-  }
+  });
   const bool quad = p.keep_quad_corners_positive && p.moves.keep_quad_corners_positive;
   begin_step();
   if (quad || hex_) {  // the moves are known in advance here too: certify them

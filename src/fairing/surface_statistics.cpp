@@ -6,6 +6,9 @@
 #include <hexflow/quality.h>
 #include <hexflow/surface_statistics.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -77,16 +80,36 @@ std::set<int> materials_of(const Quad_surface& s) {
   return ms;
 }
 
+// f(i) for every i < n, in parallel, into `out` (the sums over it are then
+// formed in order: the same bits for any number of threads).
+template <class F>
+void per_quad(std::size_t n, std::vector<double>& out, F f) {
+  out.resize(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) out[i] = f(i);
+  });
+}
+
 std::map<int, double> volumes(const Quad_surface& s) {
   const P o = reference_point(s);
   std::map<int, Sum> sums;
   for (int m : materials_of(s)) sums[m];
-  for (const Boundary_quad& q : s.quads) {
-    const Patch& p = s.patches[static_cast<std::size_t>(q.patch)];
-    if (p.material < 0 && p.other_material < 0) continue;
-    const double f = flux3(s, q, o) / 3.0;
-    if (p.material >= 0) sums[p.material].add(f);
-    if (p.other_material >= 0 && p.other_material != p.material) sums[p.other_material].add(-f);
+  // Each patch's two sums, looked up once.
+  std::vector<Sum*> inside(s.patches.size(), nullptr), outside(s.patches.size(), nullptr);
+  for (std::size_t i = 0; i < s.patches.size(); ++i) {
+    const Patch& p = s.patches[i];
+    if (p.material >= 0) inside[i] = &sums[p.material];
+    if (p.other_material >= 0 && p.other_material != p.material) outside[i] = &sums[p.other_material];
+  }
+  std::vector<double> flux;
+  per_quad(s.quads.size(), flux, [&](std::size_t i) {
+    const std::size_t p = static_cast<std::size_t>(s.quads[i].patch);
+    return inside[p] || outside[p] ? flux3(s, s.quads[i], o) / 3.0 : 0.0;
+  });
+  for (std::size_t i = 0; i < s.quads.size(); ++i) {
+    const std::size_t p = static_cast<std::size_t>(s.quads[i].patch);
+    if (inside[p]) inside[p]->add(flux[i]);
+    if (outside[p]) outside[p]->add(-flux[i]);
   }
   std::map<int, double> r;
   for (auto& kv : sums) r[kv.first] = kv.second.value();
@@ -183,11 +206,14 @@ void write_statistics(internal::Json_writer& w, const Surface_statistics& s) {
 } // namespace
 
 double surface_area(const Quad_surface& s) {
-  Sum a;
-  for (const Boundary_quad& q : s.quads) {
+  std::vector<double> area;
+  per_quad(s.quads.size(), area, [&](std::size_t i) {
     const auto& p = s.points;
-    a.add(quad_area(p[q.vertices[0]], p[q.vertices[1]], p[q.vertices[2]], p[q.vertices[3]]));
-  }
+    const auto& v = s.quads[i].vertices;
+    return quad_area(p[v[0]], p[v[1]], p[v[2]], p[v[3]]);
+  });
+  Sum a;
+  for (double x : area) a.add(x);
   return a.value();
 }
 
