@@ -154,6 +154,10 @@ TEST_CASE("improve_surface: the same result for any number of threads", "[fairin
   CHECK(r1.flow_quad_refused_moves == r2.flow_quad_refused_moves);
   CHECK(r1.wider_ring_fits == r2.wider_ring_fits);
   CHECK(r1.planar_fits == r2.planar_fits);
+  // The certificates too (the hex ones are decided in parallel rounds that
+  // read only the masks at each round's start).
+  CHECK(r1.hex_certified_moves == r2.hex_certified_moves);
+  CHECK(r1.quad_certified_moves == r2.quad_certified_moves);
   CHECK(r1.refused_moves + r1.shortened_moves > 0);  // the hex guard had work to do
   CHECK(r1.hex_certified_moves > 0);
   CHECK(r1.quad_certified_moves > 0);
