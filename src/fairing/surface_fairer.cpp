@@ -453,7 +453,7 @@ void Surface_fairer::certify_moves(const std::vector<std::pair<Index, double>>& 
     }
   }
   if (quad) certify_quad_corners();
-  if (hex_) certify_hex_corners(lengths);
+  if (hex_) certify_hex_corners();
 }
 
 void Surface_fairer::hex_safe_corners(std::size_t h, double dl, unsigned char* masks) const {
@@ -519,16 +519,16 @@ unsigned char Surface_fairer::hex_mask_for(std::size_t h) const {
   return 0;
 }
 
-void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, double>>& lengths) {
+void Surface_fairer::certify_hex_corners() {
   // A vertex v is certified when every hex corner that depends on x_v (the
   // corner at v and at its three hex-edge neighbours, in each hex at v) is
   // safe by hex_safe_corners(): then hex_move_ok() would accept v's move
   // (and every halving of it) in any configuration the step can reach, so
   // move() skips it. Each hex near a moving vertex is bounded once per step,
   // in parallel: a hex's bound depends on its own points and on the step's
-  // move bounds only (the certificates are those of a sequential run, and
-  // they only spare exact checks: the moves are the same either way).
-  const std::size_t nv = s_.points.size(), nh = hex_->hexes.size();
+  // move bounds only (the certificates only spare exact checks: the moves
+  // are the same either way).
+  const std::size_t nh = hex_->hexes.size();
   if (hex_stamp_.size() != nh) {
     hex_stamp_.assign(nh, 0);
     hex_safe_.assign(nh, 0);
@@ -540,19 +540,14 @@ void Surface_fairer::certify_hex_corners(const std::vector<std::pair<Index, doub
     hex_masks_.assign(4 * nh, 0);
     stamp_ = 0;
   }
-  if (vertex_stamp_.size() != nv) vertex_stamp_.assign(nv, 0);
   ++stamp_;
-  auto moving = [&](std::size_t u) {  // a zero or refused move checks nothing
-    const double d = cert_delta_[u];
-    return d > 0 && std::isfinite(d);
-  };
-  // The moving vertices (once each) and their hexes (once each).
+  // The moving vertices (certify_moves(): once each; a zero or refused move
+  // checks nothing) and their hexes (once each).
   cert_vertices_.clear();
   cert_hexes_.clear();
-  for (const auto& l : lengths) {
-    const std::size_t v = static_cast<std::size_t>(l.first);
-    if (!moving(v) || vertex_stamp_[v] == stamp_) continue;
-    vertex_stamp_[v] = stamp_;
+  for (const std::size_t v : cert_moving_) {
+    const double d = cert_delta_[v];
+    if (!(d > 0 && std::isfinite(d))) continue;
     cert_vertices_.push_back(v);
     for (std::size_t k = vh_first_[v]; k < vh_first_[v + 1]; ++k) {
       const std::size_t h = vh_[k] >> 3;

@@ -110,7 +110,7 @@ private:
   /// The largest r of 8, 4, 2, 1 times dl such that every quad corner at w
   /// stays positive when each point of its rings moves by at most r; -1: none.
   double quad_corners_radius(std::size_t w, double dl) const;
-  void certify_hex_corners(const std::vector<std::pair<Index, double>>& lengths);
+  void certify_hex_corners();  // of certify_moves()' moving vertices
   /// masks[k], bit i set: corner i of hex h stays positive when each of its
   /// points moves by at most (8, 4, 2, 1)[k] times dl.
   void hex_safe_corners(std::size_t h, double dl, unsigned char* masks) const;
@@ -182,7 +182,7 @@ private:
   // every vertex with u in the ring of one of its slots (built once)
   std::vector<std::size_t> watch_first_, watch_;
   std::vector<std::pair<Index, double>> cert_lengths_;
-  std::vector<unsigned> hex_stamp_, vertex_stamp_;  // == stamp_: listed in cert_hexes_ / cert_vertices_ this step
+  std::vector<unsigned> hex_stamp_;  // == stamp_: listed in cert_hexes_ this step (then: in cert_refresh_ this round)
   unsigned stamp_ = 0;
   std::vector<std::size_t> cert_hexes_, cert_vertices_;  // this step: the hexes at a moving vertex, the moving vertices
   // certify_hex_corners()' rounds: the vertices still pending, where each
