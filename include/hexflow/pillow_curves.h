@@ -37,10 +37,26 @@ struct Pillow_curves_parameters {
   /// A quad whose two curve edges meet at an angle below this (degrees) is
   /// left out with its hexes, as in `Quad_pillow_parameters::small_angle`:
   /// a real corner of the patch; unless two of its curve edges also meet at
-  /// an angle above both 180 - small_angle and small_angle (a flat corner,
-  /// which inverts as the curves are faired and which only the sheet opens;
-  /// tutorial 3). Default: 60. In [0, 180].
+  /// an angle above `flat_angle` (a flat corner, which inverts as the curves
+  /// are faired and which only the sheet opens; tutorial 3). The sheet would
+  /// split such a corner in two. Default: 60 (70-90 met every target on a
+  /// few more inputs, but left more doublets and rougher interfaces, and 80
+  /// took the 1M-hex input to a condition number of 798 instead of 120;
+  /// tutorial 3, "Small and flat corners"). In [0, 180].
   double small_angle = 60;
+  /// See `small_angle`: two curve edges of a quad meeting above this angle
+  /// (degrees) make a flat corner, and the quad is pillowed even when it has
+  /// a small one. Default: 170. In [0, 180]. Until 2026-12-24 it was
+  /// max(180 - small_angle, small_angle), 120 with the defaults. That
+  /// pillowed patches of one quad between two curves that meet at both ends
+  /// at a small angle (corners of about 30, 150, 30 and 150 degrees): the
+  /// sheet split each small corner in two, and the fairing narrowed the
+  /// halves to about 10 and 20 degrees, the demo's worst hex corners.
+  /// Measured through the whole pipeline (tutorial 3, "Small and flat
+  /// corners"): on the demo worst hex corner 0.046 -> 0.080, largest
+  /// condition number 183 -> 87; on the 1M-hex bench input 0.033 -> 0.055
+  /// and 690 -> 120.
+  double flat_angle = 170;
   /// A copy of a boundary vertex slides along the boundary, away from the
   /// curve. Its cluster is left out when the slide enters one of the
   /// cluster's layer quads at the vertex by less than this: the cosine

@@ -72,7 +72,7 @@ const std::vector<std::string>& write_flag_options();    // --binary
 /// The writing options those flags select (throws Usage_error on a bad value).
 IO_options write_options(const Arguments& args);
 /// Options of curve pillowing (`pillow --curves`, `improve`):
-/// --min-slide-entry X, --small-angle DEG (valued) and
+/// --min-slide-entry X, --small-angle DEG, --flat-angle DEG (valued) and
 /// --no-off-diagonal-slides (flag).
 const std::vector<std::string>& curve_pillowing_valued_options();
 const std::vector<std::string>& curve_pillowing_flag_options();

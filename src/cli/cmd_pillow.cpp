@@ -49,7 +49,7 @@ int run_pillow(int argc, char** argv) {
   p.decomposition.feature_angle = args.number("--feature-angle", 0);
   const bool curves = args.has("--curves");
   if (!curves && has_curve_pillowing_options(args))
-    throw Usage_error("--min-slide-entry, --small-angle and --no-off-diagonal-slides need --curves");
+    throw Usage_error("--min-slide-entry, --small-angle, --flat-angle and --no-off-diagonal-slides need --curves");
   Pillow_curves_parameters cp;
   curve_pillowing_options(args, cp);
 
@@ -150,7 +150,8 @@ const Register registered({"pillow", run_pillow,
     "                                   [--dry-run] [--report r.json];\n"
     "                                   --curves then also pillows along the curves of the patches with quad\n"
     "                                   doublets (boundary quads with 2+ curve edges; pillow_curves):\n"
-    "                                   [--min-slide-entry 0.01] [--small-angle 60] [--no-off-diagonal-slides]\n",
+    "                                   [--min-slide-entry 0.01] [--small-angle 60] [--flat-angle 170]\n"
+    "                                   [--no-off-diagonal-slides]\n",
     30});
 
 } // namespace

@@ -115,7 +115,7 @@ IO_options write_options(const Arguments& args) {
 }
 
 const std::vector<std::string>& curve_pillowing_valued_options() {
-  static const std::vector<std::string> v{"--min-slide-entry", "--small-angle"};
+  static const std::vector<std::string> v{"--min-slide-entry", "--small-angle", "--flat-angle"};
   return v;
 }
 
@@ -131,6 +131,8 @@ void curve_pillowing_options(const Arguments& args, Pillow_curves_parameters& p)
                       "layer quad's inward normal)");
   p.small_angle = args.number("--small-angle", p.small_angle);
   if (!(p.small_angle >= 0 && p.small_angle <= 180)) throw Usage_error("--small-angle must be between 0 and 180 degrees");
+  p.flat_angle = args.number("--flat-angle", p.flat_angle);
+  if (!(p.flat_angle >= 0 && p.flat_angle <= 180)) throw Usage_error("--flat-angle must be between 0 and 180 degrees");
   if (args.has("--no-off-diagonal-slides")) p.off_diagonal_slides = false;
 }
 

@@ -26,6 +26,7 @@ std::vector<int> curve_regions(const Hex_mesh_data& data, const Boundary_data& b
   std::vector<char> selected(b.patches.size(), par.all_patches ? 1 : 0);
   std::vector<char> small(b.quads.size(), 0);
   const double cos_small = std::cos(par.small_angle * M_PI / 180.0);
+  const double cos_flat = std::cos(par.flat_angle * M_PI / 180.0);
   for (std::size_t i = 0; i < b.quads.size(); ++i) {
     const auto& q = b.quads[i].vertices;
     int n = 0;
@@ -33,10 +34,11 @@ std::vector<int> curve_regions(const Hex_mesh_data& data, const Boundary_data& b
     if (n >= 2) selected[static_cast<std::size_t>(b.quads[i].patch)] = 1;
     // Two curve edges meeting at a small angle: a real corner, left out,
     // unless two curve edges of the quad also meet at a flat angle (above
-    // both 180 - small_angle and small_angle): that corner turns inverted as
-    // the curves are faired, and only the sheet opens it (a patch of one
-    // quad with corners of 45, 180, 45 and 90 degrees; on the demo 77 / 83
-    // instead of 80 / 98 negative hex / quad corners at the end, tutorial 3).
+    // flat_angle): that corner turns inverted as the curves are faired, and
+    // only the sheet opens it (a patch of one quad with corners of 45, 180,
+    // 45 and 90 degrees; tutorial 3). Corners of 150 degrees, as in a patch
+    // of one quad between two curves meeting at both ends (30, 150, 30, 150),
+    // are not flat: there the sheet would split the 30-degree corners.
     bool flat_corner = false;
     for (int k = 0; k < 4; ++k) {
       const Index prev = q[static_cast<std::size_t>((k + 3) % 4)], v = q[static_cast<std::size_t>(k)],
@@ -53,7 +55,7 @@ std::vector<int> curve_regions(const Hex_mesh_data& data, const Boundary_data& b
       }
       const double cosine = dot / std::max(std::sqrt(la * lc), 1e-300);
       if (cosine > cos_small) small[i] = 1;
-      if (cosine < -std::fabs(cos_small)) flat_corner = true;
+      if (cosine < cos_flat) flat_corner = true;
     }
     if (flat_corner) small[i] = 0;
   }
@@ -102,11 +104,11 @@ Pillow_curves_report pillow_curves(Segmented_hex_mesh& mesh, Boundary_data& boun
   const auto t0 = std::chrono::steady_clock::now();
   Pillow_curves_report r;
   if (!(par.offset > 0 && par.offset <= 0.5) || !(par.min_offset_fraction >= 0 && par.min_offset_fraction <= 1) ||
-      !(par.small_angle >= 0 && par.small_angle <= 180) ||
+      !(par.small_angle >= 0 && par.small_angle <= 180) || !(par.flat_angle >= 0 && par.flat_angle <= 180) ||
       !(par.min_slide_entry >= -0.1 && par.min_slide_entry <= 1)) {
     r.status = Status::invalid_input;
-    r.message = "pillow_curves: offset must be in (0, 0.5], min_offset_fraction in [0, 1], small_angle in [0, 180] and "
-                "min_slide_entry in [-0.1, 1]";
+    r.message = "pillow_curves: offset must be in (0, 0.5], min_offset_fraction in [0, 1], small_angle and flat_angle "
+                "in [0, 180] and min_slide_entry in [-0.1, 1]";
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   }

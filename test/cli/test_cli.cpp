@@ -262,14 +262,14 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
     return std::stol(j.substr(k + 23));
   };
   CHECK(left("") == 28);
-  CHECK(left("--min-slide-entry 0.01 --small-angle 60") == 28);  // the defaults, written out
+  CHECK(left("--min-slide-entry 0.01 --small-angle 60 --flat-angle 170") == 28);  // the defaults, written out
   CHECK(left("--min-slide-entry 0.5") == 239);                   // more clusters refused
   CHECK(left("--no-off-diagonal-slides") == 31);                 // copies on the quad diagonal only
   CHECK(left("--small-angle 120") == 257);                       // more quads taken for patch corners
   // Refused before anything is read or written.
   fs::remove(out);
   for (const char* bad : {"--min-slide-entry 2", "--min-slide-entry -0.2", "--min-slide-entry x", "--small-angle 181",
-                          "--small-angle -1"}) {
+                          "--small-angle -1", "--flat-angle 181", "--flat-angle -1", "--flat-angle x"}) {
     const Run r = run_cli("pillow " + in.string() + " -o " + out.string() + " --curves " + bad);
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains(std::string(bad).substr(0, std::string(bad).find(' '))));
@@ -283,8 +283,9 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
   // improve: the same options reach the pipeline's curve-pillowing stage
   // (snapped 10^3 polycrystal, 6 grains, one fairing round): each leaves
   // more quad doublets than the defaults, as pillow --curves does above
-  // (measured: 225 -> 7 with the defaults, 10 without the off-diagonal
-  // slides). (Re-chosen on 2026-12-24 under the defaults of the day, by a
+  // (measured: 225 -> 12 with the defaults, 15 without the off-diagonal
+  // slides, 7 with --flat-angle 120, the rule before 2026-12-24, which also
+  // pillows quads whose 30-degree corners a sheet would split). (Re-chosen on 2026-12-24 under the defaults of the day, by a
   // scan of seeds 1-12, 7 of which show the off-diagonal slides; seed 2 with
   // exact counts, the offsets' floor off and the boundary vertices on their
   // curves and patches before.)
@@ -315,7 +316,7 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
     return std::make_pair(std::stol(m), std::stol(m.substr(m.find(" -> ") + 4)));
   };
   const auto defaults = stage(""), entry = stage("--min-slide-entry 0.5"), diagonal = stage("--no-off-diagonal-slides"),
-             angle = stage("--small-angle 120");
+             angle = stage("--small-angle 120"), flat = stage("--flat-angle 120");
   CHECK(defaults.first > 100);
   CHECK(defaults.second * 10 < defaults.first);
   CHECK(entry.first == defaults.first);  // the same mesh up to the stage
@@ -324,6 +325,8 @@ TEST_CASE("cli: the curve-pillowing options reach pillow --curves and improve, s
   CHECK(entry.second > 5 * defaults.second + 50);      // more clusters refused
   CHECK(diagonal.second > defaults.second);            // copies on the quad diagonal only
   CHECK(angle.second > 5 * defaults.second + 50);      // more quads taken for patch corners
+  CHECK(flat.first == defaults.first);
+  CHECK(flat.second < defaults.second);                 // quads with a 150-degree corner pillowed too
   // --interior-follow-every reaches the fairing (0: the interior stays while
   // the boundary is faired). The pipeline uses it on inputs without inverted
   // hex corners, such as this voxel polycrystal: the guard refused 70,850

@@ -612,38 +612,36 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
 }
 
 TEST_CASE("improve: a curve sheet not kept for inverted corners is optimised once more first", "[core][improve]") {
-  // A snapped 12^3 polycrystal, 8 grains, seed 35, one fairing round: its
-  // first curve sheet is not kept for its worst corner (0.111 against
-  // 0.153), so it is tried again without the hexes round it; that sheet
-  // leaves 2 inverted hex corners after the optimiser, and a second
-  // optimisation opens them: the sheet is kept (measured). The demo's first
-  // sheet is kept so too (one negative quad corner, -0.308), in one attempt
-  // instead of three.
+  // A snapped 12^3 polycrystal, 8 grains, seed 14, one fairing round: its
+  // first curve sheet leaves 2 negative quad corners after the optimiser,
+  // and a second optimisation opens them: the sheet is kept in its first
+  // attempt (measured 2026-12-24; seed 35, the fixture before the curve
+  // pillowing's flat_angle, took that path in its second attempt and no
+  // longer does).
   Improve_parameters p;
   p.fairing_rounds = 1;
+  auto kept = run("snapped 14", snapped_polycrystal(12, 8, 14), p);
+  check_guarantees(*kept);
+  const std::string m = stage_message(*kept, "pillow curves");
+  INFO(m);
+  const std::size_t more = m.find("optimised once more");
+  REQUIRE(more != std::string::npos);
+  CHECK(m.find("0 negative hex and 2 negative quad corners") < more);
+  CHECK(m.find("not kept") == std::string::npos);       // kept after the second optimisation
+  CHECK(m.find("again without") == std::string::npos);  // in the first attempt
+  CHECK(m.find("optimised once more", more + 1) == std::string::npos);
+  CHECK(kept->report.after.hex.negative == 0);
+  CHECK(kept->report.after.quad.negative == 0);
+  // Refused for its worst corner (seed 6: 0.085 against 0.108 without it),
+  // a sheet is not optimised once more.
   Improve_parameters no_retry = p;
   no_retry.curve_retries = 0;
-  const Hex_mesh_data d = snapped_polycrystal(12, 8, 35);
-  auto retried = run("snapped 35, the sheet tried again", d, p);
-  auto dropped = run("snapped 35, no retry", d, no_retry);
-  check_guarantees(*retried);
-  const std::string m = stage_message(*retried, "pillow curves");
-  INFO(m);
-  const std::size_t again = m.find("again without"), more = m.find("optimised once more");
-  REQUIRE(again != std::string::npos);
-  REQUIRE(more != std::string::npos);
-  CHECK(more > again);
-  CHECK(m.find("2 negative hex and 0 negative quad corners") != std::string::npos);
-  CHECK(m.find("not kept", more) == std::string::npos);  // kept after the second optimisation
-  CHECK(m.find("optimised once more", more + 1) == std::string::npos);
-  // Refused for its worst corner, the first sheet is not optimised once more.
+  auto dropped = run("snapped 6, no retry", snapped_polycrystal(12, 8, 6), no_retry);
   const std::string first = stage_message(*dropped, "pillow curves");
   INFO(first);
-  CHECK(first.find("not kept") != std::string::npos);
+  CHECK(first.find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
   CHECK(first.find("optimised once more") == std::string::npos);
-  CHECK(retried->output.hexes.size() > dropped->output.hexes.size());  // the sheet is in
-  CHECK(retried->report.after.hex.negative == 0);
-  CHECK(retried->report.after.quad.negative == 0);
+  CHECK(first.find("again without") == std::string::npos);
 }
 
 TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core][improve]") {

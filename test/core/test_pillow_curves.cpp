@@ -210,6 +210,45 @@ TEST_CASE("pillow_curves: a quad with a small and a flat curve corner is pillowe
   CHECK(interface_quads(r->boundary) == 5);  // the quad and the sheet's four
 }
 
+TEST_CASE("pillow_curves: a quad between two curves meeting at both ends at a small angle is left out",
+          "[core][pillow_curves]") {
+  // The grid of the test above; the 1|2 interface quad's corners (2, 1, 2)
+  // and (1, 2, 2) move towards its diagonal, to (1.6, 1.4, 2) and
+  // (1.4, 1.6, 2): corners of 22.6, 157.4, 22.6 and 157.4 degrees, a lens
+  // like the demo's patches of one quad between two curves. The 157-degree
+  // corners are not flat (flat_angle 170): the quad stays a real corner,
+  // where a sheet would split its 22.6-degree corners in two. With the
+  // earlier rule (flat above 120 degrees) it is pillowed.
+  Hex_mesh_data grid = make_grid(3, 3, 3, [](const Point_3d&, Index i, Index j, Index k) {
+    return i == 1 && j == 1 ? (k == 1 ? 1 : (k == 2 ? 2 : 0)) : 0;
+  });
+  int moved = 0;
+  for (Point_3d& x : grid.points) {
+    if (x[0] == 2 && x[1] == 1 && x[2] == 2) x = {{1.6, 1.4, 2}}, ++moved;
+    else if (x[0] == 1 && x[1] == 2 && x[2] == 2) x = {{1.4, 1.6, 2}}, ++moved;
+  }
+  REQUIRE(moved == 2);
+  auto interface_quads = [](const Boundary_data& b) {
+    std::size_t n = 0;
+    for (const Boundary_quad& q : b.quads) {
+      const Patch& p = b.patches[static_cast<std::size_t>(q.patch)];
+      n += p.material == 1 && p.other_material == 2;
+    }
+    return n;
+  };
+  auto r = run(grid, {}, true);
+  REQUIRE(r->curves.ok());
+  REQUIRE(interface_quads(r->boundary_before) == 1);
+  CHECK(interface_quads(r->boundary) == 1);
+  CHECK(r->curves.small_angle_quads >= 1);
+  Pillow_curves_parameters earlier;
+  earlier.flat_angle = 120;
+  auto e = run(grid, earlier, true);
+  REQUIRE(e->curves.ok());
+  CHECK(interface_quads(e->boundary) == 5);
+  CHECK(e->curves.small_angle_quads + 1 <= r->curves.small_angle_quads);
+}
+
 TEST_CASE("pillow_curves: a three-material staircase: no quad doublet is left", "[core][pillow_curves]") {
   // A diagonal staircase between materials 0 and 1, and a slab of material 2
   // two cells thick on top.
@@ -382,10 +421,15 @@ TEST_CASE("pillow_curves: dry run and bad parameters leave the mesh untouched", 
       p.offset = offset;
       CHECK(pillow_curves(mesh, b, p).status == Status::invalid_input);
     }
-    for (double angle : {-1.0, 181.0}) {
+    for (double angle : {-1.0, 181.0, std::nan("")}) {
       Pillow_curves_parameters p;
       p.small_angle = angle;
       CHECK(pillow_curves(mesh, b, p).status == Status::invalid_input);
+      Pillow_curves_parameters f;
+      f.flat_angle = angle;
+      const Pillow_curves_report r = pillow_curves(mesh, b, f);
+      CHECK(r.status == Status::invalid_input);
+      CHECK(r.message.find("flat_angle") != std::string::npos);
     }
     for (double entry : {-0.2, 1.5, std::nan("")}) {
       Pillow_curves_parameters p;
