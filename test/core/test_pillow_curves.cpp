@@ -29,6 +29,25 @@ struct Curved {
   Boundary_data boundary_before;
 };
 
+/// A 3^3 grid of material 0 with a column of two cells in its centre,
+/// material 1 below material 2: the 1|2 interface is one quad with four
+/// curve edges.
+Hex_mesh_data column_grid() {
+  return make_grid(3, 3, 3, [](const Point_3d&, Index i, Index j, Index k) {
+    return i == 1 && j == 1 ? (k == 1 ? 1 : (k == 2 ? 2 : 0)) : 0;
+  });
+}
+
+/// Boundary quads between materials 1 and 2.
+std::size_t interface_quads(const Boundary_data& b) {
+  std::size_t n = 0;
+  for (const Boundary_quad& q : b.quads) {
+    const Patch& p = b.patches[static_cast<std::size_t>(q.patch)];
+    n += p.material == 1 && p.other_material == 2;
+  }
+  return n;
+}
+
 /// Algorithm 1 (on every component with `all`, else on those with hex
 /// doublets), then curve pillowing.
 std::unique_ptr<Curved> run(const Hex_mesh_data& data, Pillow_curves_parameters p = {}, bool all = false) {
@@ -186,9 +205,7 @@ TEST_CASE("pillow_curves: a quad with a small and a flat curve corner is pillowe
   // and 90 degrees. The 180-degree corner is flat and no motion opens it;
   // the sheet does (the 45-degree ones alone would leave the quad out as a
   // real corner of the patch).
-  Hex_mesh_data grid = make_grid(3, 3, 3, [](const Point_3d&, Index i, Index j, Index k) {
-    return i == 1 && j == 1 ? (k == 1 ? 1 : (k == 2 ? 2 : 0)) : 0;
-  });
+  Hex_mesh_data grid = column_grid();
   bool moved = false;
   for (Point_3d& x : grid.points)
     if (x[0] == 2 && x[1] == 1 && x[2] == 2) {
@@ -196,14 +213,6 @@ TEST_CASE("pillow_curves: a quad with a small and a flat curve corner is pillowe
       moved = true;
     }
   REQUIRE(moved);
-  auto interface_quads = [](const Boundary_data& b) {
-    std::size_t n = 0;
-    for (const Boundary_quad& q : b.quads) {
-      const Patch& p = b.patches[static_cast<std::size_t>(q.patch)];
-      n += p.material == 1 && p.other_material == 2;
-    }
-    return n;
-  };
   auto r = run(grid, {}, true);
   REQUIRE(r->curves.ok());
   REQUIRE(interface_quads(r->boundary_before) == 1);
@@ -219,23 +228,13 @@ TEST_CASE("pillow_curves: a quad between two curves meeting at both ends at a sm
   // corners are not flat (flat_angle 170): the quad stays a real corner,
   // where a sheet would split its 22.6-degree corners in two. With the
   // earlier rule (flat above 120 degrees) it is pillowed.
-  Hex_mesh_data grid = make_grid(3, 3, 3, [](const Point_3d&, Index i, Index j, Index k) {
-    return i == 1 && j == 1 ? (k == 1 ? 1 : (k == 2 ? 2 : 0)) : 0;
-  });
+  Hex_mesh_data grid = column_grid();
   int moved = 0;
   for (Point_3d& x : grid.points) {
     if (x[0] == 2 && x[1] == 1 && x[2] == 2) x = {{1.6, 1.4, 2}}, ++moved;
     else if (x[0] == 1 && x[1] == 2 && x[2] == 2) x = {{1.4, 1.6, 2}}, ++moved;
   }
   REQUIRE(moved == 2);
-  auto interface_quads = [](const Boundary_data& b) {
-    std::size_t n = 0;
-    for (const Boundary_quad& q : b.quads) {
-      const Patch& p = b.patches[static_cast<std::size_t>(q.patch)];
-      n += p.material == 1 && p.other_material == 2;
-    }
-    return n;
-  };
   auto r = run(grid, {}, true);
   REQUIRE(r->curves.ok());
   REQUIRE(interface_quads(r->boundary_before) == 1);
