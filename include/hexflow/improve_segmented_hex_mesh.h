@@ -124,8 +124,11 @@ struct Improve_parameters {
   /// Stages 4-6 (`optimize_hex_mesh()`) are run up to this many times in a
   /// row, while a round lowers the number of inverted or flat corners or
   /// raises the worst corner; every round slides on the interface the first
-  /// started from. The same after curve pillowing. Default: 1.
-  int optimization_rounds = 1;
+  /// started from. The same after curve pillowing and in the fairing rounds.
+  /// Default: 2 (measured on 153 inputs, 2026-12-24: 85 met every target
+  /// with 1, 99 with 2, 102 with 3, for 13 % and 28 % more time; a second
+  /// round of the threshold pass alone gave 92; tutorial 7).
+  int optimization_rounds = 2;
   /// The fairing (stages 2-3b) and the optimiser (stages 4-6) are run up to
   /// this many times: rounds 2 and later fair the boundary of the optimised
   /// mesh again (with its curve sheet), restore the volumes and optimise, as

@@ -424,7 +424,7 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
-    "                                   [--no-restore-volumes] [--optimization-rounds 1] [--fairing-rounds 4]\n"
+    "                                   [--no-restore-volumes] [--optimization-rounds 2] [--fairing-rounds 4]\n"
     "                                   [--extra-fairing-rounds 2] (more while inverted corners are left and fall)\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
     "                                   [--fairing-round-smoothing-floor 0.25]\n"

@@ -351,13 +351,15 @@ TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner",
 }
 
 TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to the target", "[core][improve]") {
-  // hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35:
-  // valid throughout; with the defaults of 2026-12-24 (the kinks, the
-  // offsets' floor, the doublet guard, the released surface vertices) the
-  // single-vertex moves of the threshold pass stop at a worst hex corner of
-  // 0.1977 (0.117 before the release; measured), the block moves reach 0.2.
-  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 2);
-  perturb_vertices(d, 0.35, 1002);
+  // hexflow generate voronoi --n 8 --grains 4 --seed 14 --perturb 0.35:
+  // valid throughout; with the defaults of 2026-12-24 (two optimisation
+  // rounds) the single-vertex moves of the threshold pass stop at a worst
+  // hex corner of 0.1209, the block moves reach 0.2001 (measured).
+  // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
+  // seeds 1-40; seed 2 before, whose second round now reaches the target
+  // with single-vertex moves alone.)
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 14);
+  perturb_vertices(d, 0.35, 1014);
   const Improve_parameters defaults;
   Improve_parameters single = defaults;
   single.optimization.threshold_pass.cluster_lps = 0;
@@ -530,16 +532,19 @@ TEST_CASE("improve: a run without fairing never counts as smoother", "[core][imp
   // Scattered cells, a refused run as asked. Without fairing, the pillowed
   // and optimised mesh has a far lower mean dihedral angle with its
   // boundary where it was: the curve pillowing's flat quads only dilute the
-  // mean. Taken for smoother, it was handed back (worst corner 0.086); the
-  // input, from the last fallback, is.
-  const Hex_mesh_data scattered = scattered_cells(27);
+  // mean. Taken for smoother, it was handed back (worst corner 0.176 for
+  // this salt, measured); the input, from the last fallback, is.
+  // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
+  // salts 0-120; salt 27 before, whose run without fairing now reaches the
+  // target.)
+  const Hex_mesh_data scattered = scattered_cells(4);
   REQUIRE(scattered.hexes.size() == 84);
   Improve_parameters unfaired;
   unfaired.fallback = false;
   unfaired.fair_curves = unfaired.fair_surfaces = false;
   auto plain = run("scattered cells, without fairing", scattered, unfaired);
   INFO(plain->report.message);
-  CHECK(plain->report.boundary_dihedral_after < 0.5 * plain->report.boundary_dihedral_before);  // measured 49.0 -> 14.7
+  CHECK(plain->report.boundary_dihedral_after < 0.5 * plain->report.boundary_dihedral_before);  // measured 61.4 -> 17.5
   CHECK(plain->report.after.hex.min < 0.2);
   auto r = run("scattered cells", scattered);
   INFO(r->report.message);
@@ -559,9 +564,14 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
   // area-weighted, not smoother by the rule's 10 %), and its fallback reason
   // says so. The last fallback, the optimiser alone, keeps the cubes.
   // (Re-chosen on 2026-12-24 under the defaults of the day; salt 91 with the
-  // offsets' floor off before.)
+  // offsets' floor off before.) Salt 46 with one optimisation round: with
+  // the default two, its run as asked is no longer worse (below), and none
+  // of salts 0-120 is (scanned).
+  Improve_parameters one_round;
+  one_round.optimization_rounds = 1;
   for (unsigned salt : {46u, 0u}) {
-    auto r = run("scattered cells with negative quad corners", scattered_cells(salt));
+    auto r = run("scattered cells with negative quad corners", scattered_cells(salt),
+                 salt == 46 ? one_round : Improve_parameters());
     INFO("salt " << salt << ": " << r->report.message);
     REQUIRE(r->report.before.hex.negative == 0);
     REQUIRE(r->report.before.hex.min == 1.0);
@@ -575,6 +585,15 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
     if (salt == 46) CHECK(r->report.fallback_reason.find("no fewer negative hex and quad corners") != std::string::npos);
     check_guarantees(*r);
   }
+  // Salt 46 with the defaults: the second round takes the run as asked to 7
+  // of the 8 negative quad corners and 57.0 -> 18.2 degrees (worst hex corner
+  // 0.093, measured), and it is handed back.
+  auto r = run("scattered cells 46, two rounds", scattered_cells(46));
+  INFO(r->report.message);
+  CHECK(r->report.fallback.empty());
+  CHECK(r->report.after.quad.negative < r->report.before.quad.negative);
+  CHECK(r->report.boundary_dihedral_after < 0.5 * r->report.boundary_dihedral_before);
+  check_guarantees(*r);
 }
 
 TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again without the hexes round them",
@@ -612,14 +631,18 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
 }
 
 TEST_CASE("improve: a curve sheet not kept for inverted corners is optimised once more first", "[core][improve]") {
-  // A snapped 12^3 polycrystal, 8 grains, seed 14, one fairing round: its
-  // first curve sheet leaves 2 negative quad corners after the optimiser,
-  // and a second optimisation opens them: the sheet is kept in its first
-  // attempt (measured 2026-12-24; seed 35, the fixture before the curve
-  // pillowing's flat_angle, took that path in its second attempt and no
-  // longer does).
+  // A snapped 12^3 polycrystal, 8 grains, seed 14, one fairing round and
+  // one optimisation round: its first curve sheet leaves 2 negative quad
+  // corners after the optimiser, and a second optimisation opens them: the
+  // sheet is kept in its first attempt (measured 2026-12-24; seed 35, the
+  // fixture before the curve pillowing's flat_angle, took that path in its
+  // second attempt and no longer does). With the default two optimisation
+  // rounds the first optimisation already does what this one does: of seeds
+  // 1-60 only seed 29 then takes the path, and is not rescued (scanned
+  // 2026-12-24).
   Improve_parameters p;
   p.fairing_rounds = 1;
+  p.optimization_rounds = 1;
   auto kept = run("snapped 14", snapped_polycrystal(12, 8, 14), p);
   check_guarantees(*kept);
   const std::string m = stage_message(*kept, "pillow curves");
@@ -823,7 +846,8 @@ TEST_CASE("improve: curve pillowing first (the paper's order) runs once, right a
 
 TEST_CASE("improve: more optimisation rounds continue from the first and never end worse", "[core][improve]") {
   Improve_parameters p = fewer_steps(100);
-  CHECK(p.optimization_rounds == 1);
+  CHECK(p.optimization_rounds == 2);
+  p.optimization_rounds = 1;
   p.pillow_curves = false;
   // With the junctions fixed: moving, they let the first round end without
   // an inverted corner on most small snapped inputs, and the rounds after it
@@ -866,7 +890,9 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
 }
 
 TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
-  // (Re-chosen on 2026-12-24 under the defaults of the day: seed 5 instead
+  // (Re-chosen on 2026-12-24 for the two optimisation rounds: seed 25, by
+  // a scan of seeds 1-40; seed 5's second round is no longer kept. Before
+  // that, under the defaults of the day: seed 5 instead
   // of 3, without the pins of the offsets' floor, the kinks and the release;
   // with them all, one round ended at 7 inverted hex corners and three at 2.
   // No small snapped input keeps an inverted corner after one round now.)
@@ -885,9 +911,9 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   CHECK(p.fairing_round_max_distance == 1.0);
   p.pillow_curves = false;
   p.fairing_rounds = 1;
-  auto one = run("snapped polycrystal, one fairing round", snapped_polycrystal(8, 4, 5), p);
+  auto one = run("snapped polycrystal, one fairing round", snapped_polycrystal(8, 4, 25), p);
   p.fairing_rounds = 3;
-  auto three = run("snapped polycrystal, three fairing rounds", snapped_polycrystal(8, 4, 5), p);
+  auto three = run("snapped polycrystal, three fairing rounds", snapped_polycrystal(8, 4, 25), p);
   check_guarantees(*three);
   for (const Stage_report& s : one->report.stages) CHECK(s.name.find("fairing round") == std::string::npos);
   // The stages of the rounds follow the first round's, each starting where
@@ -906,8 +932,8 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   CHECK(last_first->negative_corners_after == one_last.negative_corners_after);
   CHECK(last_first->min_scaled_jacobian_after == one_last.min_scaled_jacobian_after);
   // On this input the second round is kept: it fairs what the guard refused
-  // the first time, and the interfaces end smoother (20.6 -> 10.8 degrees,
-  // measured).
+  // the first time, and the interfaces end smoother (20.0 -> 9.8 degrees,
+  // and every target met instead of a worst corner of 0.123, measured).
   INFO(rounds[0]->message);
   REQUIRE(rounds[0]->message.find("not kept") == std::string::npos);
   CHECK(rounds[0]->message.find("fair: 25 flow steps") == 0);
@@ -941,7 +967,7 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   // than it was, and the second round does (measured).
   // The result is then exactly the one-round result.
   p.fairing_round_max_distance = 0;
-  auto strict = run("snapped polycrystal, rounds with no distance to spare", snapped_polycrystal(8, 4, 5), p);
+  auto strict = run("snapped polycrystal, rounds with no distance to spare", snapped_polycrystal(8, 4, 25), p);
   std::vector<std::string> strict_rounds;
   for (const Stage_report& s : strict->report.stages)
     if (s.name.rfind("fairing round ", 0) == 0) strict_rounds.push_back(s.message);
@@ -1009,9 +1035,12 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   // Snapped 12^3 polycrystals, 8 grains, with two fairing rounds instead of
   // four (measured; with four, none of seeds 1-40 lowers its negative
   // corners in round 4 and keeps some). Seed 29: round 2 lowers the negative
-  // hex corners from 5 to 4, so round 3 runs; it lowers nothing (4 / 3
-  // negative hex / quad corners are left), so round 4 does not, though three
-  // extra rounds are allowed.
+  // hex corners from 5 to 4, so round 3 runs; it lowers the negative quad
+  // corners from 4 to 3, so round 4 runs; it lowers nothing (4 / 3 negative
+  // hex / quad corners are left), so round 5 does not, though three extra
+  // rounds are allowed (measured with the two optimisation rounds of
+  // 2026-12-24, with which seed 29 is still the only one of seeds 1-40 to
+  // run round 3; with one, round 3 lowered nothing).
   // (Re-chosen on 2026-12-24 under the defaults of the day, by a scan of
   // seeds 1-40, none of which now runs rounds 3 and 4 and stops there; seed
   // 29 ran round 4 before the condition moves; four rounds, seeds 1, 4 and
@@ -1025,7 +1054,8 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   auto lowered = run("snapped polycrystal 29", snapped_polycrystal(12, 8, 29), three_extra);
   check_guarantees(*lowered);
   CHECK(has_stage(*lowered, "fairing round 3"));
-  CHECK_FALSE(has_stage(*lowered, "fairing round 4"));
+  CHECK(has_stage(*lowered, "fairing round 4"));
+  CHECK_FALSE(has_stage(*lowered, "fairing round 5"));
   CHECK(lowered->report.after.hex.negative + lowered->report.after.quad.negative > 0);
   // Seed 1 keeps 7 / 1 negative corners, but its round 2 did not lower
   // them, so no extra round runs; seed 5 ends round 2 without any.
@@ -1126,7 +1156,9 @@ TEST_CASE("improve: curve pillowing slides off the quad diagonal only off stairc
   CHECK(voxel.first->output.hexes == voxel.second->output.hexes);
   // (Seed 2 before 2026-12-24's released surface vertices: its two runs now
   // end the same.)
-  const auto snapped = both(snapped_polycrystal(10, 6, 3));
+  // (Seed 1 since the two optimisation rounds of 2026-12-24, with which
+  // seed 3's two runs end the same; 24 of seeds 1-30 differ, scanned.)
+  const auto snapped = both(snapped_polycrystal(10, 6, 1));
   CHECK(snapped.first->output.points != snapped.second->output.points);
 }
 
@@ -1171,11 +1203,12 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
   // `hexflow generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3`:
   // valid; its curve sheet leaves 18 quads with two edges on curves. With
   // the doublet guard off the curve flow straightens the curves through
-  // them and the worst hex corner ends at 0.0037 when the optimiser keeps
-  // the curve vertices on their curves (0.0001 before the condition moves of
-  // the threshold pass), above 0.05 when it lets them leave them at those
-  // flat corners (Motion_parameters::doublet_kink_radius), with the default
-  // 150 degrees above 0.1 (measured).
+  // them and the worst hex corner ends at 0.0116 when the optimiser keeps
+  // the curve vertices on their curves (0.0037 with one optimisation round,
+  // 0.0001 before the condition moves of the threshold pass), above 0.05
+  // when it lets them leave them at those flat corners
+  // (Motion_parameters::doublet_kink_radius), with the default 150 degrees
+  // above 0.1 (measured).
   Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 6);
   perturb_vertices(m, 0.3, 1006);
   Improve_parameters p;
@@ -1190,7 +1223,7 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
   REQUIRE(guarded->negative_in == 0);
   CHECK(guarded->negative_out == 0);
   CHECK(kinked->negative_out == 0);
-  CHECK(flat->min_sj_out < 0.01);
+  CHECK(flat->min_sj_out < 0.02);
   CHECK(kinked->min_sj_out > 0.05);
   CHECK(guarded->min_sj_out > 0.1);
   // On a tangled input the guard is not used (it left a worse worst corner
@@ -1206,16 +1239,17 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
 
 TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh's worst corner while it is rough",
           "[core][improve]") {
-  // A voxel polycrystal (10^3, 6 grains, seed 2), every default. With the
+  // A voxel polycrystal (10^3, 6 grains, seed 20), every default. With the
   // doublet guard the mesh before the curve sheet is valid with a worst hex
-  // corner of 0.190 and a boundary less than three times smoother than the
-  // input's (the curves stay kinked at the doublets); the sheet takes all 200
-  // doublets out at a worst corner of 0.176. Dropping it for that left 44.2
-  // -> 15.9 degrees; kept, the rounds reach 7.7 degrees and every target
-  // (measured).
-  // (Re-chosen on 2026-12-24 under the defaults of the day; seed 1 with the
-  // offsets' floor off before.)
-  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 2);
+  // corner of 0.2022 and a boundary less than three times smoother than the
+  // input's (the curves stay kinked at the doublets); the sheet takes 201 of
+  // its 215 doublets out at a worst corner of 0.199997. Dropping it for that
+  // left 55.9 -> 21.9 degrees, short of the threefold smoothing; kept, the
+  // rounds reach 9.8 degrees and every target (measured).
+  // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
+  // seeds 1-30; seed 2 before, whose mesh now reaches 0.2 before the sheet
+  // and keeps it either way; seed 1 with the offsets' floor off before that.)
+  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 20);
   auto kept = run("voxel, sheet kept", m, Improve_parameters());
   Improve_parameters strict;
   strict.fairing_round_smoothing_floor = 1;  // the sheet then may not lower the worst corner
@@ -1225,7 +1259,7 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   INFO(mk);
   INFO(md);
   REQUIRE(kept->negative_in == 0);
-  CHECK(mk.find("200 -> 0 boundary quads with 2+ curve edges") != std::string::npos);
+  CHECK(mk.find("215 -> 14 boundary quads with 2+ curve edges") == 0);
   CHECK(mk.find("not kept") == std::string::npos);
   CHECK(md.find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
   check_guarantees(*kept);

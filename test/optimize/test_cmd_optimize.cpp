@@ -156,11 +156,12 @@ TEST_CASE("cli optimize: --quad-threshold: the negative boundary-quad corners ar
 
 TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad values are refused",
           "[optimize][cli]") {
-  // `hexflow generate voronoi --n 8 --grains 4 --seed 2 --perturb 0.35`:
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 14 --perturb 0.35`:
   // valid; with the defaults the pipeline without block moves ends at a
-  // worst hex corner of 0.117, with them at the target (measured).
-  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 2);
-  perturb_vertices(m, 0.35, 1002);
+  // worst hex corner of 0.1209, with them at the target (measured; the
+  // fixture of test_improve.cpp, seed 2 before the two optimisation rounds).
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 14);
+  perturb_vertices(m, 0.35, 1014);
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
@@ -171,8 +172,10 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
   // hexflow optimize on the pipeline's result for seed 13 without block
-  // moves: the block moves take its worst corner higher than the single
-  // moves alone (measured: 0.1902 -> 0.1979 with 7 block moves).
+  // moves: the block moves take the threshold pass's worst corner higher
+  // than the single moves alone (measured 2026-12-24: 0.1589 -> 0.1620 with
+  // 16 block moves; its global flow first lowers the mesh's 0.1745 to 0.1000,
+  // and the command hands back the best state it met, its input).
   Hex_mesh_data m13 = make_voronoi_polycrystal(8, 4, 13);
   perturb_vertices(m13, 0.35, 1013);
   const fs::path in13 = scratch() / "blocks13.vtk";
@@ -327,9 +330,11 @@ TEST_CASE("cli optimize: --release-radius lets interface vertices with a bad hex
 TEST_CASE("cli optimize and improve: --target-cond and --no-condition-moves reach the condition moves, bad values are refused",
           "[optimize][cli][condition]") {
   // `hexflow generate voronoi --n 12 --grains 6 --seed 4` through `improve`
-  // without the condition moves: every scaled Jacobian at the target, an
-  // edge of 0.0094 with a condition number of 142.9 (measured; the fixture of
-  // test_optimize_stages.cpp).
+  // with one optimisation round and without the condition moves: every
+  // scaled Jacobian at the target, an edge of 0.0094 with a condition number
+  // of 142.9 (measured; the fixture of test_optimize_stages.cpp). With the
+  // default two rounds the second round's global flow lengthens that edge
+  // too (largest condition number 33.4, measured 2026-12-24).
   Hex_mesh_data m = make_voronoi_polycrystal(12, 6, 4);
   const fs::path in = scratch() / "cond.vtk", mid = scratch() / "cond_mid.vtk", out = scratch() / "cond_out.vtk",
                  rep = scratch() / "cond.json";
@@ -342,8 +347,8 @@ TEST_CASE("cli optimize and improve: --target-cond and --no-condition-moves reac
       for (double x : hex_corner_metrics(hex_points(d, static_cast<Index>(h))).condition) c = std::max(c, x);
     return c;
   };
-  const Run without = run_cli("improve " + in.string() + " -o " + mid.string() + " --quiet --no-condition-moves --report " +
-                              rep.string());
+  const Run without = run_cli("improve " + in.string() + " -o " + mid.string() +
+                              " --quiet --no-condition-moves --optimization-rounds 1 --report " + rep.string());
   CAPTURE(without.out);
   CHECK(without.code == 3);
   const std::string without_report = slurp(rep);
