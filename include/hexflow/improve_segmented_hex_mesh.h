@@ -126,9 +126,15 @@ struct Improve_parameters {
   /// raises the worst corner; every round slides on the interface the first
   /// started from. The same after curve pillowing and in the fairing rounds.
   /// Default: 2 (measured on 153 inputs, 2026-12-24: 85 met every target
-  /// with 1, 99 with 2, 102 with 3, for 13 % and 28 % more time; a second
-  /// round of the threshold pass alone gave 92; tutorial 7).
+  /// with 1, 102 with 2, in 5 % more time; tutorial 7).
   int optimization_rounds = 2;
+  /// In rounds 2 and later the global flow (stage 5) moves only the interior
+  /// vertices within this many vertex rings of a hex with a corner below the
+  /// target (`Global_optimization_parameters::active_rings`); -1: every
+  /// interior vertex, as in the first round. In [-1, 100]. Default: 2
+  /// (measured on the same 153 inputs: every interior vertex gave 99 in 13 %
+  /// more time; the 1M-hex bench 496 s against 435 s; tutorial 7).
+  int later_round_flow_rings = 2;
   /// The fairing (stages 2-3b) and the optimiser (stages 4-6) are run up to
   /// this many times: rounds 2 and later fair the boundary of the optimised
   /// mesh again (with its curve sheet), restore the volumes and optimise, as

@@ -175,6 +175,14 @@ struct Global_optimization_parameters {
   /// Stop when an iteration lowers the energy by less than this fraction.
   /// Default: 1e-4.
   double relative_tolerance = 1e-4;
+  /// -1 (default): every interior vertex moves. k >= 0: only the interior
+  /// vertices of the hexes within k vertex rings of a hex with a corner
+  /// whose scaled Jacobian is below `active_below` (ring 0: those hexes'
+  /// own vertices); the energy and its stopping rule are then those of the
+  /// moving vertices. In [-1, 100].
+  int active_rings = -1;
+  /// See `active_rings`. Default: 0.2 (the pipeline's target). In [-1, 1].
+  double active_below = 0.2;
 };
 
 /// The further improvement of Sec. 4.6.3: for thresholds tau_1 < ... <=

@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--later-round-flow-rings", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -89,6 +89,9 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.pillow_curves_first = args.has("--pillow-curves-first");
   p.optimization_rounds = static_cast<int>(args.integer("--optimization-rounds", p.optimization_rounds));
   if (p.optimization_rounds < 1 || p.optimization_rounds > 100) throw Usage_error("--optimization-rounds must be in [1, 100]");
+  p.later_round_flow_rings = static_cast<int>(args.integer("--later-round-flow-rings", p.later_round_flow_rings));
+  if (p.later_round_flow_rings < -1 || p.later_round_flow_rings > 100)
+    throw Usage_error("--later-round-flow-rings must be in [-1, 100]");
   p.curve_retries = static_cast<int>(args.integer("--curve-retries", p.curve_retries));
   if (p.curve_retries < 0 || p.curve_retries > 100) throw Usage_error("--curve-retries must be in [0, 100]");
   const long block_lps = args.integer("--block-lps", p.optimization.threshold_pass.cluster_lps);
@@ -424,7 +427,9 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--flow sdf|mcf|amcf|wf]\n"
     "                                   [--steps 400] [--no-pillow] [--no-pillow-curves] [--no-fair-curves]\n"
     "                                   [--no-fair-surfaces] [--no-fairing-guard] [--pillow-curves-first]\n"
-    "                                   [--no-restore-volumes] [--optimization-rounds 2] [--fairing-rounds 4]\n"
+    "                                   [--no-restore-volumes] [--optimization-rounds 2]\n"
+    "                                   [--later-round-flow-rings 2] (rounds 2+: the global flow within that many\n"
+    "                                   rings of the corners below the target, -1: everywhere) [--fairing-rounds 4]\n"
     "                                   [--extra-fairing-rounds 2] (more while inverted corners are left and fall)\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
     "                                   [--fairing-round-smoothing-floor 0.25]\n"

@@ -239,6 +239,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: optimization_rounds must be in [1, 100]";
     return finish();
   }
+  if (par.later_round_flow_rings < -1 || par.later_round_flow_rings > 100) {
+    report.status = Status::invalid_input;
+    report.message = "improve: later_round_flow_rings must be in [-1, 100]";
+    return finish();
+  }
   // Input: decomposition and statistics.
   Boundary_data b0;
   {
@@ -451,7 +456,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     return o;
   };
   // optimize_hex_mesh() up to `optimization_rounds` times, while a round
-  // lowers the number of inverted or flat corners or raises the worst one.
+  // lowers the number of inverted or flat corners or raises the worst one
+  // (the later rounds' global flow within `later_round_flow_rings` rings of
+  // the corners below the target).
   // Every round slides on the interface the first one started from (or on
   // `reference`, when given). Returns the first round's report with the last
   // round's result; `extra` tells what the later rounds did.
@@ -465,6 +472,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     const bool failed = first.status == Status::invalid_input || first.status == Status::solver_failed;
     for (int round = 2; !failed && round <= par.optimization_rounds; ++round) {
       if (last.non_positive == 0 && last.below_target == 0) break;
+      // Later rounds: the global flow round the corners still below the target.
+      o.global.active_rings = par.later_round_flow_rings;
+      o.global.active_below = par.target_scaled_jacobian;
       const Hex_optimization_report r = optimize_hex_mesh(d, bw, o);
       if (r.status == Status::invalid_input || r.status == Status::solver_failed) {
         first.status = r.status;

@@ -1116,16 +1116,39 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
   double previous = infinity;
   build_neighbourhoods();
   std::vector<double> ev(n, 0.0);
+  // The moving vertices: every interior one, or those within
+  // p.active_rings rings of a hex with a corner below p.active_below.
+  std::vector<char> active(n, 0);
+  if (p.active_rings < 0) {
+    for (std::size_t v = 0; v < n; ++v) active[v] = mobility_[v] == free_3d;
+  } else {
+    std::vector<char> near(n, 0);
+    for (std::size_t h = 0; h < mesh_.hexes.size(); ++h) {
+      bool low = false;
+      for (int k = 0; k < 8 && !low; ++k) low = sj_[8 * h + static_cast<std::size_t>(k)] < p.active_below;
+      if (low)
+        for (Index u : mesh_.hexes[h]) near[static_cast<std::size_t>(u)] = 1;
+    }
+    for (int ring = 0; ring < p.active_rings; ++ring) {
+      std::vector<char> grown = near;
+      for (std::size_t v = 0; v < n; ++v)
+        if (near[v])
+          for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
+            for (Index u : mesh_.hexes[vh_[i] / 8]) grown[static_cast<std::size_t>(u)] = 1;
+      near.swap(grown);
+    }
+    for (std::size_t v = 0; v < n; ++v) active[v] = near[v] && mobility_[v] == free_3d;
+  }
   // The levels of the interior vertices (see the moves below): 1 + the
   // highest level of a lower-numbered interior vertex sharing a hex.
   std::vector<std::uint32_t> level(n, 0);
   std::uint32_t levels = 0;
   for (std::size_t v = 0; v < n; ++v) {
-    if (mobility_[v] != free_3d) continue;
+    if (!active[v]) continue;
     std::uint32_t l = 0;
     for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
       for (Index u : mesh_.hexes[vh_[i] / 8])
-        if (static_cast<std::size_t>(u) < v && mobility_[u] == free_3d) l = std::max(l, level[u]);
+        if (static_cast<std::size_t>(u) < v && active[static_cast<std::size_t>(u)]) l = std::max(l, level[u]);
     level[v] = l + 1;
     levels = std::max(levels, l + 1);
   }
@@ -1147,7 +1170,7 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
     // (the same result for any number of threads).
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
       for (std::size_t v = range.begin(); v != range.end(); ++v) {
-        if (mobility_[v] != free_3d) continue;
+        if (!active[v]) continue;
         double w = 0;
         const Point_3d g = energy_gradient(static_cast<Index>(v), p.lambda, w, ev[v]);
         step[v] = w > 0 ? (-p.time_step / w) * g : Point_3d{{0, 0, 0}};
@@ -1155,8 +1178,8 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
     });
     double e = 0;  // the energy at this iterate
     for (std::size_t v = 0; v < n; ++v)
-      if (mobility_[v] == free_3d) e += ev[v];
-    if (it == 0) r.energy_before = e;
+      if (active[v]) e += ev[v];
+    if (it == 0) r.energy_before = p.active_rings < 0 ? e : energy(p.lambda);  // of every interior vertex
     if (it > 0 && !(previous - e > p.relative_tolerance * previous)) break;  // converged
     previous = e;
     // The moves, in vertex order (Gauss-Seidel), by levels: the vertices of

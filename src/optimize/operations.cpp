@@ -38,6 +38,8 @@ std::string check(const Global_optimization_parameters& p) {
   if (!finite_in(p.floor, -1, 1)) return "optimize_interior: floor must be in [-1, 1]";
   if (p.halvings < 0 || p.halvings > 60) return "optimize_interior: halvings must be in [0, 60]";
   if (!finite_in(p.relative_tolerance, 0, 1)) return "optimize_interior: relative_tolerance must be in [0, 1]";
+  if (p.active_rings < -1 || p.active_rings > 100) return "optimize_interior: active_rings must be in [-1, 100]";
+  if (!finite_in(p.active_below, -1, 1)) return "optimize_interior: active_below must be in [-1, 1]";
   return std::string();
 }
 

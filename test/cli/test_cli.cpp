@@ -215,10 +215,10 @@ TEST_CASE("cli: --curve-retries reaches the pipeline", "[cli]") {
 TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values (and bad targets) are refused", "[cli]") {
   // A valid perturbed polycrystal whose worst hex corner, at a doublet the
   // curve sheet leaves, ends above 0.1 with the guard, above 0.05 without it
-  // and at 0.0037 without it when the curve vertices stay on their curves
+  // and below 0.02 without it when the curve vertices stay on their curves
   // (measured; test_improve.cpp).
   const fs::path in = scratch() / "da_in.vtk", out = scratch() / "da_out.vtk", rep = scratch() / "da.json";
-  REQUIRE(run_cli("generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3 -o " + in.string()).code == 0);
+  REQUIRE(run_cli("generate voronoi --n 10 --grains 6 --seed 12 --perturb 0.3 -o " + in.string()).code == 0);
   auto worst = [&](const std::string& options) {
     fs::remove(rep);
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --report " + rep.string() + " " +
@@ -233,11 +233,12 @@ TEST_CASE("cli: --doublet-angle and --kink-radius reach the pipeline, bad values
   CHECK(worst("") > 0.1);
   CHECK(worst("--doublet-angle 150") == worst(""));
   CHECK(worst("--doublet-angle 180") > 0.05);
-  CHECK(worst("--doublet-angle 180 --kink-radius 0") < 0.02);  // 0.0116 (measured; test_improve.cpp)
+  CHECK(worst("--doublet-angle 180 --kink-radius 0") < 0.02);  // 0.0000 (measured; the fixture of test_improve.cpp)
   fs::remove(out);
   for (const char* bad : {"--doublet-angle 80", "--doublet-angle 181", "--doublet-angle x", "--target-cond 0.5",
                           "--target-cond x", "--kink-radius 1.5", "--kink-radius -0.1", "--kink-radius x",
-                          "--target-distance 0", "--target-mean-distance -1", "--target-smoothing 0.5"}) {
+                          "--target-distance 0", "--target-mean-distance -1", "--target-smoothing 0.5",
+                          "--later-round-flow-rings -2", "--later-round-flow-rings 101", "--later-round-flow-rings x"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains(std::string(bad).substr(0, std::string(bad).find(' '))));

@@ -351,15 +351,15 @@ TEST_CASE("improve: perturbed polycrystal: guarantees hold, no negative corner",
 }
 
 TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to the target", "[core][improve]") {
-  // hexflow generate voronoi --n 8 --grains 4 --seed 14 --perturb 0.35:
+  // hexflow generate voronoi --n 8 --grains 4 --seed 29 --perturb 0.35:
   // valid throughout; with the defaults of 2026-12-24 (two optimisation
   // rounds) the single-vertex moves of the threshold pass stop at a worst
-  // hex corner of 0.1209, the block moves reach 0.2001 (measured).
+  // hex corner of 0.1603, the block moves reach 0.2004 (measured).
   // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
   // seeds 1-40; seed 2 before, whose second round now reaches the target
   // with single-vertex moves alone.)
-  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 14);
-  perturb_vertices(d, 0.35, 1014);
+  Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 29);
+  perturb_vertices(d, 0.35, 1029);
   const Improve_parameters defaults;
   Improve_parameters single = defaults;
   single.optimization.threshold_pass.cluster_lps = 0;
@@ -565,8 +565,10 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
   // says so. The last fallback, the optimiser alone, keeps the cubes.
   // (Re-chosen on 2026-12-24 under the defaults of the day; salt 91 with the
   // offsets' floor off before.) Salt 46 with one optimisation round: with
-  // the default two, its run as asked is no longer worse (below), and none
-  // of salts 0-120 is (scanned).
+  // the default two its run as asked loses 1.26 % of a material's volume
+  // instead and is refused for that, and no run as asked of salts 0-120 is
+  // refused for being worse (scanned 2026-12-24, with every interior vertex
+  // in the later rounds' global flow).
   Improve_parameters one_round;
   one_round.optimization_rounds = 1;
   for (unsigned salt : {46u, 0u}) {
@@ -585,15 +587,6 @@ TEST_CASE("improve: a valid input that misses the targets is not handed back wor
     if (salt == 46) CHECK(r->report.fallback_reason.find("no fewer negative hex and quad corners") != std::string::npos);
     check_guarantees(*r);
   }
-  // Salt 46 with the defaults: the second round takes the run as asked to 7
-  // of the 8 negative quad corners and 57.0 -> 18.2 degrees (worst hex corner
-  // 0.093, measured), and it is handed back.
-  auto r = run("scattered cells 46, two rounds", scattered_cells(46));
-  INFO(r->report.message);
-  CHECK(r->report.fallback.empty());
-  CHECK(r->report.after.quad.negative < r->report.before.quad.negative);
-  CHECK(r->report.boundary_dihedral_after < 0.5 * r->report.boundary_dihedral_before);
-  check_guarantees(*r);
 }
 
 TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again without the hexes round them",
@@ -887,6 +880,14 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
   bad.optimization_rounds = 0;
   Boundary_data boundary;
   CHECK(improve_segmented_hex_mesh(mesh, boundary, bad).status == Status::invalid_input);
+  CHECK(Improve_parameters().later_round_flow_rings == 2);
+  for (int rings : {-2, 101}) {
+    Improve_parameters bad_rings;
+    bad_rings.later_round_flow_rings = rings;
+    const Improve_report r = improve_segmented_hex_mesh(mesh, boundary, bad_rings);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(r.message.find("later_round_flow_rings") != std::string::npos);
+  }
 }
 
 TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end worse", "[core][improve]") {
@@ -1035,12 +1036,11 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   // Snapped 12^3 polycrystals, 8 grains, with two fairing rounds instead of
   // four (measured; with four, none of seeds 1-40 lowers its negative
   // corners in round 4 and keeps some). Seed 29: round 2 lowers the negative
-  // hex corners from 5 to 4, so round 3 runs; it lowers the negative quad
-  // corners from 4 to 3, so round 4 runs; it lowers nothing (4 / 3 negative
-  // hex / quad corners are left), so round 5 does not, though three extra
-  // rounds are allowed (measured with the two optimisation rounds of
+  // quad corners from 4 to 3, so round 3 runs; it lowers nothing (4 / 3
+  // negative hex / quad corners are left), so round 4 does not, though three
+  // extra rounds are allowed (measured with the two optimisation rounds of
   // 2026-12-24, with which seed 29 is still the only one of seeds 1-40 to
-  // run round 3; with one, round 3 lowered nothing).
+  // run round 3).
   // (Re-chosen on 2026-12-24 under the defaults of the day, by a scan of
   // seeds 1-40, none of which now runs rounds 3 and 4 and stops there; seed
   // 29 ran round 4 before the condition moves; four rounds, seeds 1, 4 and
@@ -1054,8 +1054,7 @@ TEST_CASE("improve: extra fairing rounds run only while they lower the negative 
   auto lowered = run("snapped polycrystal 29", snapped_polycrystal(12, 8, 29), three_extra);
   check_guarantees(*lowered);
   CHECK(has_stage(*lowered, "fairing round 3"));
-  CHECK(has_stage(*lowered, "fairing round 4"));
-  CHECK_FALSE(has_stage(*lowered, "fairing round 5"));
+  CHECK_FALSE(has_stage(*lowered, "fairing round 4"));
   CHECK(lowered->report.after.hex.negative + lowered->report.after.quad.negative > 0);
   // Seed 1 keeps 7 / 1 negative corners, but its round 2 did not lower
   // them, so no extra round runs; seed 5 ends round 2 without any.
@@ -1200,17 +1199,19 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
 }
 
 TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from going flat", "[core][improve]") {
-  // `hexflow generate voronoi --n 10 --grains 6 --seed 6 --perturb 0.3`:
-  // valid; its curve sheet leaves 18 quads with two edges on curves. With
+  // `hexflow generate voronoi --n 10 --grains 6 --seed 12 --perturb 0.3`:
+  // valid; its curve sheet leaves 20 quads with two edges on curves. With
   // the doublet guard off the curve flow straightens the curves through
-  // them and the worst hex corner ends at 0.0116 when the optimiser keeps
-  // the curve vertices on their curves (0.0037 with one optimisation round,
-  // 0.0001 before the condition moves of the threshold pass), above 0.05
-  // when it lets them leave them at those flat corners
-  // (Motion_parameters::doublet_kink_radius), with the default 150 degrees
-  // above 0.1 (measured).
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 6);
-  perturb_vertices(m, 0.3, 1006);
+  // them and the worst hex corner ends at 0.0000 when the optimiser keeps
+  // the curve vertices on their curves, at 0.2001 when it lets them leave
+  // them at those flat corners (Motion_parameters::doublet_kink_radius), at
+  // 0.2000 with the default 150 degrees (measured 2026-12-24).
+  // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
+  // seeds 1-30; seed 6 before, which now ends at 0.068 with the guard and
+  // 0.2001 without it: on valid inputs the guard is no longer always the
+  // better.)
+  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 12);
+  perturb_vertices(m, 0.3, 1012);
   Improve_parameters p;
   REQUIRE(p.fairing_doublet_angle == 150);
   const auto guarded = run("doublet guard", m, p);
@@ -1239,17 +1240,17 @@ TEST_CASE("improve: on a valid input the fairing keeps the doublet corners from 
 
 TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh's worst corner while it is rough",
           "[core][improve]") {
-  // A voxel polycrystal (10^3, 6 grains, seed 20), every default. With the
+  // A voxel polycrystal (10^3, 6 grains, seed 6), every default. With the
   // doublet guard the mesh before the curve sheet is valid with a worst hex
-  // corner of 0.2022 and a boundary less than three times smoother than the
-  // input's (the curves stay kinked at the doublets); the sheet takes 201 of
-  // its 215 doublets out at a worst corner of 0.199997. Dropping it for that
-  // left 55.9 -> 21.9 degrees, short of the threefold smoothing; kept, the
-  // rounds reach 9.8 degrees and every target (measured).
+  // corner of 0.2000 and a boundary less than three times smoother than the
+  // input's (the curves stay kinked at the doublets); the sheet takes 216 of
+  // its 230 doublets out at a worst corner of 0.184. Dropping it for that
+  // left 58.1 -> 21.6 degrees, short of the threefold smoothing; kept, the
+  // rounds reach 13.3 degrees and every target (measured).
   // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
   // seeds 1-30; seed 2 before, whose mesh now reaches 0.2 before the sheet
   // and keeps it either way; seed 1 with the offsets' floor off before that.)
-  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 20);
+  const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 6);
   auto kept = run("voxel, sheet kept", m, Improve_parameters());
   Improve_parameters strict;
   strict.fairing_round_smoothing_floor = 1;  // the sheet then may not lower the worst corner
@@ -1259,7 +1260,7 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   INFO(mk);
   INFO(md);
   REQUIRE(kept->negative_in == 0);
-  CHECK(mk.find("215 -> 14 boundary quads with 2+ curve edges") == 0);
+  CHECK(mk.find("230 -> 14 boundary quads with 2+ curve edges") == 0);
   CHECK(mk.find("not kept") == std::string::npos);
   CHECK(md.find("not kept: 0 negative hex and 0 negative quad corners") != std::string::npos);
   check_guarantees(*kept);

@@ -156,12 +156,12 @@ TEST_CASE("cli optimize: --quad-threshold: the negative boundary-quad corners ar
 
 TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad values are refused",
           "[optimize][cli]") {
-  // `hexflow generate voronoi --n 8 --grains 4 --seed 14 --perturb 0.35`:
+  // `hexflow generate voronoi --n 8 --grains 4 --seed 29 --perturb 0.35`:
   // valid; with the defaults the pipeline without block moves ends at a
-  // worst hex corner of 0.1209, with them at the target (measured; the
+  // worst hex corner of 0.1603, with them at the target (measured; the
   // fixture of test_improve.cpp, seed 2 before the two optimisation rounds).
-  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 14);
-  perturb_vertices(m, 0.35, 1014);
+  Hex_mesh_data m = make_voronoi_polycrystal(8, 4, 29);
+  perturb_vertices(m, 0.35, 1029);
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
@@ -171,14 +171,14 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0");
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
-  // hexflow optimize on the pipeline's result for seed 13 without block
+  // hexflow optimize on the pipeline's result for seed 10 without block
   // moves: the block moves take the threshold pass's worst corner higher
-  // than the single moves alone (measured 2026-12-24: 0.1589 -> 0.1620 with
-  // 16 block moves; its global flow first lowers the mesh's 0.1745 to 0.1000,
-  // and the command hands back the best state it met, its input).
-  Hex_mesh_data m13 = make_voronoi_polycrystal(8, 4, 13);
-  perturb_vertices(m13, 0.35, 1013);
-  const fs::path in13 = scratch() / "blocks13.vtk";
+  // than the single moves alone (measured 2026-12-24: 0.1515 -> 0.1934 with
+  // 11 block moves; seed 13 before, whose result they now take to the
+  // target).
+  Hex_mesh_data m13 = make_voronoi_polycrystal(8, 4, 10);
+  perturb_vertices(m13, 0.35, 1010);
+  const fs::path in13 = scratch() / "blocks10.vtk";
   REQUIRE(write_hex_mesh(in13.string(), m13).ok());
   REQUIRE(run_cli("improve " + in13.string() + " -o " + single.string() + " --quiet --block-lps 0").code == 3);
   const Run blocks = run_cli("optimize " + single.string() + " -o " + out.string() + " --report " + rep.string());

@@ -52,6 +52,8 @@ TEST_CASE("optimization parameters: the documented defaults are the code's", "[o
       {"Global_optimization_parameters::floor", number(g.floor)},
       {"Global_optimization_parameters::halvings", number(g.halvings)},
       {"Global_optimization_parameters::relative_tolerance", number(g.relative_tolerance)},
+      {"Global_optimization_parameters::active_rings", number(g.active_rings)},
+      {"Global_optimization_parameters::active_below", number(g.active_below)},
       {"Threshold_parameters::target", number(t.target)},
       {"Threshold_parameters::start", number(t.start)},
       {"Threshold_parameters::levels", number(t.levels)},

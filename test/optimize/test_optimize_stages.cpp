@@ -381,6 +381,80 @@ TEST_CASE("optimize_interior: on a valid mesh the floor holds and the mean quali
   CHECK(non_positive_corners(g.mesh) == 0);
 }
 
+TEST_CASE("optimize_interior: with active_rings only the vertices round the low corners move", "[optimize][global]") {
+  // A perturbed 6^3 grid: the hexes with a corner below 0.3 and the vertices
+  // within k rings of them. Ring 0: those hexes' own vertices.
+  const Perturbed_grid g(6, 0.5, 3);
+  auto low_hexes = [](const Hex_mesh_data& m, double below) {
+    std::vector<std::size_t> out;
+    const std::vector<Hex_corners> c = hex_corner_metrics(m);
+    for (std::size_t h = 0; h < c.size(); ++h)
+      if (*std::min_element(c[h].scaled_jacobian.begin(), c[h].scaled_jacobian.end()) < below) out.push_back(h);
+    return out;
+  };
+  const std::vector<std::size_t> low = low_hexes(g.mesh, 0.3);
+  REQUIRE(!low.empty());
+  REQUIRE(low.size() < g.mesh.hexes.size() / 2);
+  auto within = [&](int rings) {  // the vertices within `rings` rings of the low hexes
+    std::vector<char> near(g.mesh.points.size(), 0);
+    for (std::size_t h : low)
+      for (Index v : g.mesh.hexes[h]) near[static_cast<std::size_t>(v)] = 1;
+    for (int k = 0; k < rings; ++k) {
+      std::vector<char> grown = near;
+      for (const Hex& hex : g.mesh.hexes)
+        if (std::any_of(hex.begin(), hex.end(), [&](Index v) { return near[static_cast<std::size_t>(v)] != 0; }))
+          for (Index v : hex) grown[static_cast<std::size_t>(v)] = 1;
+      near.swap(grown);
+    }
+    return near;
+  };
+  auto moved = [&](const Hex_mesh_data& m) {
+    std::vector<char> out(m.points.size(), 0);
+    for (std::size_t v = 0; v < m.points.size(); ++v) out[v] = m.points[v] != g.mesh.points[v];
+    return out;
+  };
+  Global_optimization_parameters p;
+  REQUIRE(p.active_rings == -1);
+  Hex_mesh_data all = g.mesh;
+  const Optimization_report ra = optimize_interior(all, g.boundary, p);
+  REQUIRE(ra.status == Status::success);
+  const std::vector<char> moved_all = moved(all);
+  for (int rings : {0, 1}) {
+    p.active_rings = rings;
+    p.active_below = 0.3;
+    Hex_mesh_data m = g.mesh;
+    const Optimization_report r = optimize_interior(m, g.boundary, p);
+    INFO("rings " << rings);
+    CHECK(r.status == Status::success);
+    CHECK(r.moves_accepted > 0);
+    CHECK(r.energy_after < r.energy_before);  // both of every interior vertex
+    const std::vector<char> near = within(rings), mv = moved(m);
+    std::size_t inside = 0, outside = 0, outside_all = 0;
+    for (std::size_t v = 0; v < mv.size(); ++v) {
+      if (mv[v]) (near[v] ? inside : outside) += 1;
+      if (moved_all[v] && !near[v]) ++outside_all;
+    }
+    CHECK(inside > 0);
+    CHECK(outside == 0);
+    if (rings == 0) {  // one ring already covers this small grid
+      CHECK(outside_all > 0);  // without the rings, vertices far from the low corners move too
+      CHECK(r.moves_accepted < ra.moves_accepted);
+    }
+  }
+  // Bad values are refused.
+  for (int k = 0; k < 3; ++k) {
+    Global_optimization_parameters bad;
+    if (k == 0) bad.active_rings = -2;
+    if (k == 1) bad.active_rings = 101;
+    if (k == 2) bad.active_below = std::numeric_limits<double>::quiet_NaN();
+    Hex_mesh_data m = g.mesh;
+    const Optimization_report r = optimize_interior(m, g.boundary, bad);
+    CHECK(r.status == Status::invalid_input);
+    CHECK(r.message.find("active_") != std::string::npos);
+    CHECK(m.points == g.mesh.points);
+  }
+}
+
 TEST_CASE("improve_jacobians: raises every corner of a valid perturbed grid to the target", "[optimize][threshold]") {
   Perturbed_grid g(6, 0.35, 6);  // valid, min SJ 0.065
   REQUIRE(non_positive_corners(g.mesh) == 0);
