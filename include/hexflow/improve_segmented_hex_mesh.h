@@ -130,8 +130,9 @@ struct Improve_parameters {
   int optimization_rounds = 2;
   /// In rounds 2 and later the global flow (stage 5) moves only the interior
   /// vertices within this many vertex rings of a hex with a corner below the
-  /// target (`Global_optimization_parameters::active_rings`); -1: every
-  /// interior vertex, as in the first round. In [-1, 100]. Default: 2
+  /// target (`Global_optimization_parameters::active_rings`, set for those
+  /// rounds over `optimization.global`'s); -1: every interior vertex, as in
+  /// the first round. In [-1, 100]. Default: 2
   /// (measured on the same 153 inputs: every interior vertex gave 99 in 13 %
   /// more time; the 1M-hex bench 496 s against 435 s; tutorial 7).
   int later_round_flow_rings = 2;

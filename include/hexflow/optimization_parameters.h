@@ -178,8 +178,9 @@ struct Global_optimization_parameters {
   /// -1 (default): every interior vertex moves. k >= 0: only the interior
   /// vertices of the hexes within k vertex rings of a hex with a corner
   /// whose scaled Jacobian is below `active_below` (ring 0: those hexes'
-  /// own vertices); the energy and its stopping rule are then those of the
-  /// moving vertices. In [-1, 100].
+  /// own vertices); the flow's stopping rule then uses the energy of the
+  /// moving vertices (the report's energy_before and energy_after stay that
+  /// of every interior vertex). In [-1, 100].
   int active_rings = -1;
   /// See `active_rings`. Default: 0.2 (the pipeline's target). In [-1, 1].
   double active_below = 0.2;
