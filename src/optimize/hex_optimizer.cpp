@@ -880,6 +880,20 @@ bool Hex_optimizer::deficit_move(Index v, double tau, double step, int halvings,
   return halving_move(v, mesh_.points[v], dir, step * l, halvings, accept, &Optimization_report::gradient_moves, r);
 }
 
+std::vector<char> Hex_optimizer::vertices_within(std::vector<char>& in_hex, int rings) const {
+  std::vector<char> in_vertex(mesh_.points.size(), 0);
+  for (int ring = 0; ring <= rings; ++ring) {
+    for (std::size_t h = 0; h < in_hex.size(); ++h)
+      if (in_hex[h])
+        for (Index v : mesh_.hexes[h]) in_vertex[static_cast<std::size_t>(v)] = 1;
+    if (ring == rings) break;
+    for (std::size_t v = 0; v < in_vertex.size(); ++v)
+      if (in_vertex[v])
+        for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) in_hex[vh_[i] / 8] = 1;
+  }
+  return in_vertex;
+}
+
 bool Hex_optimizer::laplacian_presmoothing(int passes, int rings, Optimization_report& r) {
   const std::size_t n = mesh_.points.size(), nh = mesh_.hexes.size();
   auto score = [&](std::size_t& bad, double& mn) {
@@ -895,19 +909,11 @@ bool Hex_optimizer::laplacian_presmoothing(int passes, int rings, Optimization_r
   score(bad0, min0);
   if (bad0 == 0 || passes <= 0) return false;
   // the region: hexes with a bad corner, grown by `rings` rings through shared vertices
-  std::vector<char> in_hex(nh, 0), in_vertex(n, 0);
+  std::vector<char> in_hex(nh, 0);
   for (std::size_t h = 0; h < nh; ++h)
     for (int k = 0; k < 8; ++k)
       if (!(sj_[8 * h + k] > 0)) in_hex[h] = 1;
-  for (int ring = 0; ring <= rings; ++ring) {
-    for (std::size_t h = 0; h < nh; ++h)
-      if (in_hex[h])
-        for (Index v : mesh_.hexes[h]) in_vertex[v] = 1;
-    if (ring == rings) break;
-    for (std::size_t v = 0; v < n; ++v)
-      if (in_vertex[v])
-        for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i) in_hex[vh_[i] / 8] = 1;
-  }
+  const std::vector<char> in_vertex = vertices_within(in_hex, rings);  // in_hex grown too
   std::vector<Index> moving;
   for (std::size_t v = 0; v < n; ++v)
     if (in_vertex[v] && mobility_[v] == free_3d) moving.push_back(static_cast<Index>(v));
@@ -1122,21 +1128,11 @@ void Hex_optimizer::global_flow(const Global_optimization_parameters& p, Optimiz
   if (p.active_rings < 0) {
     for (std::size_t v = 0; v < n; ++v) active[v] = mobility_[v] == free_3d;
   } else {
-    std::vector<char> near(n, 0);
-    for (std::size_t h = 0; h < mesh_.hexes.size(); ++h) {
-      bool low = false;
-      for (int k = 0; k < 8 && !low; ++k) low = sj_[8 * h + static_cast<std::size_t>(k)] < p.active_below;
-      if (low)
-        for (Index u : mesh_.hexes[h]) near[static_cast<std::size_t>(u)] = 1;
-    }
-    for (int ring = 0; ring < p.active_rings; ++ring) {
-      std::vector<char> grown = near;
-      for (std::size_t v = 0; v < n; ++v)
-        if (near[v])
-          for (std::size_t i = vh_offset_[v]; i < vh_offset_[v + 1]; ++i)
-            for (Index u : mesh_.hexes[vh_[i] / 8]) grown[static_cast<std::size_t>(u)] = 1;
-      near.swap(grown);
-    }
+    std::vector<char> low(mesh_.hexes.size(), 0);
+    for (std::size_t h = 0; h < low.size(); ++h)
+      for (int k = 0; k < 8; ++k)
+        if (sj_[8 * h + static_cast<std::size_t>(k)] < p.active_below) low[h] = 1;
+    const std::vector<char> near = vertices_within(low, p.active_rings);
     for (std::size_t v = 0; v < n; ++v) active[v] = near[v] && mobility_[v] == free_3d;
   }
   // The levels of the interior vertices (see the moves below): 1 + the

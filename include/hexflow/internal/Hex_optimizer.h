@@ -97,6 +97,10 @@ private:
 
   std::size_t star(Index v, std::vector<Index>& corners) const;  // corners as 8 h + k
   double star_min(Index v) const;
+  // Grows the hexes with in_hex set by `rings` rings of hexes sharing a
+  // vertex, and returns the vertices of the grown set (ring 0: those hexes'
+  // own vertices); 1 = in.
+  std::vector<char> vertices_within(std::vector<char>& in_hex, int rings) const;
   /// Evaluates the star of v at p (v is moved there, and moved back unless
   /// the caller keeps it). Fills the scratch values; returns false when a
   /// corner valid before becomes non-positive, or when a corner's value is
