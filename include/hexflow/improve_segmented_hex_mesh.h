@@ -185,6 +185,20 @@ struct Improve_parameters {
   /// 36 generated valid polycrystals (tutorial 7): without it, 3 of them
   /// ended less than three times smoother (a voxel one at 2.75), 1 with it.
   double fairing_round_smoothing_floor = 0.25;
+  /// Those trades compound, round after round. After the rounds, when the
+  /// last kept round left no inverted hex corner and a worst hex corner
+  /// below the target and below this fraction of an earlier kept round's
+  /// (round 1: the mesh before round 2), the mesh of the earlier round with
+  /// the best worst corner is handed back instead
+  /// (`Improve_report::fairing_round_reverted_to`; the last round's stage
+  /// says so). Only a round without inverted hex corners, with no more
+  /// negative hex and quad corners together than the last, no farther from
+  /// the volume target, within the distance limit and, where the last round
+  /// reached a third of the input's dihedral angle, reaching it too. 0:
+  /// never. In [0, 1]. Default: 0.5, by measurement (tutorial 7): on the
+  /// demo 0.091 instead of 0.031 (dihedral angle 9.6 instead of 7.1
+  /// degrees).
+  double fairing_round_revert_fraction = 0.5;
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
   /// Volume target: every material within this relative change of its input
@@ -310,6 +324,11 @@ struct Improve_report {
   /// change of a round is measured from its own start.
   std::vector<double> fairing_area_history, fairing_volume_history, fairing_material_volume_change_history;
   std::vector<std::size_t> fairing_round_starts;
+  /// 0: the last kept fairing round's mesh is handed back (or there were no
+  /// rounds); otherwise the round whose mesh is (1: the mesh before round
+  /// 2; `Improve_parameters::fairing_round_revert_fraction`). The histories
+  /// then end with that round.
+  int fairing_round_reverted_to = 0;
   /// Empty when the run as asked is the result; otherwise the fallback that
   /// was used ("without the interior following the fairing", "without
   /// fairing", "without fairing and pillowing") and why

@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--later-round-flow-rings", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--later-round-flow-rings", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--fairing-round-revert-fraction", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -117,6 +117,9 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.fairing_round_smoothing_floor = args.number("--fairing-round-smoothing-floor", p.fairing_round_smoothing_floor);
   if (!(p.fairing_round_smoothing_floor >= 0 && p.fairing_round_smoothing_floor <= 1))
     throw Usage_error("--fairing-round-smoothing-floor must be in [0, 1]");
+  p.fairing_round_revert_fraction = args.number("--fairing-round-revert-fraction", p.fairing_round_revert_fraction);
+  if (!(p.fairing_round_revert_fraction >= 0 && p.fairing_round_revert_fraction <= 1))
+    throw Usage_error("--fairing-round-revert-fraction must be in [0, 1]");
   p.fairing.interior_follow_every = static_cast<int>(args.integer("--interior-follow-every", p.fairing.interior_follow_every));
   if (p.fairing.interior_follow_every < 0) throw Usage_error("--interior-follow-every must be >= 0 (0: the interior stays while the boundary is faired)");
   if (args.has("--flow")) p.fairing.smoothing.flow = parse_flow(args.value("--flow"));
@@ -161,6 +164,7 @@ std::string report_json(const std::string& input, const Improve_report& r) {
   j.member("message", r.message);
   j.member("fallback", r.fallback);
   j.member("fallback_reason", r.fallback_reason);
+  j.member("fairing_round_reverted_to", r.fairing_round_reverted_to);
   j.member("seconds", r.seconds);
   j.key("stages").begin_array();
   for (const Stage_report& s : r.stages) {
@@ -432,7 +436,9 @@ const Register improve_registered({"improve", run_improve,
     "                                   rings of the corners below the target, -1: everywhere) [--fairing-rounds 4]\n"
     "                                   [--extra-fairing-rounds 2] (more while inverted corners are left and fall)\n"
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
-    "                                   [--fairing-round-smoothing-floor 0.25]\n"
+    "                                   [--fairing-round-smoothing-floor 0.25] [--fairing-round-revert-fraction 0.5]\n"
+    "                                   (an earlier round's mesh when the last's worst corner is below that\n"
+    "                                   fraction of its, 0: never)\n"
     "                                   [--interior-follow-every 10] [--doublet-angle 150] (valid inputs: the\n"
     "                                   fairing opens no doublet corner wider, 180: off)\n"
     "                                   [--min-offset-fraction 0.125] (pillow copies stay that far out, 0: no floor)\n"

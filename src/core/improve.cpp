@@ -224,6 +224,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: fairing_round_max_distance must be a number >= 0";
     return finish();
   }
+  if (!(par.fairing_round_revert_fraction >= 0 && par.fairing_round_revert_fraction <= 1)) {
+    report.status = Status::invalid_input;
+    report.message = "improve: fairing_round_revert_fraction must be in [0, 1]";
+    return finish();
+  }
   if (!(par.fairing_round_smoothing_floor >= 0 && par.fairing_round_smoothing_floor <= 1)) {
     report.status = Status::invalid_input;
     report.message = "improve: fairing_round_smoothing_floor must be in [0, 1]";
@@ -735,6 +740,21 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // The input's boundary dihedral angle, measured as the rounds' (for the
   // smoothing floor).
   const double input_dihedral = fairs && last_round > 1 ? input_dihedral_angle() : 0.0;
+  // The meshes of the kept rounds (round 1: the mesh before round 2) with
+  // their figures and where their fairing histories end, for the revert
+  // after the rounds (`fairing_round_revert_fraction`). The rounds move
+  // vertices only, so their points say it all.
+  struct Round_state {
+    int round = 1;
+    std::vector<Point_3d> points;
+    Round_figures figures;
+    std::size_t history = 0, starts = 0;
+  };
+  std::vector<Round_state> round_states;
+  const bool may_revert = fairs && last_round > 1 && par.fairing_round_revert_fraction > 0;
+  if (may_revert)
+    round_states.push_back({1, data.points, round_figures, report.fairing_area_history.size(),
+                            report.fairing_round_starts.size()});
   for (int round = 2; fairs && round <= last_round; ++round) {
     // The extra rounds run only while negative corners are left and the
     // round before lowered them.
@@ -814,6 +834,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       append(report.fairing_area_history, fr.report.area_history);
       append(report.fairing_volume_history, fr.report.volume_history);
       append(report.fairing_material_volume_change_history, fr.report.material_volume_change_history);
+      if (may_revert)
+        round_states.push_back({round, data.points, round_figures, report.fairing_area_history.size(),
+                                report.fairing_round_starts.size()});
     }
     // A failed round is dropped (the mesh as before it), the run goes on.
     s.status = ok ? Status::success : Status::solver_failed;
@@ -821,6 +844,55 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     s.seconds = since(ts);
     measure(data, input_volumes, s);
     if (!keep) break;
+  }
+
+  // The revert: the rounds may trade the worst corner for smoothness
+  // (`fairing_round_smoothing_floor`), and those trades compound (on the
+  // demo 0.091 after round 2, 0.031 after round 4, for 9.6 -> 7.1 degrees).
+  // When the last kept round's mesh has no inverted hex corner, misses the
+  // target and its worst hex corner is below `fairing_round_revert_fraction`
+  // of an earlier kept round's, the earlier round with the best worst corner
+  // is handed back, among those with no more negative hex corners, nor hex
+  // and quad corners together, no farther from the volume target and the
+  // distance limit, and as smooth as a third of the input's where the last
+  // one is (the threefold smoothing).
+  if (may_revert && round_states.size() > 1) {
+    const Round_state& last = round_states.back();
+    const Mesh_statistics& ls = last.figures.statistics;
+    const double limit = std::max(par.fairing_round_max_distance,
+                                  last.figures.distance.ok() ? last.figures.distance.relative_max : 0.0);
+    const Round_state* best = nullptr;
+    if (ls.hex.negative == 0 && ls.hex.min < par.target_scaled_jacobian)
+      for (std::size_t i = 0; i + 1 < round_states.size(); ++i) {
+        const Round_figures& f = round_states[i].figures;
+        const Mesh_statistics& st = f.statistics;
+        const bool eligible =
+            st.hex.negative == 0 && st.hex.negative + st.quad.negative <= ls.hex.negative + ls.quad.negative &&
+            ls.hex.min < par.fairing_round_revert_fraction * st.hex.min &&
+            f.volume_change <= std::max(par.volume_tolerance_target, last.figures.volume_change) &&
+            (!f.distance.ok() || f.distance.relative_max <= limit) &&
+            (last.figures.dihedral > input_dihedral / 3 || f.dihedral <= input_dihedral / 3);
+        if (eligible && (!best || st.hex.min > best->figures.statistics.hex.min)) best = &round_states[i];
+      }
+    if (best) {
+      std::ostringstream m;
+      m << "; the mesh " << (best->round == 1 ? std::string("before round 2")
+                                              : "of round " + std::to_string(best->round))
+        << " is handed back: worst hex corner " << best->figures.statistics.hex.min << " against " << ls.hex.min
+        << " after round " << last.round << ", boundary dihedral " << best->figures.dihedral << " against "
+        << last.figures.dihedral << " deg";
+      for (auto it = report.stages.rbegin(); it != report.stages.rend(); ++it)
+        if (it->name.rfind("fairing round", 0) == 0) {
+          it->message += m.str();
+          break;
+        }
+      data.points = best->points;
+      report.fairing_round_reverted_to = best->round;
+      report.fairing_round_starts.resize(best->starts);
+      report.fairing_area_history.resize(best->history);
+      report.fairing_volume_history.resize(best->history);
+      report.fairing_material_volume_change_history.resize(best->history);
+    }
   }
 
   // Guarantees, before anything is handed back.

@@ -130,7 +130,8 @@ TEST_CASE("cli: usage errors exit 2", "[cli]") {
   for (const char* bad : {"--fairing-rounds 0", "--fairing-rounds 101", "--fairing-rounds 4294967297",
                           "--fairing-round-steps -1", "--fairing-round-max-distance -1",
                           "--fairing-round-max-distance nan", "--fairing-round-smoothing-floor -0.1",
-                          "--fairing-round-smoothing-floor 2"}) {
+                          "--fairing-round-smoothing-floor 2", "--fairing-round-revert-fraction -0.1",
+                          "--fairing-round-revert-fraction 1.5", "--fairing-round-revert-fraction x"}) {
     const Run r = run_cli("improve " + in.string() + " -o " + out.string() + " " + bad);
     CHECK(r.code == 2);
     CHECK_THAT(r.err, Catch::Contains("--fairing-round"));
@@ -402,6 +403,7 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots, exit 3 when t
   REQUIRE(hexflow::read_hex_mesh(out.string(), m).ok());
   CHECK(std::set<int>(m.materials.begin(), m.materials.end()).size() == 8);
   CHECK(slurp(report).find("\"status\": \"success\"") != std::string::npos);
+  CHECK(slurp(report).find("\"fairing_round_reverted_to\": 0,") != std::string::npos);  // a success keeps its last round
   CHECK(fs::exists(plots / "scaled_jacobian_histogram.svg"));
   // area, total volume and the largest per-material volume change
   const std::string curves = slurp(plots / "fairing_area_volume.svg");

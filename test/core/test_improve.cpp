@@ -881,6 +881,7 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
   Boundary_data boundary;
   CHECK(improve_segmented_hex_mesh(mesh, boundary, bad).status == Status::invalid_input);
   CHECK(Improve_parameters().later_round_flow_rings == 2);
+  CHECK(Improve_parameters().fairing_round_revert_fraction == 0.5);
   for (int rings : {-2, 101}) {
     Improve_parameters bad_rings;
     bad_rings.later_round_flow_rings = rings;
@@ -981,8 +982,10 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   // Bad values are refused.
   Segmented_hex_mesh mesh;
   REQUIRE(build_segmented_hex_mesh(snapped_polycrystal(6, 4, 1), mesh).ok());
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < 8; ++k) {
     Improve_parameters bad;
+    if (k == 6) bad.fairing_round_revert_fraction = 1.5;
+    if (k == 7) bad.fairing_round_revert_fraction = -0.1;
     if (k == 0) bad.fairing_rounds = 0;
     if (k == 1) bad.fairing_rounds = 101;
     if (k == 2) bad.fairing_round_steps = -1;
@@ -1025,6 +1028,65 @@ TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner unti
   CHECK(floor->report.after.hex.negative == 0);
   CHECK(floor->report.after.hex.min > 0.25 * never->report.after.hex.min);
   CHECK(floor->report.after.hex.min < never->report.after.hex.min);
+}
+
+TEST_CASE("improve: when the smoothing rounds' trades leave a worst corner below half an earlier round's, that round's "
+          "mesh is handed back",
+          "[core][improve]") {
+  // The snapped 12^3 polycrystal of seed 73 (8 grains), measured on
+  // 2026-12-24: rounds 2, 3 and 4 are kept with worst hex corners 0.157,
+  // 0.165 and 0.078 (the last one trades it for smoothness, as the floor
+  // allows); without the revert the run ends at 0.078, with it at round
+  // 3's 0.165 (interface dihedral angle 7.9 instead of 7.4 degrees).
+  const Hex_mesh_data d = snapped_polycrystal(12, 8, 73);
+  Improve_parameters never;
+  never.fairing_round_revert_fraction = 0;
+  auto last = run("snapped polycrystal, the last round's mesh", d, never);
+  auto reverted = run("snapped polycrystal, the default revert", d, Improve_parameters());
+  check_guarantees(*reverted);
+  auto min_after = [](const Run& r, const std::string& name) {
+    for (const Stage_report& st : r.report.stages)
+      if (st.name == name) return st.min_scaled_jacobian_after;
+    return std::nan("");
+  };
+  // Both runs are the same up to the end of the rounds.
+  REQUIRE(!stage_message(*last, "fairing round 4").empty());
+  REQUIRE(stage_message(*last, "fairing round 5").empty());
+  for (const char* name : {"fairing round 2", "fairing round 3", "fairing round 4"}) {
+    INFO(name << ": " << stage_message(*reverted, name));
+    CHECK(stage_message(*reverted, name).find("not kept") == std::string::npos);
+    CHECK(min_after(*reverted, name) == min_after(*last, name));
+  }
+  CHECK(last->report.fairing_round_reverted_to == 0);
+  CHECK(last->report.after.hex.min == min_after(*last, "fairing round 4"));
+  CHECK(stage_message(*last, "fairing round 4").find("handed back") == std::string::npos);
+  // The fourth round halved the worst corner: round 3's mesh is handed back.
+  const double r3 = min_after(*last, "fairing round 3");
+  REQUIRE(last->report.after.hex.min < 0.5 * r3);
+  REQUIRE(last->report.after.hex.negative == 0);
+  CHECK(reverted->report.fairing_round_reverted_to == 3);
+  CHECK(reverted->report.after.hex.min == r3);
+  CHECK(reverted->report.after.hex.negative == 0);
+  CHECK(reverted->report.after.quad.negative <= last->report.after.quad.negative);
+  CHECK(stage_message(*reverted, "fairing round 4").find("; the mesh of round 3 is handed back") != std::string::npos);
+  // What it cost: round 4's smoothing.
+  CHECK(reverted->report.interface_dihedral_after > last->report.interface_dihedral_after);
+  CHECK(reverted->report.interface_dihedral_after < reverted->report.interface_dihedral_before / 2);
+  // The histories end with round 3: the first fairing's steps, then
+  // rounds 2 and 3 (25 steps and the start each).
+  REQUIRE(last->report.fairing_round_starts.size() == 3);
+  REQUIRE(reverted->report.fairing_round_starts.size() == 2);
+  CHECK(reverted->report.fairing_area_history.size() == last->report.fairing_round_starts[2]);
+  CHECK(reverted->report.fairing_volume_history.size() == reverted->report.fairing_area_history.size());
+  CHECK(reverted->report.fairing_material_volume_change_history.size() == reverted->report.fairing_area_history.size());
+  for (std::size_t i = 0; i < reverted->report.fairing_area_history.size(); ++i)
+    REQUIRE(reverted->report.fairing_area_history[i] == last->report.fairing_area_history[i]);
+  // A fraction below 0.47 (0.078 / 0.165) keeps the last round's mesh.
+  Improve_parameters lower;
+  lower.fairing_round_revert_fraction = 0.45;
+  auto kept = run("snapped polycrystal, a lower revert fraction", d, lower);
+  CHECK(kept->report.fairing_round_reverted_to == 0);
+  CHECK(same_arrays(kept->output, last->output));
 }
 
 TEST_CASE("improve: extra fairing rounds run only while they lower the negative corners", "[core][improve]") {
