@@ -199,6 +199,23 @@ struct Improve_parameters {
   /// demo 0.091 instead of 0.031 (dihedral angle 9.6 instead of 7.1
   /// degrees).
   double fairing_round_revert_fraction = 0.5;
+  /// Stage 7b, after the fairing rounds (and the handing back): when the mesh
+  /// misses the corner targets (an inverted hex or boundary-quad corner, or a
+  /// worst hex corner below the target), stages 4-6 once more
+  /// (`optimization_rounds` rounds, every round's global flow within
+  /// `later_round_flow_rings` rings of the corners below the target) on it,
+  /// sliding on its own interface. The result is kept when it leaves no more negative hex corners, nor hex and
+  /// quad corners together, has fewer of them or a higher worst hex corner
+  /// (without a lower one, when there were no inverted hex corners), every
+  /// material within `volume_tolerance_target` of its input volume (or no
+  /// farther than before) and the boundary within
+  /// `fairing_round_max_distance` of the input interface (or no farther than
+  /// before); otherwise the stage's message says "not kept". Its stage is in
+  /// every report (`ran` false when the targets were met). Default: on, by
+  /// measurement on 153 inputs (2026-12-24, tutorial 7, "The polish"): 105
+  /// instead of 102 meet every target; the demo's worst corner 0.091 ->
+  /// 0.110 for 1 s more.
+  bool polish = true;
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
   /// Volume target: every material within this relative change of its input

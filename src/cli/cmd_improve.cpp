@@ -61,7 +61,7 @@ const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
     for (const char* x : {"--no-pillow", "--no-pillow-curves", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
-                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--no-condition-moves", "--quiet", "--binary"})
+                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--no-polish", "--no-condition-moves", "--quiet", "--binary"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_flag_options()) o.push_back(x);
     return o;
@@ -85,6 +85,7 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.threshold = !args.has("--no-threshold");
   p.restore_volumes = !args.has("--no-restore-volumes");
   p.fallback = !args.has("--no-fallback");
+  p.polish = !args.has("--no-polish");
   p.fairing_hex_guard = !args.has("--no-fairing-guard");
   p.pillow_curves_first = args.has("--pillow-curves-first");
   p.optimization_rounds = static_cast<int>(args.integer("--optimization-rounds", p.optimization_rounds));
@@ -438,7 +439,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--fairing-round-steps 25] [--fairing-round-max-distance 1]\n"
     "                                   [--fairing-round-smoothing-floor 0.25] [--fairing-round-revert-fraction 0.5]\n"
     "                                   (an earlier round's mesh when the last's worst corner is below that\n"
-    "                                   fraction of its, 0: never)\n"
+    "                                   fraction of its, 0: never) [--no-polish] (no last optimisation of a\n"
+    "                                   result that misses the corner targets)\n"
     "                                   [--interior-follow-every 10] [--doublet-angle 150] (valid inputs: the\n"
     "                                   fairing opens no doublet corner wider, 180: off)\n"
     "                                   [--min-offset-fraction 0.125] (pillow copies stay that far out, 0: no floor)\n"

@@ -467,10 +467,16 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // Every round slides on the interface the first one started from (or on
   // `reference`, when given). Returns the first round's report with the last
   // round's result; `extra` tells what the later rounds did.
-  auto optimize_rounds = [&](Hex_mesh_data& d, std::string& extra, const std::vector<Point_3d>* reference = nullptr) {
+  // `local`: the first round's flow round the low corners too.
+  auto optimize_rounds = [&](Hex_mesh_data& d, std::string& extra, const std::vector<Point_3d>* reference = nullptr,
+                             bool local = false) {
     const std::vector<Point_3d> start = d.points;
     Hex_optimization_parameters o = optimization();
     if (!o.motion.reference_points) o.motion.reference_points = reference ? reference : &start;
+    if (local) {
+      o.global.active_rings = par.later_round_flow_rings;
+      o.global.active_below = par.target_scaled_jacobian;
+    }
     Hex_optimization_report first = optimize_hex_mesh(d, bw, o);
     std::ostringstream m;
     Corner_summary last = first.corners_after;
@@ -887,12 +893,73 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
           break;
         }
       data.points = best->points;
+      round_figures = best->figures;
       report.fairing_round_reverted_to = best->round;
       report.fairing_round_starts.resize(best->starts);
       report.fairing_area_history.resize(best->history);
       report.fairing_volume_history.resize(best->history);
       report.fairing_material_volume_change_history.resize(best->history);
     }
+  }
+
+  // The polish: the optimiser once more on the final mesh when it misses the
+  // corner targets. The rounds' optimisers slide on the interface each round
+  // started from, and their later rounds' flow stays round the low corners;
+  // a fresh call on the result still gains (the demo's worst corner 0.091 ->
+  // 0.119 with the flow everywhere, 0.110 round the low corners, in half
+  // the time; on the 1M-hex input the flow everywhere took 35 s for
+  // nothing). Its flow stays round the low corners. Kept only when it leaves no more negative hex corners, nor hex
+  // and quad corners together, lowers them or raises the worst hex corner
+  // (without lowering it, on a mesh without inverted hex corners), keeps
+  // every material within the volume target (or no farther than before) and
+  // the boundary within `fairing_round_max_distance` of the input interface
+  // (or no farther than before).
+  {
+    Stage_report& s = stage("polish");
+    const bool optimises = par.untangle || par.optimize || par.threshold;
+    if (par.polish && optimises) {
+      const auto ts = Clock::now();
+      // The figures of the mesh as it is: the rounds' own, when they ran.
+      const Round_figures was = fairs && last_round > 1 ? round_figures : measure_round();
+      const Mesh_statistics& before = was.statistics;
+      const bool missed = before.hex.negative > 0 || before.quad.negative > 0 ||
+                          before.hex.min < par.target_scaled_jacobian;
+      if (missed) {
+        s.ran = true;
+        Hex_mesh_data kept = data;
+        std::string more;
+        const Hex_optimization_report orp = optimize_rounds(data, more, nullptr, true);
+        std::ostringstream m;
+        m << optimiser_message(orp) << more;
+        bool keep = orp.status != Status::invalid_input && orp.status != Status::solver_failed;
+        if (keep) {
+          const Round_figures now = measure_round();
+          const Mesh_statistics& after = now.statistics;
+          auto negatives = [](const Mesh_statistics& st) { return st.hex.negative + st.quad.negative; };
+          const double limit =
+              std::max(par.fairing_round_max_distance, was.distance.ok() ? was.distance.relative_max : 0.0);
+          const bool no_worse = after.hex.negative <= before.hex.negative && negatives(after) <= negatives(before) &&
+                                now.volume_change <= std::max(par.volume_tolerance_target, was.volume_change) &&
+                                (!now.distance.ok() || now.distance.relative_max <= limit);
+          const bool higher = after.hex.min > before.hex.min;
+          const bool fewer = negatives(after) < negatives(before) &&
+                             (before.hex.negative > 0 || after.hex.min >= before.hex.min - 1e-6);
+          keep = no_worse && (higher || fewer);
+          m << "; " << before.hex.negative << " -> " << after.hex.negative << " negative hex corners, "
+            << before.quad.negative << " -> " << after.quad.negative << " negative quad corners, worst hex corner "
+            << before.hex.min << " -> " << after.hex.min;
+        }
+        if (!keep) {
+          m << "; not kept";
+          data = std::move(kept);
+        }
+        s.status = orp.status == Status::invalid_input || orp.status == Status::solver_failed ? Status::solver_failed
+                                                                                              : Status::success;
+        s.message = m.str();
+      }
+      s.seconds = since(ts);
+    }
+    measure(data, input_volumes, s);
   }
 
   // Guarantees, before anything is handed back.

@@ -404,6 +404,8 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots, exit 3 when t
   CHECK(std::set<int>(m.materials.begin(), m.materials.end()).size() == 8);
   CHECK(slurp(report).find("\"status\": \"success\"") != std::string::npos);
   CHECK(slurp(report).find("\"fairing_round_reverted_to\": 0,") != std::string::npos);  // a success keeps its last round
+  CHECK(slurp(report).find("\"name\": \"polish\",\n      \"ran\": false") != std::string::npos);  // nothing to polish
+  CHECK(run_cli("improve " + in.string() + " -o " + out.string() + " --steps 20 --quiet --no-polish").code == 0);
   CHECK(fs::exists(plots / "scaled_jacobian_histogram.svg"));
   // area, total volume and the largest per-material volume change
   const std::string curves = slurp(plots / "fairing_area_volume.svg");

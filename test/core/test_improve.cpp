@@ -358,9 +358,13 @@ TEST_CASE("improve: block moves of interior vertices take a valid polycrystal to
   // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
   // seeds 1-40; seed 2 before, whose second round now reaches the target
   // with single-vertex moves alone.)
+  // Both runs without the polish of 2026-12-24 evening: one optimisation
+  // more takes the run without block moves to the target too (0.2001); the
+  // test is of the threshold pass.
   Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 29);
   perturb_vertices(d, 0.35, 1029);
-  const Improve_parameters defaults;
+  Improve_parameters defaults;
+  defaults.polish = false;
   Improve_parameters single = defaults;
   single.optimization.threshold_pass.cluster_lps = 0;
   auto without = run("perturbed, single-vertex moves", d, single);
@@ -823,7 +827,8 @@ TEST_CASE("improve: curve pillowing first (the paper's order) runs once, right a
   CHECK(std::vector<std::string>(names.begin(), names.begin() + 6) ==
         std::vector<std::string>{"decompose", "pillow", "pillow curves", "fair boundary", "restore volumes",
                                  "optimize interior"});
-  for (std::size_t k = 6; k + 1 < names.size(); ++k) CHECK(names[k] == "fairing round " + std::to_string(k - 4));
+  for (std::size_t k = 6; k + 2 < names.size(); ++k) CHECK(names[k] == "fairing round " + std::to_string(k - 4));
+  CHECK(names[names.size() - 2] == "polish");
   CHECK(names.back() == "check");
   const Stage_report& pillow = r->report.stages[1];
   const Stage_report& curves = r->report.stages[2];
@@ -882,6 +887,7 @@ TEST_CASE("improve: more optimisation rounds continue from the first and never e
   CHECK(improve_segmented_hex_mesh(mesh, boundary, bad).status == Status::invalid_input);
   CHECK(Improve_parameters().later_round_flow_rings == 2);
   CHECK(Improve_parameters().fairing_round_revert_fraction == 0.5);
+  CHECK(Improve_parameters().polish);
   for (int rings : {-2, 101}) {
     Improve_parameters bad_rings;
     bad_rings.later_round_flow_rings = rings;
@@ -930,7 +936,11 @@ TEST_CASE("improve: fairing rounds fair the optimised mesh again and never end w
   REQUIRE(!rounds.empty());
   CHECK(rounds[0]->name == "fairing round 2");
   // The first round is the same run as without rounds.
-  const Stage_report& one_last = one->report.stages[one->report.stages.size() - 2];
+  const Stage_report* one_last_stage = nullptr;  // the stage before the rounds: the curve sheet's
+  for (const Stage_report& s : one->report.stages)
+    if (s.name == last_first->name) one_last_stage = &s;
+  REQUIRE(one_last_stage != nullptr);
+  const Stage_report& one_last = *one_last_stage;
   CHECK(last_first->negative_corners_after == one_last.negative_corners_after);
   CHECK(last_first->min_scaled_jacobian_after == one_last.min_scaled_jacobian_after);
   // On this input the second round is kept: it fairs what the guard refused
@@ -1038,11 +1048,14 @@ TEST_CASE("improve: when the smoothing rounds' trades leave a worst corner below
   // 0.165 and 0.078 (the last one trades it for smoothness, as the floor
   // allows); without the revert the run ends at 0.078, with it at round
   // 3's 0.165 (interface dihedral angle 7.9 instead of 7.4 degrees).
+  // (Without the polish, which would optimise either result further.)
   const Hex_mesh_data d = snapped_polycrystal(12, 8, 73);
-  Improve_parameters never;
+  Improve_parameters unpolished;
+  unpolished.polish = false;
+  Improve_parameters never = unpolished;
   never.fairing_round_revert_fraction = 0;
   auto last = run("snapped polycrystal, the last round's mesh", d, never);
-  auto reverted = run("snapped polycrystal, the default revert", d, Improve_parameters());
+  auto reverted = run("snapped polycrystal, the default revert", d, unpolished);
   check_guarantees(*reverted);
   auto min_after = [](const Run& r, const std::string& name) {
     for (const Stage_report& st : r.report.stages)
@@ -1082,11 +1095,64 @@ TEST_CASE("improve: when the smoothing rounds' trades leave a worst corner below
   for (std::size_t i = 0; i < reverted->report.fairing_area_history.size(); ++i)
     REQUIRE(reverted->report.fairing_area_history[i] == last->report.fairing_area_history[i]);
   // A fraction below 0.47 (0.078 / 0.165) keeps the last round's mesh.
-  Improve_parameters lower;
+  Improve_parameters lower = unpolished;
   lower.fairing_round_revert_fraction = 0.45;
   auto kept = run("snapped polycrystal, a lower revert fraction", d, lower);
   CHECK(kept->report.fairing_round_reverted_to == 0);
   CHECK(same_arrays(kept->output, last->output));
+}
+
+TEST_CASE("improve: a result that misses the corner targets is optimised once more (the polish), kept when it gains",
+          "[core][improve]") {
+  // The snapped 12^3 polycrystal of seed 13 (8 grains), measured on
+  // 2026-12-24: without the polish the run ends at a worst hex corner of
+  // 0.153, with it at 0.170 (an optimiser call on the result, its flow round
+  // the low corners).
+  const Hex_mesh_data d = snapped_polycrystal(12, 8, 13);
+  Improve_parameters off;
+  off.polish = false;
+  auto before = run("snapped polycrystal, no polish", d, off);
+  auto polished = run("snapped polycrystal, the default polish", d, Improve_parameters());
+  check_guarantees(*polished);
+  auto polish_stage = [](const Run& r) -> const Stage_report* {
+    for (const Stage_report& st : r.report.stages)
+      if (st.name == "polish") return &st;
+    return nullptr;
+  };
+  REQUIRE(polish_stage(*before) != nullptr);
+  REQUIRE(polish_stage(*polished) != nullptr);
+  CHECK_FALSE(polish_stage(*before)->ran);
+  REQUIRE(before->report.after.hex.negative == 0);
+  REQUIRE(before->report.after.hex.min < 0.2);  // the target is missed: the polish runs
+  const Stage_report& p = *polish_stage(*polished);
+  INFO(p.message);
+  CHECK(p.ran);
+  CHECK(p.status == Status::success);
+  CHECK(p.message.find("not kept") == std::string::npos);
+  CHECK(p.message.find("worst hex corner " + std::to_string(before->report.after.hex.min).substr(0, 5)) !=
+        std::string::npos);
+  CHECK(polished->report.after.hex.min > before->report.after.hex.min + 0.01);
+  CHECK(polished->report.after.hex.min == p.min_scaled_jacobian_after);
+  CHECK(polished->report.after.hex.negative == 0);
+  CHECK(polished->report.after.quad.negative <= before->report.after.quad.negative);
+  CHECK(polished->report.max_volume_change <= std::max(0.005, before->report.max_volume_change));
+  // The stages before it are the same run.
+  for (const Stage_report& st : before->report.stages)
+    if (st.name != "polish" && st.name != "check") {
+      INFO(st.name);
+      bool found = false;
+      for (const Stage_report& o : polished->report.stages)
+        if (o.name == st.name) {
+          found = true;
+          CHECK(o.min_scaled_jacobian_after == st.min_scaled_jacobian_after);
+        }
+      CHECK(found);
+    }
+  // A run that meets every target has nothing to polish.
+  auto met = run("snapped polycrystal that meets the targets", snapped_polycrystal(8, 4, 1), Improve_parameters());
+  REQUIRE(met->report.status == Status::success);
+  REQUIRE(polish_stage(*met) != nullptr);
+  CHECK_FALSE(polish_stage(*met)->ran);
 }
 
 TEST_CASE("improve: extra fairing rounds run only while they lower the negative corners", "[core][improve]") {

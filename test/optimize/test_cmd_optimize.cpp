@@ -165,10 +165,13 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   const fs::path in = scratch() / "blocks.vtk", single = scratch() / "blocks_single.vtk",
                  out = scratch() / "blocks_out.vtk", rep = scratch() / "blocks.json";
   REQUIRE(write_hex_mesh(in.string(), m).ok());
-  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet");
+  // Both without the polish (test_improve.cpp: one optimisation more takes
+  // the run without block moves to the target too).
+  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --no-polish");
   CAPTURE(with.out, with.err);
   CHECK(with.code == 0);
-  const Run without = run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --block-lps 0");
+  const Run without =
+      run_cli("improve " + in.string() + " -o " + single.string() + " --quiet --no-polish --block-lps 0");
   CAPTURE(without.out, without.err);
   CHECK(without.code == 3);
   // hexflow optimize on the pipeline's result for seed 10 without block
