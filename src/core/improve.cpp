@@ -134,6 +134,9 @@ void measure(const Hex_mesh_data& d, const std::map<int, double>& input_volumes,
   s.hexes_after = d.hexes.size();
 }
 
+/// Negative hex and boundary-quad corners together.
+std::size_t negatives(const Mesh_statistics& s) { return s.hex.negative + s.quad.negative; }
+
 /// Quad-weighted mean dihedral angle over the interface patches, or over
 /// every patch off the bounding box's sides (the interfaces and a curved skin).
 double mean_over(const Dihedral_report& d, const Boundary_data& b, bool with_skin) {
@@ -905,10 +908,10 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // The polish: the optimiser once more on the final mesh when it misses the
   // corner targets. The rounds' optimisers slide on the interface each round
   // started from, and their later rounds' flow stays round the low corners;
-  // a fresh call on the result still gains (the demo's worst corner 0.091 ->
-  // 0.119 with the flow everywhere, 0.110 round the low corners, in half
-  // the time; on the 1M-hex input the flow everywhere took 35 s for
-  // nothing). Its flow stays round the low corners. Kept only when it leaves no more negative hex corners, nor hex
+  // a fresh call on the result still gains. Its flow stays round the low
+  // corners too (the demo's worst corner 0.091 -> 0.110; with the flow
+  // everywhere 0.119 in twice the time, and 35 s for nothing on the 1M-hex
+  // input). Kept only when it leaves no more negative hex corners, nor hex
   // and quad corners together, lowers them or raises the worst hex corner
   // (without lowering it, on a mesh without inverted hex corners), keeps
   // every material within the volume target (or no farther than before) and
@@ -935,7 +938,6 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         if (keep) {
           const Round_figures now = measure_round();
           const Mesh_statistics& after = now.statistics;
-          auto negatives = [](const Mesh_statistics& st) { return st.hex.negative + st.quad.negative; };
           const double limit =
               std::max(par.fairing_round_max_distance, was.distance.ok() ? was.distance.relative_max : 0.0);
           const bool no_worse = after.hex.negative <= before.hex.negative && negatives(after) <= negatives(before) &&
@@ -1131,7 +1133,6 @@ Improve_report improve_segmented_hex_mesh(Segmented_hex_mesh& mesh, Boundary_dat
   // 5^3 grids a worst hex corner 1 -> 0.00-0.02 with the same negative quad
   // corners (tutorial 7).
   const bool input_valid = first.status != Status::invalid_input && first.before.hex.negative == 0;
-  auto negatives = [](const Mesh_statistics& s) { return s.hex.negative + s.quad.negative; };
   auto worse_than_input = [&](const Improve_report& r, bool faired) {
     return input_valid && !input_met && !smoother(r, faired) && negatives(r.after) >= negatives(r.before) &&
            r.after.hex.min < std::min(r.before.hex.min, sj_target) - 1e-6;
