@@ -216,6 +216,19 @@ struct Improve_parameters {
   /// instead of 102 meet every target; the demo's worst corner 0.091 ->
   /// 0.110 for 1 s more.
   bool polish = true;
+  /// The block moves of the threshold pass may move the hex's sliding
+  /// boundary vertices too, where its interior ones stop
+  /// (`Threshold_parameters::cluster_sliding`, on by default in
+  /// `optimization.threshold_pass`; tutorial 5, "Block slides"). The polish
+  /// uses that setting; the optimisations before it (stages 4-6, after curve
+  /// pillowing, in each fairing round) use it while this is true, and move
+  /// interior vertices alone in their blocks otherwise. Default: true, by
+  /// measurement on 152 inputs (2026-12-24, tutorial 7, "Block slides"):
+  /// 113 meet every target, 107 with the slides in the polish alone (none
+  /// lost), 104 without slides (12 won and 5 lost against that; the demo's
+  /// worst corner 0.092 instead of 0.116 and 0.110, its interfaces smoother:
+  /// 7.4 instead of 9.7 degrees).
+  bool block_slides_in_rounds = true;
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;
   /// Volume target: every material within this relative change of its input

@@ -244,6 +244,17 @@ struct Threshold_parameters {
   int cluster_rings = 0;
   /// LPs per cluster at most (each from where the last one left it). Default: 20.
   int cluster_iterations = 20;
+  /// A hex still below the target after the block moves of its interior
+  /// vertices (or without any) gets block moves of its interior and sliding
+  /// boundary vertices together: each boundary vertex in its own basis (the
+  /// tangent plane of its patch, the tangent of its curve, the free axes of
+  /// a junction, kink or released vertex), projected back onto the
+  /// interface, the quad rule and the volume guard of its single moves
+  /// checked for the whole block; a move that fails at every halving is
+  /// solved again in a box 4 and 16 times smaller. false: interior vertices
+  /// only (as before 2026-12-24 evening). Default: true (tutorial 5, "Block
+  /// slides").
+  bool cluster_sliding = true;
   /// Last, every corner whose condition number (|A|_F |A^-1|_F / 3, the
   /// paper's) is above this is lowered by moves of its four vertices along
   /// the gradient of that number (sliding vertices in their tangent plane or

@@ -83,6 +83,9 @@ struct Optimization_report {
   /// clusters visited, their LPs solved (also in `lps_solved`) and the
   /// accepted ones (also in `moves_accepted`)
   std::size_t clusters = 0, cluster_lps = 0, cluster_moves = 0;
+  /// Sliding boundary vertices moved by those block moves
+  /// (`Threshold_parameters::cluster_sliding`; also in `boundary_moves`).
+  std::size_t cluster_slides = 0;
   /// accepted moves lowering a corner's condition number
   /// (`Threshold_parameters::condition_target`; also in `moves_accepted`)
   std::size_t condition_moves = 0;

@@ -61,7 +61,7 @@ const std::vector<std::string>& improve_flags() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_flag_options();
     for (const char* x : {"--no-pillow", "--no-pillow-curves", "--no-fair-curves", "--no-fair-surfaces", "--no-untangle", "--no-optimize",
-                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--no-polish", "--no-condition-moves", "--quiet", "--binary"})
+                          "--no-threshold", "--no-restore-volumes", "--no-fairing-guard", "--pillow-curves-first", "--no-fallback", "--no-polish", "--no-block-slides", "--no-block-slides-in-rounds", "--no-condition-moves", "--quiet", "--binary"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_flag_options()) o.push_back(x);
     return o;
@@ -86,6 +86,8 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.restore_volumes = !args.has("--no-restore-volumes");
   p.fallback = !args.has("--no-fallback");
   p.polish = !args.has("--no-polish");
+  if (args.has("--no-block-slides")) p.optimization.threshold_pass.cluster_sliding = false;
+  if (args.has("--no-block-slides-in-rounds")) p.block_slides_in_rounds = false;
   p.fairing_hex_guard = !args.has("--no-fairing-guard");
   p.pillow_curves_first = args.has("--pillow-curves-first");
   p.optimization_rounds = static_cast<int>(args.integer("--optimization-rounds", p.optimization_rounds));
@@ -448,7 +450,11 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--flat-angle 170] [--no-off-diagonal-slides] [--curve-retries 3]\n"
     "                                   (curve pillowing)\n"
     "                                   [--no-untangle] [--no-optimize] [--no-threshold] [--block-lps 400]\n"
-    "                                   (block moves of the threshold pass, 0: none) [--junction-radius 0.3]\n"
+    "                                   (block moves of the threshold pass, 0: none) [--no-block-slides]\n"
+    "                                   (block moves of interior vertices only; by default the hex's boundary\n"
+    "                                   vertices slide with them where those alone stop)\n"
+    "                                   [--no-block-slides-in-rounds] (such slides in the polish only)\n"
+    "                                   [--junction-radius 0.3]\n"
     "                                   (fixed vertices move within it, 0: never) [--kink-radius 0.3]\n"
     "                                   (curve vertices at flat quad doublets move that far off their curve,\n"
     "                                   0: never) [--release-radius 0.3] (interface vertices with a hex\n"

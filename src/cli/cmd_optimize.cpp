@@ -30,7 +30,7 @@ int run_optimize(int argc, char** argv) {
   std::vector<std::string> valued = load_valued_options();
   for (const char* o : {"-o", "--target-sj", "--report", "--min-quad-sj", "--min-edge-fraction", "--volume-tolerance", "--laplacian-passes", "--quad-threshold", "--block-lps", "--target-cond", "--junction-radius", "--kink-radius", "--release-radius", "--gmsh-version"}) valued.push_back(o);
   std::vector<std::string> flags = load_flag_options();
-  for (const char* f : {"--no-untangle", "--no-optimize", "--no-threshold", "--fix-boundary", "--binary"}) flags.push_back(f);
+  for (const char* f : {"--no-untangle", "--no-optimize", "--no-threshold", "--no-block-slides", "--fix-boundary", "--binary"}) flags.push_back(f);
   Arguments args(argc, argv, 2, valued, flags);
   if (args.positional().size() != 1) throw Usage_error("optimize takes one mesh file");
   if (!args.has("-o")) throw Usage_error("optimize needs an output file: -o OUT");
@@ -53,6 +53,7 @@ int run_optimize(int argc, char** argv) {
   const long block_lps = args.integer("--block-lps", p.threshold_pass.cluster_lps);
   if (block_lps < 0 || block_lps > 1000000) throw Usage_error("--block-lps must be in [0, 1000000]");
   p.threshold_pass.cluster_lps = static_cast<int>(block_lps);
+  if (args.has("--no-block-slides")) p.threshold_pass.cluster_sliding = false;
   p.threshold_pass.condition_target = args.number("--target-cond", p.threshold_pass.condition_target);
   if (!(p.threshold_pass.condition_target == 0 || p.threshold_pass.condition_target >= 1))
     throw Usage_error("--target-cond must be 0 (no condition moves) or >= 1");
@@ -71,10 +72,10 @@ int run_optimize(int argc, char** argv) {
                "cond min  cond max  quad min  quad neg\n";
   std::cout << row("before", r.before) << row("after", r.after) << "\n";
   for (const auto& s : r.stages)
-    std::printf("%-18s %-19s %8.3f s  inverted %zu -> %zu, min SJ %.4f -> %.4f, moves %zu (LPs %zu, block moves %zu, junction moves %zu, kink moves %zu, release moves %zu, condition moves %zu)\n",
+    std::printf("%-18s %-19s %8.3f s  inverted %zu -> %zu, min SJ %.4f -> %.4f, moves %zu (LPs %zu, block moves %zu, block slides %zu, junction moves %zu, kink moves %zu, release moves %zu, condition moves %zu)\n",
                 s.stage.c_str(), to_string(s.status), s.seconds, s.before.non_positive, s.after.non_positive,
                 s.before.min_scaled_jacobian, s.after.min_scaled_jacobian, s.moves_accepted, s.lps_solved,
-                s.cluster_moves, s.junction_moves, s.kink_moves, s.release_moves, s.condition_moves);
+                s.cluster_moves, s.cluster_slides, s.junction_moves, s.kink_moves, s.release_moves, s.condition_moves);
   std::printf("largest material volume change: %.4f %%\n", 100 * r.max_relative_volume_change);
   std::printf("status: %s%s%s\n", to_string(r.status), r.message.empty() ? "" : ": ", r.message.c_str());
   std::fflush(stdout);
@@ -96,6 +97,9 @@ const Register registered({"optimize", run_optimize,
     "                                   [--volume-tolerance 0.004] [--laplacian-passes 10]\n"
     "                                   [--quad-threshold 0.2] (boundary-quad corners raised first)\n"
     "                                   [--block-lps 400] (block moves after the thresholds, 0: none)\n"
+    "                                   [--no-block-slides] (block moves of interior vertices only; by default\n"
+    "                                   the hex's sliding boundary vertices move with them where those alone\n"
+    "                                   stop)\n"
     "                                   [--target-cond 100] (corners above it get moves lowering their\n"
     "                                   condition number, 0: none)\n"
     "                                   [--junction-radius 0.3] (fixed vertices move that far, 0: never)\n"

@@ -476,6 +476,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     const std::vector<Point_3d> start = d.points;
     Hex_optimization_parameters o = optimization();
     if (!o.motion.reference_points) o.motion.reference_points = reference ? reference : &start;
+    // Block moves with sliding boundary vertices in the polish (`local`), in
+    // the other optimisations only when asked.
+    if (!local && !par.block_slides_in_rounds) o.threshold_pass.cluster_sliding = false;
     if (local) {
       o.global.active_rings = par.later_round_flow_rings;
       o.global.active_below = par.target_scaled_jacobian;
@@ -516,6 +519,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       m << (m.tellp() > 0 ? "; " : "") << st.stage << " " << st.seconds << " s (" << st.sweeps << " sweeps, "
         << st.lps_solved << " LPs, ";
       if (st.clusters > 0) m << st.cluster_moves << " block moves in " << st.clusters << " hexes, ";
+      if (st.cluster_slides > 0) m << st.cluster_slides << " block slides, ";
       if (st.junction_moves > 0) m << st.junction_moves << " junction moves, ";
       if (st.kink_moves > 0) m << st.kink_moves << " kink moves, ";
       if (st.release_moves > 0) m << st.release_moves << " release moves, ";

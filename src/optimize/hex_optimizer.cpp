@@ -1372,12 +1372,20 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
   std::vector<int>& col = cluster_column_;
   col.resize(mesh_.points.size(), -1);
   std::vector<double> length(nv), radius(nv);  // l_v and the box of v
+  // The LP's columns of vertex i: first[i] .. first[i] + dims[i], its move
+  // radius[i] * sum_j u_j b_j in its basis (3 axes inside; the tangent
+  // plane, the curve's tangent or the free axes of a sliding vertex).
+  std::vector<std::array<Point_3d, 3>> axes(nv);
+  std::vector<int> first(nv + 1, 0);
   bool usable = true;
   for (std::size_t i = 0; i < nv; ++i) {
     col[cluster[i]] = static_cast<int>(i);
     length[i] = local_edge_length(cluster[i]);
     radius[i] = trust_region * length[i];
     if (!(radius[i] > 0) || !std::isfinite(radius[i])) usable = false;
+    const int d = basis(cluster[i], axes[i]);
+    if (d <= 0) usable = false;
+    first[i + 1] = first[i] + std::max(d, 0);
   }
   auto forget = [&]() {
     for (Index v : cluster) col[v] = -1;
@@ -1403,9 +1411,10 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
       const int c = col[hex[a]];
       if (c < 0) continue;
       const Point_3d g = scaled_jacobian_gradient(f, k, a);
-      for (int j = 0; j < 3; ++j) {
-        column.push_back(3 * c + j);
-        value.push_back(g[j] * radius[static_cast<std::size_t>(c)]);
+      const std::size_t ci = static_cast<std::size_t>(c);
+      for (int j = 0; j < first[ci + 1] - first[ci]; ++j) {
+        column.push_back(first[ci] + j);
+        value.push_back(dot(g, axes[ci][static_cast<std::size_t>(j)]) * radius[ci]);
       }
     }
     start.push_back(static_cast<int>(column.size()));
@@ -1445,11 +1454,14 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
           // against the simplex's feasibility tolerance (none where it would
           // refuse u = 0).
           for (int k = 0; k < 3; ++k) {
-            column.push_back(3 * static_cast<int>(i) + k);
-            value.push_back(d[k] / len);
-            if (cw >= 0) {
-              column.push_back(3 * cw + k);
-              value.push_back(-d[k] / len * radius[static_cast<std::size_t>(cw)] / radius[i]);
+            if (k < first[i + 1] - first[i]) {
+              column.push_back(first[i] + k);
+              value.push_back(dot(d, axes[i][static_cast<std::size_t>(k)]) / len);
+            }
+            const std::size_t wi = static_cast<std::size_t>(cw);
+            if (cw >= 0 && k < first[wi + 1] - first[wi]) {
+              column.push_back(first[wi] + k);
+              value.push_back(-dot(d, axes[wi][static_cast<std::size_t>(k)]) / len * radius[wi] / radius[i]);
             }
           }
           start.push_back(static_cast<int>(column.size()));
@@ -1469,7 +1481,7 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
   // that reaches the target, not one with every coordinate at a corner of its
   // box, where the linearisation is far off (tutorial 5).
   constexpr double t_margin = 0.1, move_cost = 1e-3;
-  if (!Max_min_lp::for_this_thread().solve_block(static_cast<int>(3 * nv), start, column, value, rhs, with_t,
+  if (!Max_min_lp::for_this_thread().solve_block(first[nv], start, column, value, rhs, with_t,
                                                  tau + t_margin, move_cost, u, t)) {
     ++r.lp_failures;
     forget();
@@ -1496,13 +1508,44 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
       for (int j = 0; j < 3; ++j)
         before_length.push_back(distance(x0[i], neighbour(c, j)));
   }
+  // The sliding vertices: their quads' corners before the move (the rule of
+  // evaluate_at()), and the hexes whose volumes they change (the volume
+  // guard of volume_allows(), for the whole block).
+  std::vector<std::size_t> sliding;
+  std::vector<std::vector<double>> quads_before;
+  std::vector<double> quad_floor;
+  std::vector<Index> volume_hexes;
+  std::vector<double> volume_before;
+  for (std::size_t i = 0; i < nv; ++i) {
+    const Index v = cluster[i];
+    if (!boundary_mobile(v)) continue;
+    sliding.push_back(i);
+    quads_before.emplace_back();
+    projector_->quad_values(v, mesh_.points, quads_before.back());
+    double m = infinity;
+    for (double a : quads_before.back()) m = std::min(m, a);
+    quad_floor.push_back(std::min(m, motion_.min_quad_scaled_jacobian));
+    for (std::size_t c = vh_offset_[v]; c < vh_offset_[v + 1]; ++c) volume_hexes.push_back(vh_[c] / 8);
+  }
+  std::sort(volume_hexes.begin(), volume_hexes.end());
+  volume_hexes.erase(std::unique(volume_hexes.begin(), volume_hexes.end()), volume_hexes.end());
+  for (Index h : volume_hexes) volume_before.push_back(hex_volume(hex_points(mesh_, h)));
+  std::vector<int> foot(nv, -1);
+  std::vector<double> delta(materials_.size(), 0.0), quads_after;
+  bool volume_refused = false;
   std::vector<double> now(corners.size());
   double s = 1;
   for (int trial = 0; trial <= halvings; ++trial, s *= 0.5) {
     bool finite_move = true;
     for (std::size_t i = 0; i < nv; ++i) {
       Point_3d p = x0[i];
-      for (int j = 0; j < 3; ++j) p[j] += s * radius[i] * u[3 * i + j];
+      if (mobility_[cluster[i]] == free_3d) {
+        for (int j = 0; j < 3; ++j) p[j] += s * radius[i] * u[static_cast<std::size_t>(first[i] + j)];
+      } else {
+        for (int j = 0; j < first[i + 1] - first[i]; ++j)
+          p += (s * radius[i] * u[static_cast<std::size_t>(first[i] + j)]) * axes[i][static_cast<std::size_t>(j)];
+        p = constrain(cluster[i], p, foot[i]);
+      }
       if (!finite(p)) finite_move = false;
       mesh_.points[cluster[i]] = p;
     }
@@ -1523,7 +1566,44 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
       if (sj_[hk] >= tau && !(now[i] >= tau)) ok = false;  // nor one at the target below it
       new_min = std::min(new_min, now[i]);
     }
-    if (ok && new_min > old_min + min_improvement) {
+    ok = ok && new_min > old_min + min_improvement;
+    for (std::size_t n = 0; ok && n < sliding.size(); ++n) {
+      const Index v = cluster[sliding[n]];
+      projector_->quad_values(v, mesh_.points, quads_after);
+      const bool off = mobility_[v] == at_junction || mobility_[v] == off_curve || mobility_[v] == off_surface;
+      for (std::size_t q = 0; ok && q < quads_after.size(); ++q) {
+        if (!(quads_after[q] >= quad_floor[n])) ok = false;
+        else if (off && quads_before[n][q] > 0 && !(quads_after[q] > 0)) ok = false;
+      }
+    }
+    if (ok && !volume_hexes.empty()) {
+      std::fill(delta.begin(), delta.end(), 0.0);
+      for (std::size_t n = 0; n < volume_hexes.size(); ++n) {
+        const Index h = volume_hexes[n];
+        delta[static_cast<std::size_t>(material_index_[h])] += hex_volume(hex_points(mesh_, h)) - volume_before[n];
+      }
+      for (std::size_t m = 0; ok && m < materials_.size(); ++m) {
+        if (delta[m] == 0) continue;
+        const double dev_now = std::fabs(volume_[m] - reference_volume_[m]);
+        const double dev_new = std::fabs(volume_[m] + delta[m] - reference_volume_[m]);
+        if (dev_new > motion_.volume_tolerance * std::fabs(reference_volume_[m]) && dev_new > dev_now) {
+          ok = false;
+          volume_refused = true;
+        }
+      }
+    }
+    if (ok) {
+      for (std::size_t n : sliding) {
+        const Index v = cluster[n];
+        if (mobility_[v] != at_junction) projector_->commit(v, foot[n]);
+        ++r.boundary_moves;
+        ++r.cluster_slides;
+        if (mobility_[v] == at_junction) ++r.junction_moves;
+        if (mobility_[v] == off_curve) ++r.kink_moves;
+        if (mobility_[v] == off_surface) ++r.release_moves;
+      }
+      if (!volume_hexes.empty())
+        for (std::size_t m = 0; m < materials_.size(); ++m) volume_[m] += delta[m];
       for (std::size_t i = 0; i < corners.size(); ++i) sj_[corners[i]] = now[i];
       quad_cache_vertex_ = volume_cache_vertex_ = star_cache_vertex_ = -1;
       if (!lp_stuck_.empty())
@@ -1537,7 +1617,8 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
     }
   }
   for (std::size_t i = 0; i < nv; ++i) mesh_.points[cluster[i]] = x0[i];
-  ++r.moves_refused;
+  if (volume_refused) ++r.moves_refused_volume;
+  else ++r.moves_refused;
   return false;
 }
 
@@ -1562,6 +1643,7 @@ void Hex_optimizer::cluster_pass(const Threshold_parameters& p, Optimization_rep
   std::vector<std::size_t> hexes, next;
   std::vector<Index> cluster, corners, star_corners;
   std::vector<char> hex_mark(nh, 0);
+  std::array<Point_3d, 3> axes;
   for (const auto& seed : seeds) {
     if (r.cluster_lps >= static_cast<std::size_t>(p.cluster_lps)) break;
     if (!(hex_min(seed.second) < p.target)) continue;  // raised by an earlier cluster
@@ -1581,25 +1663,44 @@ void Hex_optimizer::cluster_pass(const Threshold_parameters& p, Optimization_rep
           }
       hexes.insert(hexes.end(), next.begin(), next.end());
     }
-    cluster.clear();
-    for (std::size_t g : hexes) {
-      hex_mark[g] = 0;
-      for (Index v : mesh_.hexes[g])
-        if (mobility_[v] == free_3d) cluster.push_back(v);
+    for (std::size_t g : hexes) hex_mark[g] = 0;
+    // The interior vertices first; then, where the hex is still below the
+    // target, those with its sliding boundary vertices too.
+    bool counted = false;
+    for (int pass = 0; pass < (p.cluster_sliding ? 2 : 1); ++pass) {
+      if (pass == 1 && !(hex_min(seed.second) < p.target)) break;
+      cluster.clear();
+      bool slides = false;
+      for (std::size_t g : hexes)
+        for (Index v : mesh_.hexes[g])
+          if (mobility_[v] == free_3d) cluster.push_back(v);
+          else if (pass == 1 && boundary_mobile(v) && basis(v, axes) > 0) {
+            cluster.push_back(v);
+            slides = true;
+          }
+      if (pass == 1 && !slides) break;
+      std::sort(cluster.begin(), cluster.end());
+      cluster.erase(std::unique(cluster.begin(), cluster.end()), cluster.end());
+      if (cluster.empty()) continue;
+      corners.clear();
+      for (Index v : cluster) {
+        star(v, star_corners);
+        corners.insert(corners.end(), star_corners.begin(), star_corners.end());
+      }
+      std::sort(corners.begin(), corners.end());
+      corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+      if (!counted) ++r.clusters;
+      counted = true;
+      // A block with sliding vertices is further from linear (their
+      // projections, the curved interface): where its move fails at every
+      // halving, the LP is solved again in a box 4 and 16 times smaller.
+      double box = p.trust_region;
+      for (int it = 0; it < p.cluster_iterations && r.cluster_lps < static_cast<std::size_t>(p.cluster_lps); ++it) {
+        if (cluster_move(cluster, corners, p.target, box, p.halvings, p.min_improvement, r)) continue;
+        if (pass == 0 || !(box > p.trust_region / 32)) break;
+        box *= 0.25;
+      }
     }
-    std::sort(cluster.begin(), cluster.end());
-    cluster.erase(std::unique(cluster.begin(), cluster.end()), cluster.end());
-    if (cluster.empty()) continue;
-    corners.clear();
-    for (Index v : cluster) {
-      star(v, star_corners);
-      corners.insert(corners.end(), star_corners.begin(), star_corners.end());
-    }
-    std::sort(corners.begin(), corners.end());
-    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
-    ++r.clusters;
-    for (int it = 0; it < p.cluster_iterations && r.cluster_lps < static_cast<std::size_t>(p.cluster_lps); ++it)
-      if (!cluster_move(cluster, corners, p.target, p.trust_region, p.halvings, p.min_improvement, r)) break;
   }
 }
 

@@ -61,6 +61,7 @@ void write(internal::Json_writer& w, const Optimization_report& r) {
       .member("clusters", r.clusters)
       .member("cluster_lps", r.cluster_lps)
       .member("cluster_moves", r.cluster_moves)
+      .member("cluster_slides", r.cluster_slides)
       .member("condition_moves", r.condition_moves)
       .member("max_displacement", r.max_displacement)
       .member("energy_before", r.energy_before)

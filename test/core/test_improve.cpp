@@ -216,6 +216,17 @@ Improve_parameters unfloored(Improve_parameters p = Improve_parameters()) {
   return p;
 }
 
+/// The rounds' block moves of interior vertices only, as before 2026-12-24
+/// evening (`Improve_parameters::block_slides_in_rounds` = false; the polish
+/// still slides): for the tests whose fixtures were measured so and whose
+/// mechanism is not the block moves. With the slides in the rounds their
+/// meshes differ before the stage they test (chaos: the same rule, another
+/// mesh).
+Improve_parameters rounds_without_slides(Improve_parameters p = Improve_parameters()) {
+  p.block_slides_in_rounds = false;
+  return p;
+}
+
 /// Curve vertices kept on their curves, as before 2026-12-24's kinks
 /// (`Motion_parameters::doublet_kink_radius` = 0): for the doublet-guard
 /// test, which compares the guard with and without them.
@@ -600,9 +611,10 @@ TEST_CASE("improve: a curve sheet not kept for a few bad corners is tried again 
   // its whole curve sheet was dropped for one inverted boundary-quad corner.
   // (Re-chosen on 2026-12-24 under the defaults of the day; seed 12 with the
   // offsets' floor, the kinks and the doublet guard off before.)
+  // (The rounds without block slides: rounds_without_slides().)
   Hex_mesh_data d = make_voronoi_polycrystal(8, 4, 8);
   perturb_vertices(d, 0.35, 1008);
-  Improve_parameters once;
+  Improve_parameters once = rounds_without_slides();
   once.fallback = false;
   once.curve_retries = 0;
   Improve_parameters again = once;
@@ -1021,11 +1033,12 @@ TEST_CASE("improve: a smoothing round may lower a valid mesh's worst corner unti
   // degrees, worst corner 0.122.
   // (Re-chosen on 2026-12-24 under the defaults of the day; seed 11 with the
   // curve vertices on their curves before.)
+  // (The rounds without block slides: rounds_without_slides().)
   const Hex_mesh_data d = make_voronoi_polycrystal(12, 6, 19);
-  Improve_parameters strict;
+  Improve_parameters strict = rounds_without_slides();
   strict.fairing_round_smoothing_floor = 1;
   auto never = run("voxel polycrystal, worst corner never lowered", d, strict);
-  auto floor = run("voxel polycrystal, the default smoothing floor", d, Improve_parameters());
+  auto floor = run("voxel polycrystal, the default smoothing floor", d, rounds_without_slides());
   check_guarantees(*floor);
   auto round2 = [](const Run& r) { return stage_message(r, "fairing round 2"); };
   INFO(round2(*never));
@@ -1049,8 +1062,9 @@ TEST_CASE("improve: when the smoothing rounds' trades leave a worst corner below
   // allows); without the revert the run ends at 0.078, with it at round
   // 3's 0.165 (interface dihedral angle 7.9 instead of 7.4 degrees).
   // (Without the polish, which would optimise either result further.)
+  // (The rounds without block slides: rounds_without_slides().)
   const Hex_mesh_data d = snapped_polycrystal(12, 8, 73);
-  Improve_parameters unpolished;
+  Improve_parameters unpolished = rounds_without_slides();
   unpolished.polish = false;
   Improve_parameters never = unpolished;
   never.fairing_round_revert_fraction = 0;
@@ -1106,13 +1120,15 @@ TEST_CASE("improve: a result that misses the corner targets is optimised once mo
           "[core][improve]") {
   // The snapped 12^3 polycrystal of seed 13 (8 grains), measured on
   // 2026-12-24: without the polish the run ends at a worst hex corner of
-  // 0.153, with it at 0.170 (an optimiser call on the result, its flow round
-  // the low corners).
+  // 0.153, with it at 0.194 (an optimiser call on the result, its flow round
+  // the low corners; 0.170 before its block moves slid boundary vertices).
+  // (The rounds without block slides: rounds_without_slides(); with them
+  // the run meets every target without the polish.)
   const Hex_mesh_data d = snapped_polycrystal(12, 8, 13);
-  Improve_parameters off;
+  Improve_parameters off = rounds_without_slides();
   off.polish = false;
   auto before = run("snapped polycrystal, no polish", d, off);
-  auto polished = run("snapped polycrystal, the default polish", d, Improve_parameters());
+  auto polished = run("snapped polycrystal, the default polish", d, rounds_without_slides());
   check_guarantees(*polished);
   auto polish_stage = [](const Run& r) -> const Stage_report* {
     for (const Stage_report& st : r.report.stages)
@@ -1153,6 +1169,53 @@ TEST_CASE("improve: a result that misses the corner targets is optimised once mo
   REQUIRE(met->report.status == Status::success);
   REQUIRE(polish_stage(*met) != nullptr);
   CHECK_FALSE(polish_stage(*met)->ran);
+}
+
+TEST_CASE("improve: block moves slide boundary vertices, in the polish and in the rounds", "[core][improve]") {
+  // The snapped 12^3 polycrystal of seed 15 (8 grains), measured on
+  // 2026-12-24: without block slides the run ends at a worst hex corner of
+  // 0.1698 (its polish not kept); with them in the polish alone, the polish
+  // raises it to 0.2000; with them in every optimisation (the default) the
+  // run meets every target too.
+  const Hex_mesh_data d = snapped_polycrystal(12, 8, 15);
+  REQUIRE(Improve_parameters().optimization.threshold_pass.cluster_sliding);
+  REQUIRE(Improve_parameters().block_slides_in_rounds);
+  Improve_parameters none, polish_only;
+  none.optimization.threshold_pass.cluster_sliding = false;
+  polish_only.block_slides_in_rounds = false;
+  auto without = run("snapped polycrystal, interior block moves", d, none);
+  auto polished = run("snapped polycrystal, block slides in the polish", d, polish_only);
+  auto all = run("snapped polycrystal, the default block slides", d, Improve_parameters());
+  check_guarantees(*polished);
+  check_guarantees(*all);
+  auto slides_before_polish = [](const Run& r) {
+    bool slid = false;
+    for (const Stage_report& st : r.report.stages)
+      if (st.name != "polish") slid = slid || st.message.find("block slides") != std::string::npos;
+    return slid;
+  };
+  INFO(stage_message(*polished, "polish"));
+  CHECK(without->report.status == Status::target_not_reached);
+  CHECK(without->report.after.hex.min < 0.2);
+  CHECK_FALSE(slides_before_polish(*without));
+  CHECK(stage_message(*without, "polish").find("block slides") == std::string::npos);
+  CHECK(polished->report.status == Status::success);
+  CHECK(polished->report.after.hex.min >= 0.2);
+  CHECK(stage_message(*polished, "polish").find("block slides") != std::string::npos);
+  CHECK_FALSE(slides_before_polish(*polished));
+  // The stages before the polish are the same run as without slides.
+  for (const Stage_report& st : without->report.stages) {
+    if (st.name == "polish" || st.name == "check") continue;
+    INFO(st.name);
+    for (const Stage_report& o : polished->report.stages)
+      if (o.name == st.name) {
+        CHECK(o.min_scaled_jacobian_after == st.min_scaled_jacobian_after);
+        CHECK(o.negative_corners_after == st.negative_corners_after);
+      }
+  }
+  // By default the rounds slide too.
+  CHECK(slides_before_polish(*all));
+  CHECK(all->report.status == Status::success);
 }
 
 TEST_CASE("improve: extra fairing rounds run only while they lower the negative corners", "[core][improve]") {
@@ -1378,9 +1441,10 @@ TEST_CASE("improve: with the doublet guard, a curve sheet may lower a valid mesh
   // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
   // seeds 1-30; seed 2 before, whose mesh now reaches 0.2 before the sheet
   // and keeps it either way; seed 1 with the offsets' floor off before that.)
+  // (The rounds without block slides: rounds_without_slides().)
   const Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 6);
-  auto kept = run("voxel, sheet kept", m, Improve_parameters());
-  Improve_parameters strict;
+  auto kept = run("voxel, sheet kept", m, rounds_without_slides());
+  Improve_parameters strict = rounds_without_slides();
   strict.fairing_round_smoothing_floor = 1;  // the sheet then may not lower the worst corner
   strict.curve_retries = 0;
   auto dropped = run("voxel, sheet dropped", m, strict);
@@ -1406,8 +1470,9 @@ TEST_CASE("improve: the condition number is a target, and the threshold pass low
   // 61,891, which the scaled Jacobian does not see (measured).
   // With the offsets' floor off (as before 2026-12-24).
   // (Re-chosen on 2026-12-24 under the defaults of the day; seed 5 before.)
+  // (The rounds without block slides: rounds_without_slides().)
   const Hex_mesh_data m = make_voronoi_polycrystal(12, 6, 14);
-  Improve_parameters p = unfloored();
+  Improve_parameters p = unfloored(rounds_without_slides());
   REQUIRE(p.target_condition_number == 100);
   p.optimization.threshold_pass.condition_sweeps = 0;
   const auto strict = run("voxel, condition target 100, no condition moves", m, p);
@@ -1423,7 +1488,7 @@ TEST_CASE("improve: the condition number is a target, and the threshold pass low
   // The condition moves of the threshold pass (Threshold_parameters::
   // condition_target, set to the target) lengthen the edge: 43.5 (measured),
   // and every target is met.
-  Improve_parameters moved = unfloored();
+  Improve_parameters moved = unfloored(rounds_without_slides());
   const auto lowered = run("voxel, condition moves", m, moved);
   check_guarantees(*lowered);
   INFO(lowered->report.message);
@@ -1432,7 +1497,7 @@ TEST_CASE("improve: the condition number is a target, and the threshold pass low
   CHECK(lowered->report.status == Status::success);
   // With the default floor (1/8 of the offset) no copy comes that close:
   // the largest condition number is 45.2 (measured).
-  const auto floored = run("voxel, default offsets' floor", m);
+  const auto floored = run("voxel, default offsets' floor", m, rounds_without_slides());
   check_guarantees(*floored);
   CHECK(max_condition(floored->output) <= 100);
   Improve_parameters bad;

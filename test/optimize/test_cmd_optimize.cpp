@@ -217,6 +217,45 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
   }
 }
 
+TEST_CASE("cli improve and optimize: --no-block-slides and --no-block-slides-in-rounds reach the block moves",
+          "[optimize][cli]") {
+  // The snapped 12^3 polycrystal of seed 15 (test_improve.cpp): block moves
+  // that slide boundary vertices take it to the target, in every
+  // optimisation (the default) or in the polish alone; interior block moves
+  // alone stop at 0.1698 (measured 2026-12-24).
+  std::vector<Point_3d> seeds;
+  Hex_mesh_data m = make_voronoi_polycrystal(12, 8, 15, &seeds);
+  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
+  const fs::path in = scratch() / "slides.vtk", out = scratch() / "slides_out.vtk",
+                 rep = scratch() / "slides.json";
+  REQUIRE(write_hex_mesh(in.string(), m).ok());
+  auto count = [](const std::string& text, const std::string& key) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) ++n;
+    return n;
+  };
+  const Run with = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --report " + rep.string());
+  CAPTURE(with.out, with.err);
+  CHECK(with.code == 0);
+  const std::size_t everywhere = count(slurp(rep), "block slides");
+  const Run polish = run_cli("improve " + in.string() + " -o " + out.string() +
+                             " --quiet --no-block-slides-in-rounds --report " + rep.string());
+  CAPTURE(polish.out, polish.err);
+  CHECK(polish.code == 0);
+  const std::size_t in_polish = count(slurp(rep), "block slides");
+  CHECK(in_polish > 0);  // the polish's message
+  CHECK(everywhere > in_polish);  // the rounds' messages too
+  const Run without = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --no-block-slides --report " +
+                              rep.string());
+  CAPTURE(without.out, without.err);
+  CHECK(without.code == 3);
+  CHECK(count(slurp(rep), "block slides") == 0);
+  // hexflow optimize: the threshold line counts the slides, none with the flag.
+  const Run opt = run_cli("optimize " + in.string() + " -o " + out.string() + " --no-block-slides");
+  CAPTURE(opt.out);
+  CHECK(opt.out.find("block slides 0,") != std::string::npos);
+}
+
 TEST_CASE("cli improve and optimize: --junction-radius lets the fixed vertices move, 0 keeps them, bad values are refused",
           "[optimize][cli][junction]") {
   // A snapped voxel polycrystal (10^3, 6 grains): inverted corners where its

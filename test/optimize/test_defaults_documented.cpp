@@ -67,6 +67,7 @@ TEST_CASE("optimization parameters: the documented defaults are the code's", "[o
       {"Threshold_parameters::cluster_lps", number(t.cluster_lps)},
       {"Threshold_parameters::cluster_rings", number(t.cluster_rings)},
       {"Threshold_parameters::cluster_iterations", number(t.cluster_iterations)},
+      {"Threshold_parameters::cluster_sliding", t.cluster_sliding ? "true" : "false"},
       {"Threshold_parameters::quad_sweeps", number(t.quad_sweeps)},
       {"Threshold_parameters::condition_target", number(t.condition_target)},
       {"Threshold_parameters::condition_sweeps", number(t.condition_sweeps)},

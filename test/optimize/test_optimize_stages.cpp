@@ -682,6 +682,71 @@ TEST_CASE("improve_jacobians: block moves keep the short edges of thin hexes at 
   CHECK(lost == 0);
 }
 
+TEST_CASE("improve_jacobians: block moves slide the hex's boundary vertices where its interior ones stop",
+          "[optimize][threshold][cluster]") {
+  // A 6^3 grid, every vertex moved by up to 0.4 (those on the box's sides
+  // within their side): valid, worst corner 0.050, at the skin. Measured
+  // (2026-12-24, block moves alone): interior blocks stop at 0.051, blocks
+  // with the hex's sliding vertices reach 0.268. (Of seeds 1-40, the block
+  // slides gained on 4 (11, 19, 22, 26), each to the target; on the others
+  // the interior blocks reached it alone.)
+  Hex_mesh_data m = unit_grid(6);
+  perturb_vertices(m, 0.4, 22);
+  const Boundary_data b = boundary_of(m);
+  REQUIRE(non_positive_corners(m) == 0);
+  const double worst = min_scaled_jacobian(m);
+  REQUIRE(worst < 0.2);
+
+  Threshold_parameters t;
+  REQUIRE(t.cluster_sliding);
+  t.gradient_sweeps = t.lp_sweeps = t.quad_sweeps = 0;  // the block moves alone
+  t.condition_target = 0;
+  Hex_mesh_data inner = m, slid = m;
+  t.cluster_sliding = false;
+  const Optimization_report ri = improve_jacobians(inner, b, t);
+  t.cluster_sliding = true;
+  const Optimization_report rs = improve_jacobians(slid, b, t);
+  INFO("worst " << worst << " -> interior blocks " << min_scaled_jacobian(inner) << ", sliding blocks "
+                << min_scaled_jacobian(slid) << "; " << rs.cluster_slides << " slides in " << rs.cluster_moves
+                << " block moves (" << ri.cluster_moves << " without)");
+  CHECK(ri.cluster_slides == 0);
+  CHECK(ri.status == Status::target_not_reached);
+  CHECK(min_scaled_jacobian(inner) < 0.2);
+  CHECK(rs.cluster_slides > 0);
+  CHECK(rs.boundary_moves == rs.cluster_slides);  // no other moves ran
+  CHECK(rs.status == Status::success);
+  CHECK(min_scaled_jacobian(slid) >= 0.2);
+  CHECK(non_positive_corners(slid) == 0);
+  // Without slides only interior vertices move; with them boundary vertices
+  // too, each within the sides of the box it lies on.
+  std::size_t boundary_moved = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    if (b.vertex_class[v] == Vertex_class::interior) continue;
+    CHECK(inner.points[v] == m.points[v]);
+    boundary_moved += slid.points[v] != m.points[v];
+    for (int a = 0; a < 3; ++a)
+      if (m.points[v][a] == 0 || m.points[v][a] == 6) CHECK(std::fabs(slid.points[v][a] - m.points[v][a]) <= 1e-12);
+  }
+  CHECK(boundary_moved > 0);
+  // No hex corner at the target falls below it, no boundary-quad corner below
+  // min(the quads' worst before, 0.2), and the box keeps its volume.
+  std::size_t lost = 0;
+  for (std::size_t h = 0; h < m.hexes.size(); ++h) {
+    const Hex_corners c0 = hex_corner_metrics(hex_points(m, static_cast<Index>(h)));
+    const Hex_corners c1 = hex_corner_metrics(hex_points(slid, static_cast<Index>(h)));
+    for (int k = 0; k < 8; ++k) lost += c0.scaled_jacobian[k] >= 0.2 && c1.scaled_jacobian[k] < 0.2;
+  }
+  CHECK(lost == 0);
+  auto quad_min = [&](const Hex_mesh_data& x) {
+    double q = 1;
+    for (const Quad_corners& c : quad_corner_metrics(x.points, b.quads))
+      for (double s : c.scaled_jacobian) q = std::min(q, s);
+    return q;
+  };
+  CHECK(quad_min(slid) >= std::min(quad_min(m), 0.2));
+  CHECK(std::fabs(volumes(slid).at(0) - 216.0) <= 1e-9);
+}
+
 TEST_CASE("improve_jacobians: corners with a nearly collapsed edge get their condition number lowered",
           "[optimize][threshold][condition]") {
   // The 14 hexes round the interior vertices 20 and 36 of the corner with the
