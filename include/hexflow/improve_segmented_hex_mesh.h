@@ -224,10 +224,10 @@ struct Improve_parameters {
   /// pillowing, in each fairing round) use it while this is true, and move
   /// interior vertices alone in their blocks otherwise. Default: true, by
   /// measurement on 152 inputs (2026-12-24, tutorial 7, "Block slides"):
-  /// 113 meet every target, 107 with the slides in the polish alone (none
-  /// lost), 104 without slides (12 won and 5 lost against that; the demo's
-  /// worst corner 0.092 instead of 0.116 and 0.110, its interfaces smoother:
-  /// 7.4 instead of 9.7 degrees).
+  /// 115 meet every target, 108 with the slides in the polish alone (none
+  /// lost), 104 without slides (19 won and 8 lost against that; the demo's
+  /// worst corner 0.102 instead of 0.110 without slides, its interfaces
+  /// smoother: 7.3 instead of 9.7 degrees).
   bool block_slides_in_rounds = true;
   /// Quality target: every hex corner scaled Jacobian at least this. Default: 0.2.
   double target_scaled_jacobian = 0.2;

@@ -248,10 +248,11 @@ struct Threshold_parameters {
   /// vertices (or without any) gets block moves of its interior and sliding
   /// boundary vertices together: each boundary vertex in its own basis (the
   /// tangent plane of its patch, the tangent of its curve, the free axes of
-  /// a junction, kink or released vertex), projected back onto the
-  /// interface, the quad rule and the volume guard of its single moves
-  /// checked for the whole block; a move that fails at every halving is
-  /// solved again in a box 4 and 16 times smaller. false: interior vertices
+  /// a junction, kink or released vertex; each sign of an axis as it acts
+  /// once projected back onto the interface), projected back, the quad rule
+  /// and the volume guard of its single moves checked for the whole block;
+  /// a move that fails at every halving is solved again in a box 4 and 16
+  /// times smaller. false: interior vertices
   /// only (as before 2026-12-24 evening). Default: true (tutorial 5, "Block
   /// slides").
   bool cluster_sliding = true;

@@ -1387,6 +1387,35 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
     if (d <= 0) usable = false;
     first[i + 1] = first[i] + std::max(d, 0);
   }
+  // The realised moves of a sliding vertex per unit of its columns, each
+  // direction on its own: x0 + h b_j projected back onto the interface, for
+  // a step h of 1e-3 of its box. On a kinked (faceted) interface the two
+  // directions of an axis differ, and both from b_j: the LP takes the
+  // positive and the negative part of a column with their own coefficients.
+  std::vector<Point_3d> ahead, back;
+  bool slides = false;
+  for (std::size_t i = 0; usable && i < nv; ++i) slides = slides || mobility_[cluster[i]] != free_3d;
+  if (slides) {
+    ahead.resize(static_cast<std::size_t>(first[nv]));
+    back.resize(static_cast<std::size_t>(first[nv]));
+    for (std::size_t i = 0; i < nv; ++i)
+      for (int j = 0; j < first[i + 1] - first[i]; ++j) {
+        const std::size_t c = static_cast<std::size_t>(first[i] + j);
+        const Point_3d& b = axes[i][static_cast<std::size_t>(j)];
+        if (mobility_[cluster[i]] == free_3d) {
+          ahead[c] = b;
+          back[c] = -1.0 * b;
+          continue;
+        }
+        const double h = 1e-3;
+        const Point_3d& x = mesh_.points[cluster[i]];
+        int foot = -1;
+        ahead[c] = (1.0 / (h * radius[i])) * (constrain(cluster[i], x + (h * radius[i]) * b, foot) - x);
+        back[c] = (1.0 / (h * radius[i])) * (constrain(cluster[i], x - (h * radius[i]) * b, foot) - x);
+        if (!finite(ahead[c]) || !finite(back[c])) usable = false;
+      }
+  }
+  std::vector<double> value_back;  // with `slides`: the coefficients of the columns' negative parts
   auto forget = [&]() {
     for (Index v : cluster) col[v] = -1;
   };
@@ -1414,7 +1443,13 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
       const std::size_t ci = static_cast<std::size_t>(c);
       for (int j = 0; j < first[ci + 1] - first[ci]; ++j) {
         column.push_back(first[ci] + j);
-        value.push_back(dot(g, axes[ci][static_cast<std::size_t>(j)]) * radius[ci]);
+        if (!slides) {
+          value.push_back(dot(g, axes[ci][static_cast<std::size_t>(j)]) * radius[ci]);
+          continue;
+        }
+        const std::size_t cc = static_cast<std::size_t>(first[ci] + j);
+        value.push_back(dot(g, ahead[cc]) * radius[ci]);
+        value_back.push_back(dot(g, back[cc]) * radius[ci]);
       }
     }
     start.push_back(static_cast<int>(column.size()));
@@ -1456,12 +1491,23 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
           for (int k = 0; k < 3; ++k) {
             if (k < first[i + 1] - first[i]) {
               column.push_back(first[i] + k);
-              value.push_back(dot(d, axes[i][static_cast<std::size_t>(k)]) / len);
+              if (!slides) value.push_back(dot(d, axes[i][static_cast<std::size_t>(k)]) / len);
+              else {
+                const std::size_t cc = static_cast<std::size_t>(first[i] + k);
+                value.push_back(dot(d, ahead[cc]) / len);
+                value_back.push_back(dot(d, back[cc]) / len);
+              }
             }
             const std::size_t wi = static_cast<std::size_t>(cw);
             if (cw >= 0 && k < first[wi + 1] - first[wi]) {
               column.push_back(first[wi] + k);
-              value.push_back(-dot(d, axes[wi][static_cast<std::size_t>(k)]) / len * radius[wi] / radius[i]);
+              if (!slides)
+                value.push_back(-dot(d, axes[wi][static_cast<std::size_t>(k)]) / len * radius[wi] / radius[i]);
+              else {
+                const std::size_t cc = static_cast<std::size_t>(first[wi] + k);
+                value.push_back(-dot(d, ahead[cc]) / len * radius[wi] / radius[i]);
+                value_back.push_back(-dot(d, back[cc]) / len * radius[wi] / radius[i]);
+              }
             }
           }
           start.push_back(static_cast<int>(column.size()));
@@ -1482,7 +1528,7 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
   // box, where the linearisation is far off (tutorial 5).
   constexpr double t_margin = 0.1, move_cost = 1e-3;
   if (!Max_min_lp::for_this_thread().solve_block(first[nv], start, column, value, rhs, with_t,
-                                                 tau + t_margin, move_cost, u, t)) {
+                                                 tau + t_margin, move_cost, u, t, slides ? &value_back : nullptr)) {
     ++r.lp_failures;
     forget();
     return false;
@@ -1542,8 +1588,11 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
       if (mobility_[cluster[i]] == free_3d) {
         for (int j = 0; j < 3; ++j) p[j] += s * radius[i] * u[static_cast<std::size_t>(first[i] + j)];
       } else {
-        for (int j = 0; j < first[i + 1] - first[i]; ++j)
-          p += (s * radius[i] * u[static_cast<std::size_t>(first[i] + j)]) * axes[i][static_cast<std::size_t>(j)];
+        for (int j = 0; j < first[i + 1] - first[i]; ++j) {
+          const std::size_t cc = static_cast<std::size_t>(first[i] + j);
+          const double uj = u[cc];
+          p += (s * radius[i] * std::fabs(uj)) * (uj >= 0 ? ahead[cc] : back[cc]);
+        }
         p = constrain(cluster[i], p, foot[i]);
       }
       if (!finite(p)) finite_move = false;

@@ -95,16 +95,19 @@ bool Max_min_lp::solve(int d, const std::vector<std::array<double, 3>>& a, const
 bool Max_min_lp::solve_block(int n, const std::vector<int>& start, const std::vector<int>& column,
                              const std::vector<double>& value, const std::vector<double>& b,
                              const std::vector<char>& with_t, double t_max, double move_cost, std::vector<double>& u,
-                             double& t) {
+                             double& t, const std::vector<double>* value_negative) {
   const int m = static_cast<int>(b.size());
   if (n < 1 || m < 1 || start.size() != b.size() + 1 || with_t.size() != b.size() || start.front() != 0 ||
       static_cast<std::size_t>(start.back()) != column.size() || column.size() != value.size() ||
-      std::isnan(t_max) || !(move_cost >= 0) || !std::isfinite(move_cost))
+      std::isnan(t_max) || !(move_cost >= 0) || !std::isfinite(move_cost) ||
+      (value_negative && value_negative->size() != value.size()))
     return false;
   for (std::size_t r = 0; r < b.size(); ++r)
     if (!std::isfinite(b[r]) || start[r + 1] < start[r]) return false;
   for (std::size_t k = 0; k < column.size(); ++k)
-    if (column[k] < 0 || column[k] >= n || !std::isfinite(value[k])) return false;
+    if (column[k] < 0 || column[k] >= n || !std::isfinite(value[k]) ||
+        (value_negative && !std::isfinite((*value_negative)[k])))
+      return false;
   if (!block_) {
     glp_term_out(GLP_OFF);
     block_ = glp_create_prob();
@@ -131,14 +134,19 @@ bool Max_min_lp::solve_block(int n, const std::vector<int>& start, const std::ve
   for (int r = 0; r < m; ++r) {
     for (int k = start[static_cast<std::size_t>(r)]; k < start[static_cast<std::size_t>(r) + 1]; ++k) {
       const double a = value[static_cast<std::size_t>(k)];
-      if (a == 0) continue;
+      const double an = value_negative ? (*value_negative)[static_cast<std::size_t>(k)] : -a;
+      if (a == 0 && an == 0) continue;
       const int j = column[static_cast<std::size_t>(k)] + 1;
-      block_i_.push_back(r + 1);
-      block_j_.push_back(j);
-      block_a_.push_back(a);
-      block_i_.push_back(r + 1);
-      block_j_.push_back(j + n);
-      block_a_.push_back(-a);
+      if (a != 0) {
+        block_i_.push_back(r + 1);
+        block_j_.push_back(j);
+        block_a_.push_back(a);
+      }
+      if (an != 0) {
+        block_i_.push_back(r + 1);
+        block_j_.push_back(j + n);
+        block_a_.push_back(an);
+      }
     }
     if (with_t[static_cast<std::size_t>(r)]) {
       block_i_.push_back(r + 1);

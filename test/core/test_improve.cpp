@@ -227,6 +227,16 @@ Improve_parameters rounds_without_slides(Improve_parameters p = Improve_paramete
   return p;
 }
 
+/// Block moves of interior vertices only, everywhere, as before 2026-12-24
+/// evening (`Threshold_parameters::cluster_sliding` = false): for the tests
+/// whose fixtures were measured so and whose mechanism is not the block
+/// moves (with the slides their runs meet the target earlier, or smooth
+/// differently).
+Improve_parameters without_block_slides(Improve_parameters p = Improve_parameters()) {
+  p.optimization.threshold_pass.cluster_sliding = false;
+  return p;
+}
+
 /// Curve vertices kept on their curves, as before 2026-12-24's kinks
 /// (`Motion_parameters::doublet_kink_radius` = 0): for the doublet-guard
 /// test, which compares the guard with and without them.
@@ -552,16 +562,18 @@ TEST_CASE("improve: a run without fairing never counts as smoother", "[core][imp
   // (Re-chosen on 2026-12-24 for the two optimisation rounds, by a scan of
   // salts 0-120; salt 27 before, whose run without fairing now reaches the
   // target.)
+  // (Without block slides: without_block_slides(); with them the run
+  // without fairing reaches 0.2000.)
   const Hex_mesh_data scattered = scattered_cells(4);
   REQUIRE(scattered.hexes.size() == 84);
-  Improve_parameters unfaired;
+  Improve_parameters unfaired = without_block_slides();
   unfaired.fallback = false;
   unfaired.fair_curves = unfaired.fair_surfaces = false;
   auto plain = run("scattered cells, without fairing", scattered, unfaired);
   INFO(plain->report.message);
   CHECK(plain->report.boundary_dihedral_after < 0.5 * plain->report.boundary_dihedral_before);  // measured 61.4 -> 17.5
   CHECK(plain->report.after.hex.min < 0.2);
-  auto r = run("scattered cells", scattered);
+  auto r = run("scattered cells", scattered, without_block_slides());
   INFO(r->report.message);
   CHECK(r->report.fallback == "without fairing and pillowing");
   CHECK(r->min_sj_out == 1.0);
@@ -1172,12 +1184,12 @@ TEST_CASE("improve: a result that misses the corner targets is optimised once mo
 }
 
 TEST_CASE("improve: block moves slide boundary vertices, in the polish and in the rounds", "[core][improve]") {
-  // The snapped 12^3 polycrystal of seed 15 (8 grains), measured on
+  // The snapped 12^3 polycrystal of seed 44 (8 grains), measured on
   // 2026-12-24: without block slides the run ends at a worst hex corner of
-  // 0.1698 (its polish not kept); with them in the polish alone, the polish
-  // raises it to 0.2000; with them in every optimisation (the default) the
-  // run meets every target too.
-  const Hex_mesh_data d = snapped_polycrystal(12, 8, 15);
+  // 0.1688; with them in the polish alone, the polish raises it to 0.2000;
+  // with them in every optimisation (the default) the run meets every target
+  // too. (Of the 152 inputs of tutorial 7's "Block slides", 2 behave so.)
+  const Hex_mesh_data d = snapped_polycrystal(12, 8, 44);
   REQUIRE(Improve_parameters().optimization.threshold_pass.cluster_sliding);
   REQUIRE(Improve_parameters().block_slides_in_rounds);
   Improve_parameters none, polish_only;
@@ -1357,8 +1369,10 @@ TEST_CASE("improve: the interior follows the fairing only on inputs without inve
   // vertices follow the guarded fairing. The pipeline uses it only when the
   // input has no inverted hex corner (tutorial 4: on snapped polycrystals it
   // left more inverted corners at the end).
+  // (Without block slides: without_block_slides(); with them the voxel
+  // run with the interior fixed ends at 13.9 deg, not three times rougher.)
   auto both = [](const Hex_mesh_data& d, double doublet_angle = 150) {
-    Improve_parameters p;
+    Improve_parameters p = without_block_slides();
     REQUIRE(p.fairing.interior_follow_every == 10);
     p.fairing_doublet_angle = doublet_angle;
     auto on = run("interior follows", d, p);

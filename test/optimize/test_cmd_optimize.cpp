@@ -219,12 +219,12 @@ TEST_CASE("cli improve and optimize: --block-lps reaches the threshold pass, bad
 
 TEST_CASE("cli improve and optimize: --no-block-slides and --no-block-slides-in-rounds reach the block moves",
           "[optimize][cli]") {
-  // The snapped 12^3 polycrystal of seed 15 (test_improve.cpp): block moves
+  // The snapped 12^3 polycrystal of seed 44 (test_improve.cpp): block moves
   // that slide boundary vertices take it to the target, in every
   // optimisation (the default) or in the polish alone; interior block moves
-  // alone stop at 0.1698 (measured 2026-12-24).
+  // alone stop at 0.1688 (measured 2026-12-24).
   std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(12, 8, 15, &seeds);
+  Hex_mesh_data m = make_voronoi_polycrystal(12, 8, 44, &seeds);
   snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
   const fs::path in = scratch() / "slides.vtk", out = scratch() / "slides_out.vtk",
                  rep = scratch() / "slides.json";

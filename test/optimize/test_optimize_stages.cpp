@@ -747,6 +747,47 @@ TEST_CASE("improve_jacobians: block moves slide the hex's boundary vertices wher
   CHECK(std::fabs(volumes(slid).at(0) - 216.0) <= 1e-9);
 }
 
+TEST_CASE("improve_jacobians: block slides on a faceted interface follow the projection's two directions",
+          "[optimize][threshold][cluster]") {
+  // The snapped polycrystal of the junction test, made valid by the
+  // optimiser with interior block moves only: worst corner 0.1900, in a hex
+  // whose 8 vertices are on the boundary. Its interfaces are faceted, so a
+  // sliding vertex moved in its tangent plane lands, projected, on one of its
+  // facets: with the tangent directions in the LP every halving of the block
+  // move lost, and the block was refused; with the projected directions
+  // (each sign of a column on its own) it reaches 0.2015 (measured
+  // 2026-12-24).
+  Hex_mesh_data m = snapped_polycrystal_10();
+  const Boundary_data b = boundary_of(m);
+  Hex_optimization_parameters p;
+  p.threshold_pass.cluster_sliding = false;
+  optimize_hex_mesh(m, b, p);
+  REQUIRE(non_positive_corners(m) == 0);
+  const double worst = min_scaled_jacobian(m);
+  REQUIRE(worst < 0.2);
+  Threshold_parameters t;
+  t.gradient_sweeps = t.lp_sweeps = t.quad_sweeps = 0;  // the block moves alone
+  t.condition_target = 0;
+  Hex_mesh_data inner = m, slid = m;
+  t.cluster_sliding = false;
+  const Optimization_report ri = improve_jacobians(inner, b, t);
+  t.cluster_sliding = true;
+  const Optimization_report rs = improve_jacobians(slid, b, t);
+  INFO("worst " << worst << " -> interior blocks " << min_scaled_jacobian(inner) << ", sliding blocks "
+                << min_scaled_jacobian(slid) << "; " << rs.cluster_slides << " slides");
+  CHECK(ri.cluster_moves == 0);  // no interior vertex to move there
+  CHECK(min_scaled_jacobian(inner) == worst);
+  CHECK(rs.cluster_slides > 0);
+  CHECK(min_scaled_jacobian(slid) >= 0.2);
+  CHECK(rs.status == Status::success);
+  CHECK(non_positive_corners(slid) == 0);
+  // The moved boundary vertices stay on the interface as their single moves
+  // would: no material off by more than the volume guard.
+  const std::map<int, double> v0 = volumes(m), v1 = volumes(slid);
+  for (const auto& [material, volume] : v0)
+    CHECK(std::fabs(v1.at(material) - volume) <= 0.004 * std::fabs(volume) * (1 + 1e-9));
+}
+
 TEST_CASE("improve_jacobians: corners with a nearly collapsed edge get their condition number lowered",
           "[optimize][threshold][condition]") {
   // The 14 hexes round the interior vertices 20 and 36 of the corner with the

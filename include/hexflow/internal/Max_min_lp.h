@@ -39,9 +39,15 @@ public:
   /// with a small cost, the shortest of the moves that reach (nearly) the
   /// best t. A second GLPK problem of the thread, so that the small one keeps
   /// its shape. Returns false as `solve()` does.
+  /// With `value_negative` (the same size as `value`), a coordinate's
+  /// negative part q_j = max(0, -u_j) has coefficients of its own: the row
+  /// is sum value[k] p_j + value_negative[k] q_j with u_j = p_j - q_j (a
+  /// move whose two directions differ, as a projection onto a kinked
+  /// interface makes them); without it, value_negative = -value.
   bool solve_block(int n, const std::vector<int>& start, const std::vector<int>& column,
                    const std::vector<double>& value, const std::vector<double>& b, const std::vector<char>& with_t,
-                   double t_max, double move_cost, std::vector<double>& u, double& t);
+                   double t_max, double move_cost, std::vector<double>& u, double& t,
+                   const std::vector<double>* value_negative = nullptr);
 
   Max_min_lp(const Max_min_lp&) = delete;
   Max_min_lp& operator=(const Max_min_lp&) = delete;
