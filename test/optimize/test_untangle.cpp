@@ -97,6 +97,37 @@ TEST_CASE("Max_min_lp: the block program over many coordinates, with plain const
   CHECK_FALSE(lp.solve_block(3, start, column, value, b, with_t, inf, 0.0, u, t));
 }
 
+TEST_CASE("Max_min_lp: the block program with coefficients of its own for a coordinate's negative part",
+          "[optimize][lp]") {
+  // One coordinate, one row: t <= value p + value_negative q with u = p - q,
+  // t capped at 0.5, a small cost on |u|. A projection onto a kinked
+  // interface gives the two directions of an axis different effects.
+  auto& lp = internal::Max_min_lp::for_this_thread();
+  const std::vector<int> start = {0, 1}, column = {0};
+  const std::vector<double> value = {1}, b = {0};
+  const std::vector<char> with_t = {1};
+  std::vector<double> u;
+  double t = 0;
+  // Without them the negative part costs what the positive part gains: u = 0.5.
+  REQUIRE(lp.solve_block(1, start, column, value, b, with_t, 0.5, 1e-3, u, t));
+  CHECK(t == Approx(0.5));
+  CHECK(u[0] == Approx(0.5));
+  // Moving back raises the row twice as fast: the shortest move is u = -0.25.
+  const std::vector<double> twice = {2};
+  REQUIRE(lp.solve_block(1, start, column, value, b, with_t, 0.5, 1e-3, u, t, &twice));
+  CHECK(t == Approx(0.5));
+  CHECK(u[0] == Approx(-0.25));
+  // Both directions lower it: no move, t = 0.
+  const std::vector<double> down = {-1}, minus = {-1};
+  REQUIRE(lp.solve_block(1, start, column, down, b, with_t, 0.5, 1e-3, u, t, &minus));
+  CHECK(t == Approx(0.0).margin(1e-12));
+  CHECK(u[0] == Approx(0.0).margin(1e-12));
+  // Its size must match, its values be finite.
+  const std::vector<double> wrong = {1, 2}, nan = {std::nan("")};
+  CHECK_FALSE(lp.solve_block(1, start, column, value, b, with_t, 0.5, 1e-3, u, t, &wrong));
+  CHECK_FALSE(lp.solve_block(1, start, column, value, b, with_t, 0.5, 1e-3, u, t, &nan));
+}
+
 TEST_CASE("untangle: one inverted interior vertex of a 3x3x3 grid is untangled by the LP", "[optimize][untangle]") {
   Hex_mesh_data m = unit_grid(3);
   const Boundary_data b = boundary_of(m);
