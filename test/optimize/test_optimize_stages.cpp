@@ -682,6 +682,24 @@ TEST_CASE("improve_jacobians: block moves keep the short edges of thin hexes at 
   CHECK(lost == 0);
 }
 
+// The block moves alone (no gradient, LP, quad or condition moves) on `m`,
+// with interior blocks only and with block slides.
+struct Block_runs {
+  Hex_mesh_data inner, slid;
+  Optimization_report interior, sliding;
+};
+static Block_runs block_moves_alone(const Hex_mesh_data& m, const Boundary_data& b) {
+  Threshold_parameters t;
+  t.gradient_sweeps = t.lp_sweeps = t.quad_sweeps = 0;
+  t.condition_target = 0;
+  Block_runs r{m, m, {}, {}};
+  t.cluster_sliding = false;
+  r.interior = improve_jacobians(r.inner, b, t);
+  t.cluster_sliding = true;
+  r.sliding = improve_jacobians(r.slid, b, t);
+  return r;
+}
+
 TEST_CASE("improve_jacobians: block moves slide the hex's boundary vertices where its interior ones stop",
           "[optimize][threshold][cluster]") {
   // A 6^3 grid, every vertex moved by up to 0.4 (those on the box's sides
@@ -697,15 +715,10 @@ TEST_CASE("improve_jacobians: block moves slide the hex's boundary vertices wher
   const double worst = min_scaled_jacobian(m);
   REQUIRE(worst < 0.2);
 
-  Threshold_parameters t;
-  REQUIRE(t.cluster_sliding);
-  t.gradient_sweeps = t.lp_sweeps = t.quad_sweeps = 0;  // the block moves alone
-  t.condition_target = 0;
-  Hex_mesh_data inner = m, slid = m;
-  t.cluster_sliding = false;
-  const Optimization_report ri = improve_jacobians(inner, b, t);
-  t.cluster_sliding = true;
-  const Optimization_report rs = improve_jacobians(slid, b, t);
+  REQUIRE(Threshold_parameters().cluster_sliding);
+  const Block_runs runs = block_moves_alone(m, b);
+  const Hex_mesh_data &inner = runs.inner, &slid = runs.slid;
+  const Optimization_report &ri = runs.interior, &rs = runs.sliding;
   INFO("worst " << worst << " -> interior blocks " << min_scaled_jacobian(inner) << ", sliding blocks "
                 << min_scaled_jacobian(slid) << "; " << rs.cluster_slides << " slides in " << rs.cluster_moves
                 << " block moves (" << ri.cluster_moves << " without)");
@@ -765,14 +778,9 @@ TEST_CASE("improve_jacobians: block slides on a faceted interface follow the pro
   REQUIRE(non_positive_corners(m) == 0);
   const double worst = min_scaled_jacobian(m);
   REQUIRE(worst < 0.2);
-  Threshold_parameters t;
-  t.gradient_sweeps = t.lp_sweeps = t.quad_sweeps = 0;  // the block moves alone
-  t.condition_target = 0;
-  Hex_mesh_data inner = m, slid = m;
-  t.cluster_sliding = false;
-  const Optimization_report ri = improve_jacobians(inner, b, t);
-  t.cluster_sliding = true;
-  const Optimization_report rs = improve_jacobians(slid, b, t);
+  const Block_runs runs = block_moves_alone(m, b);
+  const Hex_mesh_data &inner = runs.inner, &slid = runs.slid;
+  const Optimization_report &ri = runs.interior, &rs = runs.sliding;
   INFO("worst " << worst << " -> interior blocks " << min_scaled_jacobian(inner) << ", sliding blocks "
                 << min_scaled_jacobian(slid) << "; " << rs.cluster_slides << " slides");
   CHECK(ri.cluster_moves == 0);  // no interior vertex to move there
