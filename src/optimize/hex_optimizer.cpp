@@ -601,6 +601,10 @@ bool Hex_optimizer::volume_allows(Index v, const Point_3d& p, std::vector<double
     mesh.points[v] = old;
     delta[material_index_[h]] += after - before;
   }
+  return volume_change_allowed(delta);
+}
+
+bool Hex_optimizer::volume_change_allowed(const std::vector<double>& delta) const {
   for (std::size_t m = 0; m < materials_.size(); ++m) {
     if (delta[m] == 0) continue;
     const double dev_now = std::fabs(volume_[m] - reference_volume_[m]);
@@ -1631,14 +1635,9 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
         const Index h = volume_hexes[n];
         delta[static_cast<std::size_t>(material_index_[h])] += hex_volume(hex_points(mesh_, h)) - volume_before[n];
       }
-      for (std::size_t m = 0; ok && m < materials_.size(); ++m) {
-        if (delta[m] == 0) continue;
-        const double dev_now = std::fabs(volume_[m] - reference_volume_[m]);
-        const double dev_new = std::fabs(volume_[m] + delta[m] - reference_volume_[m]);
-        if (dev_new > motion_.volume_tolerance * std::fabs(reference_volume_[m]) && dev_new > dev_now) {
-          ok = false;
-          volume_refused = true;
-        }
+      if (!volume_change_allowed(delta)) {
+        ok = false;
+        volume_refused = true;
       }
     }
     if (ok) {

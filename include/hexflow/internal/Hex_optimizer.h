@@ -124,6 +124,10 @@ private:
   /// Keeps v at the last evaluated position (commits the scratch values).
   void keep(Index v, const Point_3d& p, int foot);
   bool volume_allows(Index v, const Point_3d& p, std::vector<double>& delta) const;
+  /// The volume guard for the changes `delta` (per material index): no
+  /// material beyond Motion_parameters::volume_tolerance of its reference
+  /// volume that was not already farther.
+  bool volume_change_allowed(const std::vector<double>& delta) const;
   double local_edge_length(Index v) const;
   /// The move basis of v (columns: 3 for interior, 2 tangents on a surface, 1 on a curve).
   int basis(Index v, std::array<Point_3d, 3>& b) const;
