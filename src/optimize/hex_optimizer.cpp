@@ -555,15 +555,18 @@ bool Hex_optimizer::evaluate_at(Index v, const Point_3d& p, double tau, Star_sta
     mesh_.points[v] = p;
     projector_->quad_values(v, mesh_.points, quad_scratch_values_);
     mesh_.points[v] = old;
-    bool quads_ok = true;
-    for (std::size_t i = 0; i < quad_scratch_values_.size() && quads_ok; ++i) {
-      const double a = quad_scratch_values_[i];
-      if (!(a >= quad_floor)) quads_ok = false;
-      else if ((mobility_[v] == at_junction || mobility_[v] == off_curve || mobility_[v] == off_surface) &&
-               quad_cache_values_[i] > 0 && !(a > 0))
-        quads_ok = false;
-    }
-    if (!quads_ok) return false;
+    if (!quads_allow(v, quad_cache_values_, quad_floor, quad_scratch_values_)) return false;
+  }
+  return true;
+}
+
+bool Hex_optimizer::quads_allow(Index v, const std::vector<double>& before, double floor,
+                                const std::vector<double>& after) const {
+  const bool off = mobility_[v] == at_junction || mobility_[v] == off_curve || mobility_[v] == off_surface;
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    const double a = after[i];
+    if (!(a >= floor)) return false;
+    if (off && before[i] > 0 && !(a > 0)) return false;
   }
   return true;
 }
@@ -1623,11 +1626,7 @@ bool Hex_optimizer::cluster_move(const std::vector<Index>& cluster, const std::v
     for (std::size_t n = 0; ok && n < sliding.size(); ++n) {
       const Index v = cluster[sliding[n]];
       projector_->quad_values(v, mesh_.points, quads_after);
-      const bool off = mobility_[v] == at_junction || mobility_[v] == off_curve || mobility_[v] == off_surface;
-      for (std::size_t q = 0; ok && q < quads_after.size(); ++q) {
-        if (!(quads_after[q] >= quad_floor[n])) ok = false;
-        else if (off && quads_before[n][q] > 0 && !(quads_after[q] > 0)) ok = false;
-      }
+      ok = quads_allow(v, quads_before[n], quad_floor[n], quads_after);
     }
     if (ok && !volume_hexes.empty()) {
       std::fill(delta.begin(), delta.end(), 0.0);

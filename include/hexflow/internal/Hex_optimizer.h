@@ -128,6 +128,11 @@ private:
   /// material beyond Motion_parameters::volume_tolerance of its reference
   /// volume that was not already farther.
   bool volume_change_allowed(const std::vector<double>& delta) const;
+  /// The quad rule of a sliding vertex v: every boundary-quad corner that
+  /// depends on it (Boundary_projector::quad_values, `before` and `after`
+  /// the move) at `floor` or above, and for a junction, kink or released
+  /// vertex no valid one turned non-positive.
+  bool quads_allow(Index v, const std::vector<double>& before, double floor, const std::vector<double>& after) const;
   double local_edge_length(Index v) const;
   /// The move basis of v (columns: 3 for interior, 2 tangents on a surface, 1 on a curve).
   int basis(Index v, std::array<Point_3d, 3>& b) const;
