@@ -7,6 +7,7 @@
 #include <hexflow/generators.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -175,6 +176,45 @@ TEST_CASE("cli: generate writes meshes that read back", "[cli]") {
   REQUIRE(hexflow::read_hex_mesh(out.string(), m).ok());
   CHECK(m.hexes.size() == 216);
   CHECK(run_cli("generate cube --n 3 -o " + out.string()).code == 2);  // odd n
+}
+
+static double point_distance(const hexflow::Point_3d& a, const hexflow::Point_3d& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+TEST_CASE("cli: generate snapped writes the demo's kind of input at any size", "[cli]") {
+  const fs::path out = scratch() / "snapped.vtk";
+  REQUIRE(run_cli("generate snapped --n 8 --grains 4 --seed 3 -o " + out.string()).code == 0);
+  hexflow::Hex_mesh_data m;
+  REQUIRE(hexflow::read_hex_mesh(out.string(), m).ok());
+  // The library's generator and snapping with the demo's noise (0.05, its
+  // stream seed 2) and largest move (0.75).
+  std::vector<hexflow::Point_3d> seeds;
+  hexflow::Hex_mesh_data grid = hexflow::make_voronoi_polycrystal(8, 4, 3, &seeds), snapped = grid;
+  const std::size_t moved = hexflow::snap_to_voronoi_interfaces(snapped, seeds, 0.05, 2, 0.75);
+  REQUIRE(m.hexes.size() == 512);
+  REQUIRE(m.points.size() == snapped.points.size());
+  CHECK(m.hexes == snapped.hexes);
+  CHECK(m.materials == snapped.materials);
+  double off_snapped = 0;
+  std::size_t off_grid = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    off_snapped = std::max(off_snapped, point_distance(m.points[v], snapped.points[v]));
+    if (point_distance(m.points[v], grid.points[v]) > 1e-9) ++off_grid;
+  }
+  CHECK(off_snapped < 1e-12);
+  CHECK(moved > 50);
+  CHECK(off_grid == moved);
+  // Without noise and moves it is the voxel polycrystal.
+  REQUIRE(run_cli("generate snapped --n 8 --grains 4 --seed 3 --noise 0 --max-move 0 -o " + out.string()).code == 0);
+  REQUIRE(hexflow::read_hex_mesh(out.string(), m).ok());
+  double off = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) off = std::max(off, point_distance(m.points[v], grid.points[v]));
+  CHECK(off < 1e-12);
+  const Run bad = run_cli("generate snapped --n 8 --grains 4 --noise -0.1 -o " + out.string());
+  CHECK(bad.code == 2);
+  CHECK(bad.err.find("--noise") != std::string::npos);
+  CHECK(run_cli("generate snapped --n 8 --grains 4 --max-move -1 -o " + out.string()).code == 2);
 }
 
 TEST_CASE("cli: pillow splits saddles at fixed vertices unless --no-split-saddles", "[cli]") {
