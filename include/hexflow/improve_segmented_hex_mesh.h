@@ -216,6 +216,19 @@ struct Improve_parameters {
   /// instead of 102 meet every target; the demo's worst corner 0.091 ->
   /// 0.110 for 1 s more.
   bool polish = true;
+  /// Passes of the polish, at most. The odd ones run untangling and the
+  /// threshold pass alone (`optimize` off: without the global flow), the even
+  /// ones stages 4-6 as above, with the flow round the low corners; each
+  /// starts from the last kept pass's mesh and is kept by the rule above. The
+  /// polish ends when the targets are met or two passes in a row are not
+  /// kept (a third would start from the same mesh as the first of them). The
+  /// global flow, even round the low corners, undoes part of what the
+  /// threshold pass alone reaches (snapped 12^3 seed 9: 0.163 with it, 0.196
+  /// without), and on other meshes it is what gains. 1: the threshold pass
+  /// alone. At least 1. Default: 4, by measurement on 152 inputs (2026-12-24
+  /// night, tutorial 7, "The polish"): 117 instead of 115 meet every target
+  /// (none lost), 116 with 2 passes, the same 117 with 8.
+  int polish_passes = 4;
   /// The block moves of the threshold pass may move the hex's sliding
   /// boundary vertices too, where its interior ones stop
   /// (`Threshold_parameters::cluster_sliding`, on by default in

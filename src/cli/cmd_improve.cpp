@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--later-round-flow-rings", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--fairing-round-revert-fraction", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--later-round-flow-rings", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--fairing-round-revert-fraction", "--polish-passes", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -86,6 +86,8 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.restore_volumes = !args.has("--no-restore-volumes");
   p.fallback = !args.has("--no-fallback");
   p.polish = !args.has("--no-polish");
+  p.polish_passes = static_cast<int>(args.integer("--polish-passes", p.polish_passes));
+  if (p.polish_passes < 1 || p.polish_passes > 100) throw Usage_error("--polish-passes must be in [1, 100]");
   if (args.has("--no-block-slides")) p.optimization.threshold_pass.cluster_sliding = false;
   if (args.has("--no-block-slides-in-rounds")) p.block_slides_in_rounds = false;
   p.fairing_hex_guard = !args.has("--no-fairing-guard");
@@ -442,7 +444,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   [--fairing-round-smoothing-floor 0.25] [--fairing-round-revert-fraction 0.5]\n"
     "                                   (an earlier round's mesh when the last's worst corner is below that\n"
     "                                   fraction of its, 0: never) [--no-polish] (no last optimisation of a\n"
-    "                                   result that misses the corner targets)\n"
+    "                                   result that misses the corner targets) [--polish-passes 4] (its passes\n"
+    "                                   at most: the threshold pass alone, then with the global flow, ...)\n"
     "                                   [--interior-follow-every 10] [--doublet-angle 150] (valid inputs: the\n"
     "                                   fairing opens no doublet corner wider, 180: off)\n"
     "                                   [--min-offset-fraction 0.125] (pillow copies stay that far out, 0: no floor)\n"

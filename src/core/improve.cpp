@@ -232,6 +232,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: fairing_round_revert_fraction must be in [0, 1]";
     return finish();
   }
+  if (par.polish_passes < 1 || par.polish_passes > 100) {
+    report.status = Status::invalid_input;
+    report.message = "improve: polish_passes must be in [1, 100]";
+    return finish();
+  }
   if (!(par.fairing_round_smoothing_floor >= 0 && par.fairing_round_smoothing_floor <= 1)) {
     report.status = Status::invalid_input;
     report.message = "improve: fairing_round_smoothing_floor must be in [0, 1]";
@@ -472,7 +477,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // round's result; `extra` tells what the later rounds did.
   // `local`: the first round's flow round the low corners too.
   auto optimize_rounds = [&](Hex_mesh_data& d, std::string& extra, const std::vector<Point_3d>* reference = nullptr,
-                             bool local = false) {
+                             bool local = false, bool flow = true) {
     const std::vector<Point_3d> start = d.points;
     Hex_optimization_parameters o = optimization();
     if (!o.motion.reference_points) o.motion.reference_points = reference ? reference : &start;
@@ -482,6 +487,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     if (local) {
       o.global.active_rings = par.later_round_flow_rings;
       o.global.active_below = par.target_scaled_jacobian;
+      if (!flow) o.optimize = false;
     }
     Hex_optimization_report first = optimize_hex_mesh(d, bw, o);
     std::ostringstream m;
@@ -920,27 +926,37 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // (without lowering it, on a mesh without inverted hex corners), keeps
   // every material within the volume target (or no farther than before) and
   // the boundary within `fairing_round_max_distance` of the input interface
-  // (or no farther than before).
+  // (or no farther than before). In up to `polish_passes` passes, the odd
+  // ones without the global flow (it undoes part of what the threshold pass
+  // alone reaches; on other meshes it is what gains), each from the last
+  // kept one's mesh, until the targets are met or two in a row are not kept.
   {
     Stage_report& s = stage("polish");
     const bool optimises = par.untangle || par.optimize || par.threshold;
     if (par.polish && optimises) {
       const auto ts = Clock::now();
       // The figures of the mesh as it is: the rounds' own, when they ran.
-      const Round_figures was = fairs && last_round > 1 ? round_figures : measure_round();
-      const Mesh_statistics& before = was.statistics;
-      const bool missed = before.hex.negative > 0 || before.quad.negative > 0 ||
-                          before.hex.min < par.target_scaled_jacobian;
-      if (missed) {
+      Round_figures was = fairs && last_round > 1 ? round_figures : measure_round();
+      std::ostringstream m;
+      bool failed = false;
+      int not_kept_in_a_row = 0;
+      for (int pass = 1; pass <= par.polish_passes && !failed && not_kept_in_a_row < 2; ++pass) {
+        const Mesh_statistics before = was.statistics;
+        const bool missed = before.hex.negative > 0 || before.quad.negative > 0 ||
+                            before.hex.min < par.target_scaled_jacobian;
+        if (!missed) break;
         s.ran = true;
+        const bool flow = pass % 2 == 0;
         Hex_mesh_data kept = data;
         std::string more;
-        const Hex_optimization_report orp = optimize_rounds(data, more, nullptr, true);
-        std::ostringstream m;
+        const Hex_optimization_report orp = optimize_rounds(data, more, nullptr, true, flow);
+        m << (pass > 1 ? "; " : "") << "pass " << pass << (flow ? " (with the flow): " : " (threshold pass): ");
         m << optimiser_message(orp) << more;
-        bool keep = orp.status != Status::invalid_input && orp.status != Status::solver_failed;
+        failed = orp.status == Status::invalid_input || orp.status == Status::solver_failed;
+        bool keep = !failed;
+        Round_figures now;
         if (keep) {
-          const Round_figures now = measure_round();
+          now = measure_round();
           const Mesh_statistics& after = now.statistics;
           const double limit =
               std::max(par.fairing_round_max_distance, was.distance.ok() ? was.distance.relative_max : 0.0);
@@ -958,11 +974,14 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
         if (!keep) {
           m << "; not kept";
           data = std::move(kept);
+          ++not_kept_in_a_row;
+        } else {
+          was = now;
+          not_kept_in_a_row = 0;
         }
-        s.status = orp.status == Status::invalid_input || orp.status == Status::solver_failed ? Status::solver_failed
-                                                                                              : Status::success;
-        s.message = m.str();
       }
+      s.status = failed ? Status::solver_failed : Status::success;
+      s.message = m.str();
       s.seconds = since(ts);
     }
     measure(data, input_volumes, s);

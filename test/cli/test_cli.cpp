@@ -446,6 +446,12 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots, exit 3 when t
   CHECK(slurp(report).find("\"fairing_round_reverted_to\": 0,") != std::string::npos);  // a success keeps its last round
   CHECK(slurp(report).find("\"name\": \"polish\",\n      \"ran\": false") != std::string::npos);  // nothing to polish
   CHECK(run_cli("improve " + in.string() + " -o " + out.string() + " --steps 20 --quiet --no-polish").code == 0);
+  CHECK(run_cli("improve " + in.string() + " -o " + out.string() + " --steps 20 --quiet --polish-passes 1").code == 0);
+  for (const char* bad : {"0", "101", "x"}) {
+    const Run refused = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --polish-passes " + bad);
+    CHECK(refused.code == 2);
+    CHECK(refused.err.find("--polish-passes") != std::string::npos);
+  }
   CHECK(fs::exists(plots / "scaled_jacobian_histogram.svg"));
   // area, total volume and the largest per-material volume change
   const std::string curves = slurp(plots / "fairing_area_volume.svg");

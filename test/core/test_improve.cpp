@@ -563,12 +563,14 @@ TEST_CASE("improve: a run without fairing never counts as smoother", "[core][imp
   // salts 0-120; salt 27 before, whose run without fairing now reaches the
   // target.)
   // (Without block slides: without_block_slides(); with them the run
-  // without fairing reaches 0.2000.)
+  // without fairing reaches 0.2000. Two polish passes for it: with the
+  // default four, 0.2000006.)
   const Hex_mesh_data scattered = scattered_cells(4);
   REQUIRE(scattered.hexes.size() == 84);
   Improve_parameters unfaired = without_block_slides();
   unfaired.fallback = false;
   unfaired.fair_curves = unfaired.fair_surfaces = false;
+  unfaired.polish_passes = 2;
   auto plain = run("scattered cells, without fairing", scattered, unfaired);
   INFO(plain->report.message);
   CHECK(plain->report.boundary_dihedral_after < 0.5 * plain->report.boundary_dihedral_before);  // measured 61.4 -> 17.5
@@ -1181,6 +1183,57 @@ TEST_CASE("improve: a result that misses the corner targets is optimised once mo
   REQUIRE(met->report.status == Status::success);
   REQUIRE(polish_stage(*met) != nullptr);
   CHECK_FALSE(polish_stage(*met)->ran);
+}
+
+TEST_CASE("improve: the polish alternates the threshold pass alone and the optimiser with its flow",
+          "[core][improve]") {
+  // The snapped 12^3 polycrystal of seed 9 (8 grains), measured on
+  // 2026-12-24 night: the rounds end at a worst hex corner of 0.163; the
+  // polish's pass with the global flow round the low corners left it there
+  // (not kept), the threshold pass alone raises it to 0.197.
+  REQUIRE(Improve_parameters().polish_passes == 4);
+  const Hex_mesh_data d = snapped_polycrystal(12, 8, 9);
+  Improve_parameters one;
+  one.polish_passes = 1;
+  auto single = run("snapped polycrystal, one polish pass", d, one);
+  auto passes = run("snapped polycrystal, the default polish passes", d, Improve_parameters());
+  check_guarantees(*single);
+  check_guarantees(*passes);
+  // The worst hex corner before the polish: the last stage before it.
+  double before = -2;
+  for (const Stage_report& st : single->report.stages)
+    if (st.name == "polish") break;
+    else if (st.ran) before = st.min_scaled_jacobian_after;
+  REQUIRE(before > 0);
+  REQUIRE(before < 0.17);
+  const std::string m1 = stage_message(*single, "polish"), m4 = stage_message(*passes, "polish");
+  INFO(m1);
+  INFO(m4);
+  CHECK(m1.find("pass 1 (threshold pass): ") == 0);
+  CHECK(m1.find("optimize_interior") == std::string::npos);  // no global flow
+  CHECK(m1.find("pass 2") == std::string::npos);
+  CHECK(m1.find("not kept") == std::string::npos);
+  CHECK(single->report.after.hex.min > before + 0.03);
+  CHECK(single->report.after.hex.negative == 0);
+  // Pass 2 runs the global flow, from pass 1's mesh; the polish keeps only gains.
+  CHECK(m4.find("pass 2 (with the flow): ") != std::string::npos);
+  CHECK(m4.find("optimize_interior") != std::string::npos);
+  CHECK(passes->report.after.hex.min >= single->report.after.hex.min);
+  CHECK(passes->report.after.hex.negative == 0);
+  CHECK(passes->report.max_volume_change <= 0.005);
+  // The stages before the polish are the same run.
+  for (const Stage_report& st : single->report.stages) {
+    if (st.name == "polish" || st.name == "check") continue;
+    INFO(st.name);
+    for (const Stage_report& o : passes->report.stages)
+      if (o.name == st.name) CHECK(o.min_scaled_jacobian_after == st.min_scaled_jacobian_after);
+  }
+  // Refused counts.
+  for (int bad : {0, 101}) {
+    Improve_parameters p;
+    p.polish_passes = bad;
+    CHECK(status_of(snapped_polycrystal(6, 3, 1), p) == Status::invalid_input);
+  }
 }
 
 TEST_CASE("improve: block moves slide boundary vertices, in the polish and in the rounds", "[core][improve]") {
