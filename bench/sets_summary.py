@@ -8,7 +8,8 @@ hex corner, the negative hex + quad corners left, the largest condition
 number, the mean interface dihedral angle after, the summed run time; then
 why the others miss (against the default targets: worst hex corner 0.2,
 condition number 100, volume 0.5 %, boundary distance 1 h / mean 0.3 h, a
-staircase's dihedral angle reduced threefold). With two directories, the
+staircase's boundary dihedral angle reduced threefold, as the pipeline
+judges it; "other": none of these, e.g. a fallback's status). With two directories, the
 inputs whose outcome or worst corner differs, and the counts won and lost.
 """
 import glob
@@ -56,7 +57,7 @@ def reasons(report):
         why.append("volume")
     if g["max_distance_to_input_interface_h"] > 1 or g["mean_distance_to_input_interface_h"] > 0.3:
         why.append("distance")
-    if g["staircase_input"] and 3 * g["interface_dihedral_after_deg"] > g["interface_dihedral_before_deg"]:
+    if g["staircase_input"] and 3 * g["boundary_dihedral_after_deg"] > g["boundary_dihedral_before_deg"]:
         why.append("smoothing")
     return why or ["other"]
 
