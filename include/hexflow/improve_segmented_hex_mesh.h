@@ -229,6 +229,15 @@ struct Improve_parameters {
   /// night, tutorial 7, "The polish"): 117 instead of 115 meet every target
   /// (none lost), 116 with 2 passes, the same 117 with 8.
   int polish_passes = 4;
+  /// `Threshold_parameters::cluster_rings` of the polish's block moves: the
+  /// interior (and sliding) vertices of the hexes within this many vertex
+  /// rings of a hex below the target move together (the optimisations before
+  /// keep `optimization.threshold_pass.cluster_rings`, default 0: the hex's
+  /// own vertices). In [0, 3]. Default: 1, by measurement on 152 inputs
+  /// (2026-12-24 night, tutorial 7, "Polish passes"): 125 instead of 117
+  /// meet every target (none lost), 122 with 1 in the threshold passes alone,
+  /// 122 with 2 there; the demo's worst corner 0.107 -> 0.135.
+  int polish_cluster_rings = 1;
   /// The block moves of the threshold pass may move the hex's sliding
   /// boundary vertices too, where its interior ones stop
   /// (`Threshold_parameters::cluster_sliding`, on by default in

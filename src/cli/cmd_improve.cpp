@@ -50,7 +50,7 @@ Surface_flow parse_flow(const std::string& s) {
 const std::vector<std::string>& improve_valued() {
   static std::vector<std::string> v = [] {
     std::vector<std::string> o = load_valued_options();
-    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--later-round-flow-rings", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--fairing-round-revert-fraction", "--polish-passes", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
+    for (const char* x : {"-o", "--report", "--flow", "--target-sj", "--target-cond", "--target-distance", "--target-mean-distance", "--target-smoothing", "--steps", "--optimization-rounds", "--later-round-flow-rings", "--curve-retries", "--block-lps", "--junction-radius", "--kink-radius", "--release-radius", "--doublet-angle", "--min-offset-fraction", "--fairing-rounds", "--extra-fairing-rounds", "--fairing-round-steps", "--fairing-round-max-distance", "--fairing-round-smoothing-floor", "--fairing-round-revert-fraction", "--polish-passes", "--polish-block-rings", "--interior-follow-every", "--plot", "--downsample", "--dtype", "--array", "--gmsh-version"})
       o.push_back(x);
     for (const auto& x : curve_pillowing_valued_options()) o.push_back(x);
     return o;
@@ -88,6 +88,8 @@ Improve_parameters parameters_from(const Arguments& args) {
   p.polish = !args.has("--no-polish");
   p.polish_passes = static_cast<int>(args.integer("--polish-passes", p.polish_passes));
   if (p.polish_passes < 1 || p.polish_passes > 100) throw Usage_error("--polish-passes must be in [1, 100]");
+  p.polish_cluster_rings = static_cast<int>(args.integer("--polish-block-rings", p.polish_cluster_rings));
+  if (p.polish_cluster_rings < 0 || p.polish_cluster_rings > 3) throw Usage_error("--polish-block-rings must be in [0, 3]");
   if (args.has("--no-block-slides")) p.optimization.threshold_pass.cluster_sliding = false;
   if (args.has("--no-block-slides-in-rounds")) p.block_slides_in_rounds = false;
   p.fairing_hex_guard = !args.has("--no-fairing-guard");
@@ -446,6 +448,8 @@ const Register improve_registered({"improve", run_improve,
     "                                   fraction of its, 0: never) [--no-polish] (no last optimisation of a\n"
     "                                   result that misses the corner targets) [--polish-passes 4] (its passes\n"
     "                                   at most: the threshold pass alone, then with the global flow, ...)\n"
+    "                                   [--polish-block-rings 1] (its block moves: the vertices of the hexes\n"
+    "                                   within that many rings of a low hex, 0: the hex's own)\n"
     "                                   [--interior-follow-every 10] [--doublet-angle 150] (valid inputs: the\n"
     "                                   fairing opens no doublet corner wider, 180: off)\n"
     "                                   [--min-offset-fraction 0.125] (pillow copies stay that far out, 0: no floor)\n"

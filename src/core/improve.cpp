@@ -232,6 +232,11 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     report.message = "improve: fairing_round_revert_fraction must be in [0, 1]";
     return finish();
   }
+  if (par.polish_cluster_rings < 0 || par.polish_cluster_rings > 3) {
+    report.status = Status::invalid_input;
+    report.message = "improve: polish_cluster_rings must be in [0, 3]";
+    return finish();
+  }
   if (par.polish_passes < 1 || par.polish_passes > 100) {
     report.status = Status::invalid_input;
     report.message = "improve: polish_passes must be in [1, 100]";
@@ -488,6 +493,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
       o.global.active_rings = par.later_round_flow_rings;
       o.global.active_below = par.target_scaled_jacobian;
       if (!flow) o.optimize = false;
+      o.threshold_pass.cluster_rings = par.polish_cluster_rings;
     }
     Hex_optimization_report first = optimize_hex_mesh(d, bw, o);
     std::ostringstream m;
@@ -930,6 +936,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // ones without the global flow (it undoes part of what the threshold pass
   // alone reaches; on other meshes it is what gains), each from the last
   // kept one's mesh, until the targets are met or two in a row are not kept.
+  // Its block moves take the interior vertices of the hexes round the seed
+  // hex too (`polish_cluster_rings`).
   {
     Stage_report& s = stage("polish");
     const bool optimises = par.untangle || par.optimize || par.threshold;

@@ -452,6 +452,12 @@ TEST_CASE("cli: improve writes the mesh, the report and the plots, exit 3 when t
     CHECK(refused.code == 2);
     CHECK(refused.err.find("--polish-passes") != std::string::npos);
   }
+  CHECK(run_cli("improve " + in.string() + " -o " + out.string() + " --steps 20 --quiet --polish-block-rings 0").code == 0);
+  for (const char* bad : {"-1", "4"}) {
+    const Run refused = run_cli("improve " + in.string() + " -o " + out.string() + " --quiet --polish-block-rings " + bad);
+    CHECK(refused.code == 2);
+    CHECK(refused.err.find("--polish-block-rings") != std::string::npos);
+  }
   CHECK(fs::exists(plots / "scaled_jacobian_histogram.svg"));
   // area, total volume and the largest per-material volume change
   const std::string curves = slurp(plots / "fairing_area_volume.svg");

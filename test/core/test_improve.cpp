@@ -563,14 +563,15 @@ TEST_CASE("improve: a run without fairing never counts as smoother", "[core][imp
   // salts 0-120; salt 27 before, whose run without fairing now reaches the
   // target.)
   // (Without block slides: without_block_slides(); with them the run
-  // without fairing reaches 0.2000. Two polish passes for it: with the
-  // default four, 0.2000006.)
+  // without fairing reaches 0.2000. Two polish passes of blocks of the
+  // hex's own vertices for it: with the default four, 0.2000006.)
   const Hex_mesh_data scattered = scattered_cells(4);
   REQUIRE(scattered.hexes.size() == 84);
   Improve_parameters unfaired = without_block_slides();
   unfaired.fallback = false;
   unfaired.fair_curves = unfaired.fair_surfaces = false;
   unfaired.polish_passes = 2;
+  unfaired.polish_cluster_rings = 0;
   auto plain = run("scattered cells, without fairing", scattered, unfaired);
   INFO(plain->report.message);
   CHECK(plain->report.boundary_dihedral_after < 0.5 * plain->report.boundary_dihedral_before);  // measured 61.4 -> 17.5
@@ -1185,18 +1186,28 @@ TEST_CASE("improve: a result that misses the corner targets is optimised once mo
   CHECK_FALSE(polish_stage(*met)->ran);
 }
 
-TEST_CASE("improve: the polish alternates the threshold pass alone and the optimiser with its flow",
+TEST_CASE("improve: the polish alternates the threshold pass alone and the optimiser with its flow, in blocks a ring wide",
           "[core][improve]") {
   // The snapped 12^3 polycrystal of seed 9 (8 grains), measured on
   // 2026-12-24 night: the rounds end at a worst hex corner of 0.163; the
   // polish's pass with the global flow round the low corners left it there
-  // (not kept), the threshold pass alone raises it to 0.197.
+  // (not kept), the threshold pass alone raises it to 0.197 (blocks of a
+  // hex's own vertices, `polish_cluster_rings` = 0); with the default blocks
+  // (the hexes one ring round it) the polish meets every target.
   REQUIRE(Improve_parameters().polish_passes == 4);
+  REQUIRE(Improve_parameters().polish_cluster_rings == 1);
   const Hex_mesh_data d = snapped_polycrystal(12, 8, 9);
-  Improve_parameters one;
+  Improve_parameters one, four;
   one.polish_passes = 1;
+  one.polish_cluster_rings = four.polish_cluster_rings = 0;
   auto single = run("snapped polycrystal, one polish pass", d, one);
-  auto passes = run("snapped polycrystal, the default polish passes", d, Improve_parameters());
+  auto passes = run("snapped polycrystal, four polish passes", d, four);
+  auto rings = run("snapped polycrystal, the default polish", d, Improve_parameters());
+  check_guarantees(*rings);
+  CHECK(single->report.status == Status::target_not_reached);
+  CHECK(passes->report.status == Status::target_not_reached);
+  CHECK(rings->report.status == Status::success);
+  CHECK(rings->report.after.hex.min >= 0.2);
   check_guarantees(*single);
   check_guarantees(*passes);
   // The worst hex corner before the polish: the last stage before it.
@@ -1232,6 +1243,11 @@ TEST_CASE("improve: the polish alternates the threshold pass alone and the optim
   for (int bad : {0, 101}) {
     Improve_parameters p;
     p.polish_passes = bad;
+    CHECK(status_of(snapped_polycrystal(6, 3, 1), p) == Status::invalid_input);
+  }
+  for (int bad : {-1, 4}) {
+    Improve_parameters p;
+    p.polish_cluster_rings = bad;
     CHECK(status_of(snapped_polycrystal(6, 3, 1), p) == Status::invalid_input);
   }
 }
