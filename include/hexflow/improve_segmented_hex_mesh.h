@@ -236,7 +236,8 @@ struct Improve_parameters {
   /// own vertices). In [0, 3]. Default: 1, by measurement on 152 inputs
   /// (2026-12-24 night, tutorial 7, "Polish passes"): 125 instead of 117
   /// meet every target (none lost), 122 with 1 in the threshold passes alone,
-  /// 122 with 2 there; the demo's worst corner 0.107 -> 0.135.
+  /// 122 with 2 there (the demo's worst corner 0.135 with 1 there, 0.107
+  /// with the default, as with 0).
   int polish_cluster_rings = 1;
   /// The block moves of the threshold pass may move the hex's sliding
   /// boundary vertices too, where its interior ones stop
