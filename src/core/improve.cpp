@@ -176,92 +176,44 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     if (input_out) *input_out = std::move(input);
     return report;
   };
+  // A parameter out of its range: invalid_input, the mesh untouched.
+  auto refuse = [&](const char* message) {
+    report.status = Status::invalid_input;
+    report.message = message;
+    return finish();
+  };
   auto stage = [&](const std::string& name) -> Stage_report& {
     if (par.on_stage) par.on_stage(name);
     report.stages.push_back(Stage_report());
     report.stages.back().name = name;
     return report.stages.back();
   };
-  if (!(par.target_scaled_jacobian > -1 && par.target_scaled_jacobian < 1)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: the target scaled Jacobian must be in (-1, 1)";
-    return finish();
-  }
-  if (!(par.target_condition_number >= 1)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: target_condition_number must be >= 1";
-    return finish();
-  }
-  if (!(par.target_boundary_distance > 0) || !(par.target_mean_boundary_distance > 0)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: target_boundary_distance and target_mean_boundary_distance must be > 0";
-    return finish();
-  }
-  if (!(par.target_smoothing >= 1)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: target_smoothing must be >= 1";
-    return finish();
-  }
-  if (!(par.fairing_doublet_angle >= 90 && par.fairing_doublet_angle <= 180)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: fairing_doublet_angle must be in [90, 180] degrees";
-    return finish();
-  }
-  if (par.fairing_rounds < 1 || par.fairing_rounds > 100) {
-    report.status = Status::invalid_input;
-    report.message = "improve: fairing_rounds must be in [1, 100]";
-    return finish();
-  }
-  if (par.extra_fairing_rounds < 0 || par.extra_fairing_rounds > 100) {
-    report.status = Status::invalid_input;
-    report.message = "improve: extra_fairing_rounds must be in [0, 100]";
-    return finish();
-  }
-  if (par.fairing_round_steps < 0) {
-    report.status = Status::invalid_input;
-    report.message = "improve: fairing_round_steps must be >= 0";
-    return finish();
-  }
-  if (!(par.fairing_round_max_distance >= 0)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: fairing_round_max_distance must be a number >= 0";
-    return finish();
-  }
-  if (!(par.fairing_round_revert_fraction >= 0 && par.fairing_round_revert_fraction <= 1)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: fairing_round_revert_fraction must be in [0, 1]";
-    return finish();
-  }
-  if (par.polish_cluster_rings < 0 || par.polish_cluster_rings > 3) {
-    report.status = Status::invalid_input;
-    report.message = "improve: polish_cluster_rings must be in [0, 3]";
-    return finish();
-  }
-  if (par.polish_passes < 1 || par.polish_passes > 100) {
-    report.status = Status::invalid_input;
-    report.message = "improve: polish_passes must be in [1, 100]";
-    return finish();
-  }
-  if (!(par.fairing_round_smoothing_floor >= 0 && par.fairing_round_smoothing_floor <= 1)) {
-    report.status = Status::invalid_input;
-    report.message = "improve: fairing_round_smoothing_floor must be in [0, 1]";
-    return finish();
-  }
-  if (par.curve_retries < 0 || par.curve_retries > 100) {
-    report.status = Status::invalid_input;
-    report.message = "improve: curve_retries must be in [0, 100]";
-    return finish();
-  }
-  if (par.optimization_rounds < 1 || par.optimization_rounds > 100) {
-    report.status = Status::invalid_input;
-    report.message = "improve: optimization_rounds must be in [1, 100]";
-    return finish();
-  }
-  if (par.later_round_flow_rings < -1 || par.later_round_flow_rings > 100) {
-    report.status = Status::invalid_input;
-    report.message = "improve: later_round_flow_rings must be in [-1, 100]";
-    return finish();
-  }
+  if (!(par.target_scaled_jacobian > -1 && par.target_scaled_jacobian < 1))
+    return refuse("improve: the target scaled Jacobian must be in (-1, 1)");
+  if (!(par.target_condition_number >= 1)) return refuse("improve: target_condition_number must be >= 1");
+  if (!(par.target_boundary_distance > 0) || !(par.target_mean_boundary_distance > 0))
+    return refuse("improve: target_boundary_distance and target_mean_boundary_distance must be > 0");
+  if (!(par.target_smoothing >= 1)) return refuse("improve: target_smoothing must be >= 1");
+  if (!(par.fairing_doublet_angle >= 90 && par.fairing_doublet_angle <= 180))
+    return refuse("improve: fairing_doublet_angle must be in [90, 180] degrees");
+  if (par.fairing_rounds < 1 || par.fairing_rounds > 100) return refuse("improve: fairing_rounds must be in [1, 100]");
+  if (par.extra_fairing_rounds < 0 || par.extra_fairing_rounds > 100)
+    return refuse("improve: extra_fairing_rounds must be in [0, 100]");
+  if (par.fairing_round_steps < 0) return refuse("improve: fairing_round_steps must be >= 0");
+  if (!(par.fairing_round_max_distance >= 0))
+    return refuse("improve: fairing_round_max_distance must be a number >= 0");
+  if (!(par.fairing_round_revert_fraction >= 0 && par.fairing_round_revert_fraction <= 1))
+    return refuse("improve: fairing_round_revert_fraction must be in [0, 1]");
+  if (par.polish_cluster_rings < 0 || par.polish_cluster_rings > 3)
+    return refuse("improve: polish_cluster_rings must be in [0, 3]");
+  if (par.polish_passes < 1 || par.polish_passes > 100) return refuse("improve: polish_passes must be in [1, 100]");
+  if (!(par.fairing_round_smoothing_floor >= 0 && par.fairing_round_smoothing_floor <= 1))
+    return refuse("improve: fairing_round_smoothing_floor must be in [0, 1]");
+  if (par.curve_retries < 0 || par.curve_retries > 100) return refuse("improve: curve_retries must be in [0, 100]");
+  if (par.optimization_rounds < 1 || par.optimization_rounds > 100)
+    return refuse("improve: optimization_rounds must be in [1, 100]");
+  if (par.later_round_flow_rings < -1 || par.later_round_flow_rings > 100)
+    return refuse("improve: later_round_flow_rings must be in [-1, 100]");
   // Input: decomposition and statistics.
   Boundary_data b0;
   {
@@ -310,11 +262,8 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
 
   // Work on a copy: the input is replaced only when every guarantee holds.
   Segmented_hex_mesh work;
-  if (!build_segmented_hex_mesh(input, work).ok()) {
-    report.status = Status::invalid_input;
-    report.message = "improve: the mesh could not be rebuilt from its own arrays";
-    return finish();
-  }
+  if (!build_segmented_hex_mesh(input, work).ok())
+    return refuse("improve: the mesh could not be rebuilt from its own arrays");
   Boundary_data bw = b0;
   {
     Stage_report& s = stage("pillow");

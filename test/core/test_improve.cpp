@@ -704,26 +704,25 @@ TEST_CASE("improve: invalid parameters are refused, the mesh untouched", "[core]
     CHECK(r.message.find(word) != std::string::npos);
     CHECK(same_arrays(to_hex_mesh_data(mesh), before));
   };
-  for (double t : {2.0, -1.0, 1.0, std::nan("")}) {
-    Improve_parameters p;
-    p.target_scaled_jacobian = t;
-    refused(p, "");
-  }
-  for (int n : {-1, 101}) {
-    Improve_parameters p;
-    p.curve_retries = n;
-    refused(p, "curve_retries");
-  }
-  for (double v : {-0.1, 1.5, std::nan("")}) {
-    Improve_parameters p;
-    p.fallback_volume_change = v;
-    refused(p, "fallback_volume_change");
-  }
-  for (double a : {89.0, 181.0, std::nan("")}) {
-    Improve_parameters p;
-    p.fairing_doublet_angle = a;
-    refused(p, "fairing_doublet_angle");
-  }
+  // Each parameter out of its range, one at a time.
+  using Set = void (*)(Improve_parameters&, double);
+  auto each = [&](Set set, std::initializer_list<double> values, const std::string& word) {
+    for (double v : values) {
+      Improve_parameters p;
+      set(p, v);
+      refused(p, word);
+    }
+  };
+  const double nan = std::nan("");
+  each([](Improve_parameters& p, double v) { p.target_scaled_jacobian = v; }, {2.0, -1.0, 1.0, nan}, "");
+  each([](Improve_parameters& p, double v) { p.curve_retries = static_cast<int>(v); }, {-1, 101}, "curve_retries");
+  each([](Improve_parameters& p, double v) { p.fallback_volume_change = v; }, {-0.1, 1.5, nan},
+       "fallback_volume_change");
+  each([](Improve_parameters& p, double v) { p.fairing_doublet_angle = v; }, {89.0, 181.0, nan},
+       "fairing_doublet_angle");
+  each([](Improve_parameters& p, double v) { p.polish_passes = static_cast<int>(v); }, {0, 101}, "polish_passes");
+  each([](Improve_parameters& p, double v) { p.polish_cluster_rings = static_cast<int>(v); }, {-1, 4},
+       "polish_cluster_rings");
 }
 
 TEST_CASE("improve: every stage off leaves the mesh unchanged", "[core][improve]") {
@@ -1239,17 +1238,7 @@ TEST_CASE("improve: the polish alternates the threshold pass alone and the optim
     for (const Stage_report& o : passes->report.stages)
       if (o.name == st.name) CHECK(o.min_scaled_jacobian_after == st.min_scaled_jacobian_after);
   }
-  // Refused counts.
-  for (int bad : {0, 101}) {
-    Improve_parameters p;
-    p.polish_passes = bad;
-    CHECK(status_of(snapped_polycrystal(6, 3, 1), p) == Status::invalid_input);
-  }
-  for (int bad : {-1, 4}) {
-    Improve_parameters p;
-    p.polish_cluster_rings = bad;
-    CHECK(status_of(snapped_polycrystal(6, 3, 1), p) == Status::invalid_input);
-  }
+  // (Refused counts: "invalid parameters are refused, the mesh untouched".)
 }
 
 TEST_CASE("improve: block moves slide boundary vertices, in the polish and in the rounds", "[core][improve]") {
