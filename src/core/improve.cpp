@@ -176,7 +176,7 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
     if (input_out) *input_out = std::move(input);
     return report;
   };
-  // A parameter out of its range: invalid_input, the mesh untouched.
+  // Refused parameters or input: invalid_input, the mesh untouched.
   auto refuse = [&](const char* message) {
     report.status = Status::invalid_input;
     report.message = message;
@@ -429,7 +429,9 @@ Improve_report improve_once(Segmented_hex_mesh& mesh, Boundary_data& boundary, c
   // Every round slides on the interface the first one started from (or on
   // `reference`, when given). Returns the first round's report with the last
   // round's result; `extra` tells what the later rounds did.
-  // `local`: the first round's flow round the low corners too.
+  // `local` (the polish): the first round's flow round the low corners too,
+  // the block moves over `polish_cluster_rings` rings; with `flow` false,
+  // untangling and the threshold pass alone.
   auto optimize_rounds = [&](Hex_mesh_data& d, std::string& extra, const std::vector<Point_3d>* reference = nullptr,
                              bool local = false, bool flow = true) {
     const std::vector<Point_3d> start = d.points;
