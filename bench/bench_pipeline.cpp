@@ -43,9 +43,7 @@ int main(int argc, char** argv) {
   hexflow_bench::Stage_timer timer;
 
   timer.start();
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data data = make_voronoi_polycrystal(n, grains, 1, &seeds);
-  snap_to_voronoi_interfaces(data, seeds, noise, 2, max_move);
+  Hex_mesh_data data = make_snapped_polycrystal(n, grains, 1, noise, max_move);
   timer.stop("generate + snap");
 
   timer.start();

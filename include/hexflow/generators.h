@@ -59,6 +59,15 @@ void perturb_vertices(Hex_mesh_data& mesh, double amplitude, std::uint64_t seed)
 std::size_t snap_to_voronoi_interfaces(Hex_mesh_data& mesh, const std::vector<Point_3d>& seeds, double noise,
                                        std::uint64_t seed, double max_move = 1.0);
 
+/// The input of `hexflow demo` (n 31, grains 52, seed 1) and of `hexflow
+/// generate snapped` at any size: `make_voronoi_polycrystal(n, grains, seed)`
+/// with its interface vertices snapped onto the grain boundaries,
+/// `snap_to_voronoi_interfaces(mesh, seeds, noise, 2, max_move)` (the noise's
+/// stream is seed 2 whatever `seed` is). The seeds are returned in `seeds`
+/// if not null.
+Hex_mesh_data make_snapped_polycrystal(Index n, int grains, std::uint64_t seed, double noise = 0.05,
+                                       double max_move = 0.75, std::vector<Point_3d>* seeds = nullptr);
+
 /// The deterministic generator used above (splitmix64).
 class Random {
 public:

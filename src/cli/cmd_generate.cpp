@@ -30,17 +30,13 @@ int run_generate(int argc, char** argv) {
     if (g < 1) throw Usage_error("--grains must be >= 1");
     m = make_voronoi_polycrystal(n, static_cast<int>(g), args.seed("--seed", 1));
   } else if (kind == "snapped") {
-    // The input of `hexflow demo` at any size: a voxel polycrystal whose
-    // interface vertices are snapped onto the true grain boundaries, with
-    // noise (the demo's stream, seed 2, whatever --seed picks for the grains).
+    // The input of `hexflow demo` at any size (make_snapped_polycrystal).
     const long g = args.integer("--grains", 52);
     if (g < 1) throw Usage_error("--grains must be >= 1");
     const double noise = args.number("--noise", 0.05), max_move = args.number("--max-move", 0.75);
     if (!(noise >= 0)) throw Usage_error("--noise must be >= 0");
     if (!(max_move >= 0)) throw Usage_error("--max-move must be >= 0");
-    std::vector<Point_3d> seeds;
-    m = make_voronoi_polycrystal(n, static_cast<int>(g), args.seed("--seed", 1), &seeds);
-    snap_to_voronoi_interfaces(m, seeds, noise, 2, max_move);
+    m = make_snapped_polycrystal(n, static_cast<int>(g), args.seed("--seed", 1), noise, max_move);
   } else if (kind == "spheres") {
     const double r = args.number("--radius", 0.35 * static_cast<double>(n));
     m = make_nested_spheres(n, {r}, args.has("--void"));

@@ -402,8 +402,7 @@ int run_demo(int argc, char** argv) {
   (void)parameters_from(args);  // bad values are usage errors before anything is written
   fs::create_directories(dir);
   std::vector<Point_3d> seeds;
-  Hex_mesh_data input = make_voronoi_polycrystal(31, 52, 1, &seeds);
-  snap_to_voronoi_interfaces(input, seeds, 0.05, 2, 0.75);
+  Hex_mesh_data input = make_snapped_polycrystal(31, 52, 1, 0.05, 0.75, &seeds);
   const IO_report w = write_hex_mesh((dir / "input.vtk").string(), input);
   if (!w.ok()) throw Bad_input(w.message);
   {

@@ -105,6 +105,15 @@ void perturb_vertices(Hex_mesh_data& mesh, double amplitude, std::uint64_t seed)
   }
 }
 
+Hex_mesh_data make_snapped_polycrystal(Index n, int grains, std::uint64_t seed, double noise, double max_move,
+                                       std::vector<Point_3d>* seeds) {
+  std::vector<Point_3d> own;
+  std::vector<Point_3d>& s = seeds ? *seeds : own;
+  Hex_mesh_data mesh = make_voronoi_polycrystal(n, grains, seed, &s);
+  snap_to_voronoi_interfaces(mesh, s, noise, 2, max_move);
+  return mesh;
+}
+
 std::size_t snap_to_voronoi_interfaces(Hex_mesh_data& mesh, const std::vector<Point_3d>& seeds, double noise,
                                        std::uint64_t seed, double max_move) {
   if (mesh.points.empty()) return 0;

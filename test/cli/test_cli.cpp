@@ -203,6 +203,11 @@ TEST_CASE("cli: generate snapped writes the demo's kind of input at any size", "
     if (point_distance(m.points[v], grid.points[v]) > 1e-9) ++off_grid;
   }
   CHECK(off_snapped < 1e-12);
+  // The library's make_snapped_polycrystal() is that composition.
+  const hexflow::Hex_mesh_data made = hexflow::make_snapped_polycrystal(8, 4, 3);
+  CHECK(made.points == snapped.points);
+  CHECK(made.hexes == snapped.hexes);
+  CHECK(made.materials == snapped.materials);
   CHECK(moved > 50);
   CHECK(off_grid == moved);
   // Without noise and moves it is the voxel polycrystal.

@@ -188,10 +188,7 @@ Hex_mesh_data junction(Index n, Index nz) {
 /// A voxel polycrystal whose interface vertices are snapped onto the true
 /// grain boundaries with noise (the demo's input, smaller).
 Hex_mesh_data snapped_polycrystal(Index n, int grains, std::uint64_t seed) {
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data d = make_voronoi_polycrystal(n, grains, seed, &seeds);
-  snap_to_voronoi_interfaces(d, seeds, 0.05, 2, 0.75);
-  return d;
+  return make_snapped_polycrystal(n, grains, seed);
 }
 
 Improve_parameters fewer_steps(int steps) {

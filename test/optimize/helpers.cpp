@@ -42,12 +42,7 @@ void perturb_interior(Hex_mesh_data& mesh, const Boundary_data& boundary, double
   }
 }
 
-Hex_mesh_data snapped_polycrystal_10() {
-  std::vector<Point_3d> seeds;
-  Hex_mesh_data m = make_voronoi_polycrystal(10, 6, 3, &seeds);
-  snap_to_voronoi_interfaces(m, seeds, 0.05, 2, 0.75);
-  return m;
-}
+Hex_mesh_data snapped_polycrystal_10() { return make_snapped_polycrystal(10, 6, 3); }
 
 std::size_t non_positive_corners(const Hex_mesh_data& mesh) {
   std::size_t n = 0;
